@@ -1,0 +1,501 @@
+//! Spatial (6D) algebra in Featherstone's notation, written out in 3×3 blocks.
+//!
+//! Conventions (Featherstone, *Rigid Body Dynamics Algorithms*, 2008, ch. 2):
+//! - A motion vector is `[ω; v]`: angular velocity, then the linear velocity of the body-fixed
+//!   point that coincides with the origin of the coordinate frame it is expressed in.
+//! - A force vector is `[n; f]`: moment about that origin, then force.
+//! - A [`Pose`] `parent_from_child` maps child coordinates into parent coordinates:
+//!   `x_parent = rot · x_child + pos`. `act_*` carries a quantity from child to parent
+//!   coordinates, `inv_act_*` from parent to child (Pinocchio's naming).
+//!
+//! Everything is written with `Vector3`/`Matrix3` rather than generic 6×6 products because the
+//! blocks are sparse (a transform is a rotation and a skew matrix); the block forms cost about a
+//! third of the dense products and keep the step loop free of heap allocation.
+
+use nalgebra::{Matrix3, Matrix6, Unit, UnitQuaternion, Vector3, Vector6};
+
+/// The skew-symmetric matrix `[a]×` with `[a]× b = a × b`.
+#[inline]
+pub fn skew(a: &Vector3<f64>) -> Matrix3<f64> {
+    Matrix3::new(0.0, -a.z, a.y, a.z, 0.0, -a.x, -a.y, a.x, 0.0)
+}
+
+/// A spatial motion vector (velocity or acceleration), `[ang; lin]`.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Motion {
+    /// Angular part ω (rad/s, or rad/s² for an acceleration).
+    pub ang: Vector3<f64>,
+    /// Linear part: velocity of the point at the frame origin (m/s, or m/s²).
+    pub lin: Vector3<f64>,
+}
+
+/// A spatial force vector (wrench or momentum), `[ang; lin]`.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Force {
+    /// Moment about the frame origin (N m).
+    pub ang: Vector3<f64>,
+    /// Force (N).
+    pub lin: Vector3<f64>,
+}
+
+impl Motion {
+    /// The zero motion.
+    pub const ZERO: Motion = Motion {
+        ang: Vector3::new(0.0, 0.0, 0.0),
+        lin: Vector3::new(0.0, 0.0, 0.0),
+    };
+
+    /// Builds a motion from its angular and linear parts.
+    #[inline]
+    pub fn new(ang: Vector3<f64>, lin: Vector3<f64>) -> Self {
+        Self { ang, lin }
+    }
+
+    /// The motion cross product `self ×ₘ m`.
+    #[inline]
+    pub fn cross_motion(&self, m: &Motion) -> Motion {
+        Motion {
+            ang: self.ang.cross(&m.ang),
+            lin: self.ang.cross(&m.lin) + self.lin.cross(&m.ang),
+        }
+    }
+
+    /// The force cross product `self ×* f`.
+    #[inline]
+    pub fn cross_force(&self, f: &Force) -> Force {
+        Force {
+            ang: self.ang.cross(&f.ang) + self.lin.cross(&f.lin),
+            lin: self.ang.cross(&f.lin),
+        }
+    }
+
+    /// The pairing `self · f` (power, in W).
+    #[inline]
+    pub fn dot(&self, f: &Force) -> f64 {
+        self.ang.dot(&f.ang) + self.lin.dot(&f.lin)
+    }
+
+    /// As a 6-vector `[ang; lin]`.
+    #[inline]
+    pub fn to_vector(&self) -> Vector6<f64> {
+        Vector6::new(
+            self.ang.x, self.ang.y, self.ang.z, self.lin.x, self.lin.y, self.lin.z,
+        )
+    }
+
+    /// From a 6-vector `[ang; lin]`.
+    #[inline]
+    pub fn from_vector(v: &Vector6<f64>) -> Self {
+        Self {
+            ang: Vector3::new(v[0], v[1], v[2]),
+            lin: Vector3::new(v[3], v[4], v[5]),
+        }
+    }
+}
+
+impl std::ops::Add for Motion {
+    type Output = Motion;
+    #[inline]
+    fn add(self, o: Motion) -> Motion {
+        Motion::new(self.ang + o.ang, self.lin + o.lin)
+    }
+}
+
+impl std::ops::Sub for Motion {
+    type Output = Motion;
+    #[inline]
+    fn sub(self, o: Motion) -> Motion {
+        Motion::new(self.ang - o.ang, self.lin - o.lin)
+    }
+}
+
+impl std::ops::Mul<f64> for Motion {
+    type Output = Motion;
+    #[inline]
+    fn mul(self, s: f64) -> Motion {
+        Motion::new(self.ang * s, self.lin * s)
+    }
+}
+
+impl Force {
+    /// The zero force.
+    pub const ZERO: Force = Force {
+        ang: Vector3::new(0.0, 0.0, 0.0),
+        lin: Vector3::new(0.0, 0.0, 0.0),
+    };
+
+    /// Builds a force from moment and force.
+    #[inline]
+    pub fn new(ang: Vector3<f64>, lin: Vector3<f64>) -> Self {
+        Self { ang, lin }
+    }
+
+    /// The wrench of a force `f` applied at point `r` (both in the same frame).
+    #[inline]
+    pub fn at_point(f: Vector3<f64>, r: &Vector3<f64>) -> Self {
+        Self {
+            ang: r.cross(&f),
+            lin: f,
+        }
+    }
+
+    /// As a 6-vector `[ang; lin]`.
+    #[inline]
+    pub fn to_vector(&self) -> Vector6<f64> {
+        Vector6::new(
+            self.ang.x, self.ang.y, self.ang.z, self.lin.x, self.lin.y, self.lin.z,
+        )
+    }
+
+    /// From a 6-vector `[ang; lin]`.
+    #[inline]
+    pub fn from_vector(v: &Vector6<f64>) -> Self {
+        Self {
+            ang: Vector3::new(v[0], v[1], v[2]),
+            lin: Vector3::new(v[3], v[4], v[5]),
+        }
+    }
+}
+
+impl std::ops::Add for Force {
+    type Output = Force;
+    #[inline]
+    fn add(self, o: Force) -> Force {
+        Force::new(self.ang + o.ang, self.lin + o.lin)
+    }
+}
+
+impl std::ops::AddAssign for Force {
+    #[inline]
+    fn add_assign(&mut self, o: Force) {
+        self.ang += o.ang;
+        self.lin += o.lin;
+    }
+}
+
+impl std::ops::Sub for Force {
+    type Output = Force;
+    #[inline]
+    fn sub(self, o: Force) -> Force {
+        Force::new(self.ang - o.ang, self.lin - o.lin)
+    }
+}
+
+impl std::ops::Neg for Force {
+    type Output = Force;
+    #[inline]
+    fn neg(self) -> Force {
+        Force::new(-self.ang, -self.lin)
+    }
+}
+
+/// A rigid transform `parent_from_child`: `x_parent = rot · x_child + pos`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Pose {
+    /// Rotation taking child coordinates to parent coordinates.
+    pub rot: Matrix3<f64>,
+    /// Origin of the child frame in parent coordinates (m).
+    pub pos: Vector3<f64>,
+}
+
+impl Default for Pose {
+    fn default() -> Self {
+        Self::IDENTITY
+    }
+}
+
+impl Pose {
+    /// The identity transform.
+    pub const IDENTITY: Pose = Pose {
+        rot: Matrix3::new(1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0),
+        pos: Vector3::new(0.0, 0.0, 0.0),
+    };
+
+    /// Builds a pose from rotation and translation.
+    #[inline]
+    pub fn new(rot: Matrix3<f64>, pos: Vector3<f64>) -> Self {
+        Self { rot, pos }
+    }
+
+    /// A pure translation.
+    #[inline]
+    pub fn from_translation(pos: Vector3<f64>) -> Self {
+        Self {
+            rot: Matrix3::identity(),
+            pos,
+        }
+    }
+
+    /// A rotation by `angle` (rad) about the unit `axis`, with no translation.
+    #[inline]
+    pub fn from_axis_angle(axis: &Unit<Vector3<f64>>, angle: f64) -> Self {
+        Self {
+            rot: rotation_about(axis, angle),
+            pos: Vector3::zeros(),
+        }
+    }
+
+    /// `self ∘ other`: if `self` is `a_from_b` and `other` is `b_from_c`, the result is `a_from_c`.
+    #[inline]
+    pub fn compose(&self, other: &Pose) -> Pose {
+        Pose {
+            rot: self.rot * other.rot,
+            pos: self.rot * other.pos + self.pos,
+        }
+    }
+
+    /// The inverse transform (`child_from_parent`).
+    #[inline]
+    pub fn inverse(&self) -> Pose {
+        let rt = self.rot.transpose();
+        Pose {
+            rot: rt,
+            pos: -(rt * self.pos),
+        }
+    }
+
+    /// Maps a point from child to parent coordinates.
+    #[inline]
+    pub fn transform_point(&self, p: &Vector3<f64>) -> Vector3<f64> {
+        self.rot * p + self.pos
+    }
+
+    /// Expresses a child-frame motion in parent coordinates.
+    #[inline]
+    pub fn act_motion(&self, m: &Motion) -> Motion {
+        let ang = self.rot * m.ang;
+        Motion {
+            ang,
+            lin: self.rot * m.lin + self.pos.cross(&ang),
+        }
+    }
+
+    /// Expresses a parent-frame motion in child coordinates.
+    #[inline]
+    pub fn inv_act_motion(&self, m: &Motion) -> Motion {
+        let rt = self.rot.transpose();
+        Motion {
+            ang: rt * m.ang,
+            lin: rt * (m.lin - self.pos.cross(&m.ang)),
+        }
+    }
+
+    /// Expresses a child-frame force in parent coordinates.
+    #[inline]
+    pub fn act_force(&self, f: &Force) -> Force {
+        let lin = self.rot * f.lin;
+        Force {
+            ang: self.rot * f.ang + self.pos.cross(&lin),
+            lin,
+        }
+    }
+
+    /// Expresses a parent-frame force in child coordinates.
+    #[inline]
+    pub fn inv_act_force(&self, f: &Force) -> Force {
+        let rt = self.rot.transpose();
+        Force {
+            ang: rt * (f.ang - self.pos.cross(&f.lin)),
+            lin: rt * f.lin,
+        }
+    }
+}
+
+/// Rotation matrix of `angle` (rad) about the unit `axis` (Rodrigues).
+#[inline]
+pub fn rotation_about(axis: &Unit<Vector3<f64>>, angle: f64) -> Matrix3<f64> {
+    let k = skew(axis);
+    let (s, c) = angle.sin_cos();
+    Matrix3::identity() + k * s + k * k * (1.0 - c)
+}
+
+/// The inertia of one rigid body: mass, centre of mass and rotational inertia about the centre
+/// of mass, all in the body's frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RigidInertia {
+    /// Mass (kg).
+    pub mass: f64,
+    /// Centre of mass in body coordinates (m).
+    pub com: Vector3<f64>,
+    /// Inertia tensor about the centre of mass, in body axes (kg m²).
+    pub inertia_com: Matrix3<f64>,
+}
+
+impl RigidInertia {
+    /// A body with no mass.
+    pub fn zero() -> Self {
+        Self {
+            mass: 0.0,
+            com: Vector3::zeros(),
+            inertia_com: Matrix3::zeros(),
+        }
+    }
+
+    /// The spatial momentum `I v` of this body moving with spatial velocity `v`.
+    #[inline]
+    pub fn mul_motion(&self, v: &Motion) -> Force {
+        let lin = self.mass * (v.lin + v.ang.cross(&self.com));
+        Force {
+            ang: self.inertia_com * v.ang + self.com.cross(&lin),
+            lin,
+        }
+    }
+
+    /// The same inertia expressed in the parent frame of `parent_from_child`.
+    pub fn transformed(&self, parent_from_child: &Pose) -> RigidInertia {
+        let r = parent_from_child.rot;
+        RigidInertia {
+            mass: self.mass,
+            com: parent_from_child.transform_point(&self.com),
+            inertia_com: r * self.inertia_com * r.transpose(),
+        }
+    }
+
+    /// The union of two rigid bodies expressed in the same frame (parallel-axis theorem).
+    pub fn combined(&self, other: &RigidInertia) -> RigidInertia {
+        let mass = self.mass + other.mass;
+        if mass <= 0.0 {
+            return RigidInertia::zero();
+        }
+        let com = (self.com * self.mass + other.com * other.mass) / mass;
+        let shift = |b: &RigidInertia| {
+            let d = b.com - com;
+            b.inertia_com + b.mass * (Matrix3::identity() * d.norm_squared() - d * d.transpose())
+        };
+        RigidInertia {
+            mass,
+            com,
+            inertia_com: shift(self) + shift(other),
+        }
+    }
+
+    /// The 6×6 spatial inertia matrix about the frame origin, ordered `[ang; lin]`.
+    pub fn to_matrix(&self) -> Matrix6<f64> {
+        let c = skew(&self.com);
+        let m = self.mass;
+        let mut out = Matrix6::zeros();
+        out.fixed_view_mut::<3, 3>(0, 0)
+            .copy_from(&(self.inertia_com - m * c * c));
+        out.fixed_view_mut::<3, 3>(0, 3).copy_from(&(m * c));
+        out.fixed_view_mut::<3, 3>(3, 0)
+            .copy_from(&(m * c.transpose()));
+        out.fixed_view_mut::<3, 3>(3, 3)
+            .copy_from(&(Matrix3::identity() * m));
+        out
+    }
+
+    /// Kinetic energy ½ vᵀ I v (J).
+    #[inline]
+    pub fn kinetic_energy(&self, v: &Motion) -> f64 {
+        0.5 * v.dot(&self.mul_motion(v))
+    }
+}
+
+/// Applies a 6×6 inertia-like matrix (motion → force) to a motion.
+#[inline]
+pub fn mat_mul_motion(m: &Matrix6<f64>, v: &Motion) -> Force {
+    Force::from_vector(&(m * v.to_vector()))
+}
+
+/// Transforms an articulated inertia (motion → force, child coordinates) to parent coordinates:
+/// `I_parent = X* I X⁻¹`, done in 3×3 blocks (see the module docs for the block layout).
+pub fn transform_inertia_to_parent(parent_from_child: &Pose, ia: &Matrix6<f64>) -> Matrix6<f64> {
+    let r = parent_from_child.rot;
+    let rt = r.transpose();
+    let a: Matrix3<f64> = ia.fixed_view::<3, 3>(0, 0).into_owned();
+    let h: Matrix3<f64> = ia.fixed_view::<3, 3>(0, 3).into_owned();
+    let m: Matrix3<f64> = ia.fixed_view::<3, 3>(3, 3).into_owned();
+    // Rotate the blocks into parent axes.
+    let a = r * a * rt;
+    let h = r * h * rt;
+    let m = r * m * rt;
+    // Shift the reference point from the child origin to the parent origin.
+    let p = skew(&parent_from_child.pos);
+    let hp = h * p;
+    let mp = m * p;
+    // P Hᵀ = −(H P)ᵀ since Pᵀ = −P.
+    let a2 = a - hp - hp.transpose() - p * mp;
+    let h2 = h + p * m;
+    let mut out = Matrix6::zeros();
+    out.fixed_view_mut::<3, 3>(0, 0).copy_from(&a2);
+    out.fixed_view_mut::<3, 3>(0, 3).copy_from(&h2);
+    out.fixed_view_mut::<3, 3>(3, 0).copy_from(&h2.transpose());
+    out.fixed_view_mut::<3, 3>(3, 3).copy_from(&m);
+    out
+}
+
+/// The SO(3) exponential as a unit quaternion: rotation by |θ| about θ/|θ|.
+#[inline]
+pub fn quat_exp(theta: &Vector3<f64>) -> UnitQuaternion<f64> {
+    UnitQuaternion::from_scaled_axis(*theta)
+}
+
+/// The inverse right Jacobian of the SO(3) exponential, applied to a body angular velocity `w`.
+///
+/// If `R(t) = R₀ exp(Θ(t))` and the body angular velocity is `ω` (`Ṙ = R [ω]×`), then
+/// `Θ̇ = J_r⁻¹(Θ) ω = ω + ½ Θ × ω + (1/θ²)(1 − (θ/2) cot(θ/2)) Θ × (Θ × ω)`
+/// (Chirikjian, *Stochastic Models, Information Theory and Lie Groups* vol. 2, 2012, §10.2;
+/// the body-velocity form of Iserles et al.'s `dexp⁻¹`, Acta Numerica 2000, §2.3).
+/// Runge-Kutta–Munthe-Kaas integration needs it to keep its order on the rotation group.
+#[inline]
+pub fn dexp_inv(theta: &Vector3<f64>, w: &Vector3<f64>) -> Vector3<f64> {
+    let t2 = theta.norm_squared();
+    let c = theta.cross(w);
+    let cc = theta.cross(&c);
+    // coefficient (1 - (t/2) cot(t/2)) / t², with its Taylor series near zero.
+    let k = if t2 < 1e-8 {
+        1.0 / 12.0 + t2 / 720.0
+    } else {
+        let t = t2.sqrt();
+        (1.0 - 0.5 * t / (0.5 * t).tan()) / t2
+    };
+    w + 0.5 * c + k * cc
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sample_pose() -> Pose {
+        let axis = Unit::new_normalize(Vector3::new(0.3, -0.5, 0.8));
+        Pose::new(rotation_about(&axis, 0.7), Vector3::new(0.2, -0.1, 0.4))
+    }
+
+    #[test]
+    fn motion_and_force_transforms_preserve_power() {
+        let x = sample_pose();
+        let v = Motion::new(Vector3::new(0.1, 0.2, -0.3), Vector3::new(1.0, -2.0, 0.5));
+        let f = Force::new(Vector3::new(-0.4, 0.3, 0.9), Vector3::new(2.0, 1.0, -1.0));
+        let p_child = v.dot(&f);
+        let p_parent = x.act_motion(&v).dot(&x.act_force(&f));
+        assert!((p_child - p_parent).abs() < 1e-14);
+        let back = x.inv_act_motion(&x.act_motion(&v));
+        assert!((back.to_vector() - v.to_vector()).norm() < 1e-14);
+        let fb = x.inv_act_force(&x.act_force(&f));
+        assert!((fb.to_vector() - f.to_vector()).norm() < 1e-14);
+    }
+
+    #[test]
+    fn block_inertia_transform_matches_dense_product() {
+        let x = sample_pose();
+        let body = RigidInertia {
+            mass: 0.3,
+            com: Vector3::new(0.05, 0.01, -0.02),
+            inertia_com: Matrix3::new(2e-3, 1e-4, 0.0, 1e-4, 3e-3, -2e-4, 0.0, -2e-4, 1e-3),
+        };
+        let blocked = transform_inertia_to_parent(&x, &body.to_matrix());
+        let direct = body.transformed(&x).to_matrix();
+        assert!((blocked - direct).norm() < 1e-14);
+    }
+
+    #[test]
+    fn dexp_inv_inverts_the_exponential_differential() {
+        // d/dε exp(Θ + ε dexp⁻¹(Θ) w) ≈ exp(Θ) exp(ε w) to first order.
+        let theta = Vector3::new(0.4, -0.9, 0.3);
+        let w = Vector3::new(0.2, 0.5, -0.7);
+        let eps = 1e-6;
+        let lhs = quat_exp(&(theta + dexp_inv(&theta, &w) * eps));
+        let rhs = quat_exp(&theta) * quat_exp(&(w * eps));
+        assert!(lhs.angle_to(&rhs) < 1e-11);
+    }
+}

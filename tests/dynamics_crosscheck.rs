@@ -1,0 +1,73 @@
+//! ABA against CRBA + RNEA: two independent solutions of H(q) q̈ + C(q, q̇) = τ + Jᵀ f_ext.
+
+use nalgebra::DVector;
+use quadsim_core::dynamics::{crba, forward_dynamics, rnea};
+use quadsim_core::vehicle::VehicleParams;
+use quadsim_core::{Data, Model};
+use quadsim_suite::random_state;
+
+/// Relative agreement asked of the two algorithms. Both are backward stable; with H's condition
+/// number for these trees (~1e6, blade segments of 1e-7 kg m² against a 0.9 kg body) the
+/// expected disagreement is ~1e-16 × 1e6 = 1e-10 at worst.
+const TOL: f64 = 1e-10;
+
+fn check_tree(model: &Model, seeds: std::ops::Range<u64>, speed: f64) {
+    let mut data = Data::new(model);
+    for seed in seeds {
+        let (q, v, tau, inputs) = random_state(model, seed, speed);
+        forward_dynamics(model, &mut data, &q, &v, &tau, &inputs);
+        let qdd_aba = data.qdd.clone();
+        let acc_aba = data.acc.clone();
+        // Total generalised force (caller's plus springs) and external wrenches stay in `data`.
+        let tau_total = data.tau.clone();
+        crba(model, &mut data);
+        rnea(model, &mut data, &DVector::zeros(model.nv));
+        let bias = data.rnea_tau.clone();
+        let h = data.mass_matrix.clone();
+        assert!(
+            (&h - h.transpose()).norm() < 1e-15 * h.norm(),
+            "H symmetric"
+        );
+        let chol = h.clone().cholesky().expect("H positive definite");
+        let qdd_crba = chol.solve(&(&tau_total - &bias));
+        let err = (&qdd_aba - &qdd_crba).norm() / qdd_crba.norm().max(1e-300);
+        assert!(err < TOL, "seed {seed}: ABA vs CRBA relative error {err:e}");
+        // RNEA with ABA's accelerations returns the applied forces, and the same body
+        // accelerations.
+        rnea(model, &mut data, &qdd_aba);
+        let res = (&data.rnea_tau - &tau_total).norm() / tau_total.norm().max(bias.norm());
+        assert!(res < TOL, "seed {seed}: RNEA(ABA) residual {res:e}");
+        for (a, b) in acc_aba.iter().zip(&data.acc) {
+            let d = (a.to_vector() - b.to_vector()).norm();
+            assert!(
+                d <= TOL * a.to_vector().norm().max(1.0),
+                "body accelerations differ by {d:e}"
+            );
+        }
+    }
+}
+
+#[test]
+fn aba_matches_crba_rnea_on_the_rigid_paper_quadrotor() {
+    let model = VehicleParams::paper_rigid()
+        .build()
+        .unwrap()
+        .compile()
+        .unwrap();
+    assert_eq!(model.nv, 10);
+    check_tree(&model, 0..20, 5.0);
+}
+
+#[test]
+fn aba_matches_crba_rnea_on_the_elastic_paper_quadrotor() {
+    let model = VehicleParams::paper().build().unwrap().compile().unwrap();
+    assert_eq!(model.nv, 26);
+    check_tree(&model, 100..120, 5.0);
+}
+
+#[test]
+fn aba_matches_crba_rnea_at_flight_speeds() {
+    // Rotor spin ~ ±500 rad/s and fast flapping: the velocity-product terms dominate.
+    let model = VehicleParams::paper().build().unwrap().compile().unwrap();
+    check_tree(&model, 200..210, 500.0);
+}
