@@ -65,3 +65,56 @@ pub fn random_state(
         .collect();
     (q, v, tau, inputs)
 }
+
+use quadsim_core::model::{BodyDescription, InertiaDescription, JointKind, Placement};
+
+/// A body description with diagonal inertia about its centre of mass, for small test trees.
+pub fn body(
+    name: &str,
+    parent: Option<&str>,
+    joint: JointKind,
+    placement: Placement,
+    mass: f64,
+    com: [f64; 3],
+    inertia_diag: [f64; 3],
+) -> BodyDescription {
+    let [a, b, c] = inertia_diag;
+    BodyDescription {
+        name: name.into(),
+        parent: parent.map(str::to_string),
+        joint_name: format!("{name}_joint"),
+        joint,
+        placement,
+        inertia: InertiaDescription {
+            mass,
+            com,
+            inertia: [[a, 0.0, 0.0], [0.0, b, 0.0], [0.0, 0.0, c]],
+        },
+        shape: None,
+    }
+}
+
+/// The revolute joint about `axis` with no spring.
+pub fn revolute(axis: [f64; 3]) -> JointKind {
+    JointKind::Revolute { axis, spring: None }
+}
+
+/// Sets every rotor spin joint of a vehicle model to `omega` × the rotor's spin sign
+/// (rotor 1 counter-clockwise), i.e. the hover-like spin pattern of PHYSICS.md §1.
+pub fn spin_rotors(model: &Model, v: &mut DVector<f64>, omega: f64) {
+    for b in &model.bodies {
+        if let Some(n) = b.name.strip_prefix("rotor") {
+            let i: usize = n.parse().expect("rotor index");
+            v[b.idx_v] = if i % 2 == 1 { omega } else { -omega };
+        }
+    }
+}
+
+/// Sets every flap hinge angle of a vehicle model to `angle` (rad).
+pub fn deflect_flaps(model: &Model, q: &mut DVector<f64>, angle: f64) {
+    for b in &model.bodies {
+        if b.joint_name.contains("_flap") {
+            q[b.idx_q] = angle;
+        }
+    }
+}

@@ -223,8 +223,9 @@ pub struct Integrator {
     v_new: DVector<f64>,
     /// Next adaptive step proposal (s).
     h_next: f64,
-    /// Whether `k_v[last]` holds the acceleration at the current state (FSAL).
-    fsal_valid: bool,
+    /// Whether `k_v[0]` already holds the acceleration at the current state: after an accepted
+    /// FSAL step (copied from the last stage) or after a rejected step (unchanged).
+    k0_valid: bool,
     /// Work counters.
     pub stats: IntegratorStats,
 }
@@ -253,7 +254,7 @@ impl Integrator {
             q_new: DVector::zeros(nq),
             v_new: DVector::zeros(nv),
             h_next,
-            fsal_valid: false,
+            k0_valid: false,
             stats: IntegratorStats::default(),
         }
     }
@@ -278,7 +279,7 @@ impl Integrator {
         v: &mut DVector<f64>,
         t_end: f64,
     ) -> Result<f64, IntegrationError> {
-        self.fsal_valid = false;
+        self.k0_valid = false;
         let mut t = t;
         // Steps shorter than this fraction of the nominal are rounding remainders: absorb them.
         let eps = 1e-9;
@@ -317,7 +318,11 @@ impl Integrator {
                     if err <= 1.0 {
                         self.accept(q, v, t + h)?;
                         t = if last { t_end } else { t + h };
-                        self.fsal_valid = self.tableau.fsal;
+                        if self.tableau.fsal {
+                            let (first, rest) = self.k_v.split_at_mut(1);
+                            first[0].copy_from(rest.last().expect("FSAL tableau has stages"));
+                        }
+                        self.k0_valid = self.tableau.fsal;
                         // Keep the proposal from a shortened final step from shrinking the next.
                         self.h_next = if last {
                             self.h_next.max(h * factor)
@@ -325,6 +330,8 @@ impl Integrator {
                             h * factor
                         };
                     } else {
+                        // Stage 0 is unchanged by a rejected trial: keep it.
+                        self.k0_valid = true;
                         self.stats.rejected += 1;
                         self.h_next = h * factor;
                         if self.h_next < dt_min {
@@ -351,10 +358,7 @@ impl Integrator {
         let tab = self.tableau;
         let stages = tab.c.len();
         for s in 0..stages {
-            if s == 0 && self.fsal_valid {
-                // The acceleration at the current state is the previous step's last stage.
-                let (first, rest) = self.k_v.split_at_mut(1);
-                first[0].copy_from(&rest[stages - 2]);
+            if s == 0 && self.k0_valid {
                 self.theta.fill(0.0);
                 tangent_rate(model, q, &self.theta, v, &mut self.k_q[0]);
                 continue;
