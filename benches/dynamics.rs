@@ -1,1 +1,71 @@
-fn main() {}
+//! One forward-dynamics evaluation (kinematics + force elements + ABA) of the paper's rigid
+//! (10 DOF) and elastic (26 DOF) quadrotor, and one RK4 step of the elastic one, plus CRBA for
+//! scale. Compare the figures only within one run: the machine is shared.
+
+// criterion_group! generates an undocumented function.
+#![allow(missing_docs)]
+
+use criterion::{black_box, criterion_group, criterion_main, Criterion};
+use nalgebra::DVector;
+use quadsim_core::dynamics::{crba, forward_dynamics, forward_kinematics};
+use quadsim_core::integrate::{Integrator, IntegratorConfig};
+use quadsim_core::sim::PassiveSystem;
+use quadsim_core::vehicle::VehicleParams;
+use quadsim_core::Data;
+use quadsim_suite::random_state;
+
+fn bench_forward_dynamics(c: &mut Criterion) {
+    let mut group = c.benchmark_group("forward_dynamics");
+    for (name, params) in [
+        ("rigid_10dof", VehicleParams::paper_rigid()),
+        ("elastic_26dof", VehicleParams::paper()),
+    ] {
+        let model = params.build().unwrap().compile().unwrap();
+        let mut data = Data::new(&model);
+        let (q, v, tau, inputs) = random_state(&model, 1, 5.0);
+        group.bench_function(name, |b| {
+            b.iter(|| {
+                forward_dynamics(
+                    &model,
+                    &mut data,
+                    black_box(&q),
+                    black_box(&v),
+                    &tau,
+                    &inputs,
+                );
+                black_box(data.qdd[0])
+            })
+        });
+    }
+    group.finish();
+}
+
+fn bench_crba_and_step(c: &mut Criterion) {
+    let model = VehicleParams::paper().build().unwrap().compile().unwrap();
+    let (q, v, tau, inputs) = random_state(&model, 1, 5.0);
+    let mut data = Data::new(&model);
+    c.bench_function("crba_elastic_26dof", |b| {
+        b.iter(|| {
+            forward_kinematics(&model, &mut data, black_box(&q), black_box(&v));
+            crba(&model, &mut data);
+            black_box(data.mass_matrix[(0, 0)])
+        })
+    });
+    let mut system = PassiveSystem::new(&model, tau, inputs).unwrap();
+    let dt = 1e-4;
+    let mut stepper = Integrator::new(&model, IntegratorConfig::Rk4 { dt });
+    let (mut qs, mut vs): (DVector<f64>, DVector<f64>) = (q.clone(), v.clone());
+    let mut t = 0.0;
+    c.bench_function("rk4_step_elastic_26dof", |b| {
+        b.iter(|| {
+            stepper
+                .advance_to(&model, &mut system, t, &mut qs, &mut vs, t + dt)
+                .unwrap();
+            t += dt;
+            black_box(qs[0])
+        })
+    });
+}
+
+criterion_group!(benches, bench_forward_dynamics, bench_crba_and_step);
+criterion_main!(benches);

@@ -1,1 +1,78 @@
-fn main() {}
+//! `quadsim`: the command line of the quadsim simulator.
+
+mod commands;
+
+use std::path::PathBuf;
+
+use anyhow::Result;
+use clap::{Parser, Subcommand, ValueEnum};
+
+/// quadsim: an elastic-bladed quadrotor simulator (Estelles & Tomas-Rodriguez 2015, reproduced
+/// and extended).
+#[derive(Parser)]
+#[command(name = "quadsim", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Build the vehicle's body tree and inspect or export it.
+    Model {
+        #[command(subcommand)]
+        action: ModelAction,
+    },
+}
+
+#[derive(Subcommand)]
+enum ModelAction {
+    /// Print the tree: bodies, joints, DOF count, total mass and inertia.
+    Info {
+        /// Scenario file (TOML); the built-in paper scenario if omitted.
+        scenario: Option<PathBuf>,
+    },
+    /// Write the body tree for other tools (URDF viewers, Pinocchio, MuJoCo) or as JSON.
+    Export {
+        /// Output format.
+        #[arg(long, value_enum, default_value_t = Format::Urdf)]
+        format: Format,
+        /// Output file; standard output if omitted.
+        #[arg(long, short)]
+        out: Option<PathBuf>,
+        /// Scenario file (TOML); the built-in paper scenario if omitted.
+        scenario: Option<PathBuf>,
+    },
+}
+
+/// Export formats.
+#[derive(Clone, Copy, ValueEnum)]
+pub enum Format {
+    /// URDF (links, joints, inertias, visuals; springs as Gazebo extensions).
+    Urdf,
+    /// quadsim's own model description as JSON, springs included.
+    Json,
+}
+
+fn main() -> std::process::ExitCode {
+    match run(Cli::parse()) {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            std::process::ExitCode::FAILURE
+        }
+    }
+}
+
+fn run(cli: Cli) -> Result<()> {
+    match cli.command {
+        Command::Model { action } => match action {
+            ModelAction::Info { scenario } => commands::model::info(scenario.as_deref()),
+            ModelAction::Export {
+                format,
+                out,
+                scenario,
+            } => commands::model::export(scenario.as_deref(), format, out.as_deref()),
+        },
+    }
+}

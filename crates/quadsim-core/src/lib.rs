@@ -17,6 +17,7 @@ pub mod forces;
 pub mod integrate;
 pub mod materials;
 pub mod model;
+pub mod scenario;
 pub mod sim;
 pub mod spatial;
 pub mod vehicle;

@@ -82,6 +82,46 @@ impl Material {
     }
 }
 
+/// Serde helpers: a material is written as its name when it is a built-in one, and read from
+/// either a built-in name or a full table.
+pub mod by_name_or_value {
+    use super::Material;
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    #[derive(Deserialize)]
+    #[serde(untagged)]
+    enum Repr {
+        Name(String),
+        Value(Material),
+    }
+
+    /// Serialises a built-in material by name, any other in full.
+    pub fn serialize<S: Serializer>(m: &Material, s: S) -> Result<S::Ok, S::Error> {
+        match Material::builtin(&m.name) {
+            Some(b) if &b == m => s.serialize_str(&m.name),
+            _ => m.serialize(s),
+        }
+    }
+
+    /// Reads a built-in name or a full table, with an error that lists the built-in names.
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Material, D::Error> {
+        match Repr::deserialize(d).map_err(|_| {
+            serde::de::Error::custom(format!(
+                "material must be one of {:?} or a table {{ name, youngs_modulus, density, damping_ratio }}",
+                Material::builtin_names()
+            ))
+        })? {
+            Repr::Value(m) => Ok(m),
+            Repr::Name(n) => Material::builtin(&n).ok_or_else(|| {
+                serde::de::Error::custom(format!(
+                    "unknown material '{n}'; built-in materials are {:?}, or give a table {{ name, youngs_modulus, density, damping_ratio }}",
+                    Material::builtin_names()
+                ))
+            }),
+        }
+    }
+}
+
 /// (name, E [Pa], ρ [kg/m³], ξ). Damping ratios are half the loss coefficient η, valid for light
 /// damping near resonance.
 const BUILTIN: [(&str, f64, f64, f64); 4] = [

@@ -61,9 +61,10 @@ pub enum SpinSense {
     Cw,
 }
 
-/// Parameters of the vehicle.
+/// Parameters of the vehicle. Every field is optional in a scenario file; missing ones take the
+/// paper's values ([`VehicleParams::paper`]).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, default)]
 pub struct VehicleParams {
     /// Structure (STR) mass M_STR (kg).
     pub structure_mass: f64,
@@ -93,7 +94,9 @@ pub struct VehicleParams {
     pub blade_pitch: f64,
     /// Rigid or elastic blades.
     pub blade_structure: BladeStructure,
-    /// Blade material.
+    /// Blade material: a built-in name (`"abs"`, `"pla"`, `"nylon"`, `"cfrp"`) or a table with
+    /// `name`, `youngs_modulus`, `density`, `damping_ratio`.
+    #[serde(with = "crate::materials::by_name_or_value")]
     pub material: Material,
     /// Overrides eq. (5)'s hinge spring (N m/rad).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -109,6 +112,12 @@ pub struct VehicleParams {
 pub const PAPER_FLAP_SPRING: f64 = 0.0865;
 /// The paper's flap damper c_n (N m s/rad), Section IV.
 pub const PAPER_FLAP_DAMPER: f64 = 0.0009;
+
+impl Default for VehicleParams {
+    fn default() -> Self {
+        Self::paper()
+    }
+}
 
 impl VehicleParams {
     /// The paper's quadrotor (Table 2 and PHYSICS.md §2) with elastic blades of 1/5 + 2/5 + 2/5.
@@ -302,7 +311,7 @@ impl VehicleParams {
             SpinSense::Ccw => 1.0,
             SpinSense::Cw => -1.0,
         };
-        if i % 2 == 0 {
+        if i.is_multiple_of(2) {
             first
         } else {
             -first

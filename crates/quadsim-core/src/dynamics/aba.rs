@@ -19,7 +19,7 @@ pub fn aba(model: &Model, data: &mut Data) {
     // Pass 1b: rigid-body inertias and bias forces pᵢ = vᵢ ×* Iᵢvᵢ − f_extᵢ.
     for (i, b) in model.bodies.iter().enumerate() {
         let v = data.vel[i];
-        data.ia[i] = b.inertia.to_matrix();
+        data.ia[i] = b.spatial_inertia;
         data.pa[i] = v.cross_force(&b.inertia.mul_motion(&v)) - data.f_ext[i];
     }
     // Pass 2: articulated inertias, leaves to root.

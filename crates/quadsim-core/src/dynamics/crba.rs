@@ -15,7 +15,7 @@ use crate::spatial::{mat_mul_motion, transform_inertia_to_parent, Force, Motion}
 /// zeroes them and this function never writes them.
 pub fn crba(model: &Model, data: &mut Data) {
     for (i, b) in model.bodies.iter().enumerate() {
-        data.ia[i] = b.inertia.to_matrix();
+        data.ia[i] = b.spatial_inertia;
     }
     let mut col = [0.0; 6];
     for (i, b) in model.bodies.iter().enumerate().rev() {
@@ -35,9 +35,9 @@ pub fn crba(model: &Model, data: &mut Data) {
             loop {
                 let bj = &model.bodies[j];
                 project_force(&bj.joint, &f, &mut col);
-                for r in 0..bj.joint.nv() {
-                    data.mass_matrix[(bj.idx_v + r, column)] = col[r];
-                    data.mass_matrix[(column, bj.idx_v + r)] = col[r];
+                for (r, &h) in col.iter().enumerate().take(bj.joint.nv()) {
+                    data.mass_matrix[(bj.idx_v + r, column)] = h;
+                    data.mass_matrix[(column, bj.idx_v + r)] = h;
                 }
                 match bj.parent {
                     Some(p) => {

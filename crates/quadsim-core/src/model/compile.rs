@@ -3,7 +3,7 @@
 
 use std::collections::HashMap;
 
-use nalgebra::{Matrix3, Quaternion, Unit, UnitQuaternion, Vector3};
+use nalgebra::{Matrix3, Matrix6, Quaternion, Unit, UnitQuaternion, Vector3};
 
 use super::description::*;
 use super::{join_names, Body, ForceElement, Frame, JointType, Model, Source};
@@ -86,6 +86,7 @@ pub(super) fn compile(desc: ModelDescription) -> Result<Model> {
             idx_v: nv,
             spring: joint.1,
             inertia,
+            spatial_inertia: Matrix6::zeros(),
         });
         nq += joint.0.nq();
         nv += joint.0.nv();
@@ -94,6 +95,9 @@ pub(super) fn compile(desc: ModelDescription) -> Result<Model> {
             body: Some(idx),
             body_from_frame: Pose::IDENTITY,
         });
+    }
+    for b in &mut bodies {
+        b.spatial_inertia = b.inertia.to_matrix();
     }
     let frames: Vec<Frame> = frames
         .into_iter()

@@ -13,7 +13,7 @@
 mod compile;
 pub mod description;
 
-use nalgebra::{Unit, Vector3};
+use nalgebra::{Matrix6, Unit, Vector3};
 
 pub use description::{
     Axes, BodyDescription, ForceElementDescription, InertiaDescription, JointKind, Magnitude,
@@ -75,6 +75,8 @@ pub struct Body {
     pub spring: Option<SpringDamper>,
     /// Mass properties including all merged fixed descendants.
     pub inertia: RigidInertia,
+    /// The same as a 6×6 spatial inertia about the body origin, precomputed for ABA and CRBA.
+    pub spatial_inertia: Matrix6<f64>,
 }
 
 /// A named frame: every described body, movable or merged.

@@ -1,0 +1,3 @@
+//! One module per `quadsim` subcommand.
+
+pub mod model;

@@ -1,0 +1,114 @@
+//! `quadsim model info` and `quadsim model export` end to end.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+fn quadsim(args: &[&str]) -> (bool, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_quadsim"))
+        .args(args)
+        .output()
+        .expect("run quadsim");
+    (
+        out.status.success(),
+        String::from_utf8_lossy(&out.stdout).into(),
+        String::from_utf8_lossy(&out.stderr).into(),
+    )
+}
+
+fn scenario(name: &str) -> String {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../scenarios/vehicles")
+        .join(name)
+        .display()
+        .to_string()
+}
+
+#[test]
+fn info_reports_dofs_mass_and_flap_spring() {
+    let (ok, out, err) = quadsim(&["model", "info"]);
+    assert!(ok, "{err}");
+    assert!(out.contains("degrees of freedom: 26"), "{out}");
+    assert!(out.contains("total mass: 0.890000 kg"), "{out}");
+    assert!(out.contains("b_n = 0.086500 N m/rad (eq. 5)"), "{out}");
+    let (ok, out, _) = quadsim(&["model", "info", &scenario("paper_rigid.toml")]);
+    assert!(ok && out.contains("degrees of freedom: 10"), "{out}");
+    // The written-out defaults are the defaults.
+    let (_, a, _) = quadsim(&["model", "info"]);
+    let (_, b, _) = quadsim(&["model", "info", &scenario("paper_elastic.toml")]);
+    let strip = |s: &str| {
+        s.lines()
+            .filter(|l| !l.starts_with("from:"))
+            .collect::<Vec<_>>()
+            .join("\n")
+    };
+    assert_eq!(strip(&a), strip(&b));
+}
+
+#[test]
+fn json_export_round_trips_to_the_same_model() {
+    let (ok, out, err) = quadsim(&[
+        "model",
+        "export",
+        "--format",
+        "json",
+        &scenario("hexacopter.toml"),
+    ]);
+    assert!(ok, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["nv"], 6 + 6 + 6 * 3 * 3);
+    let desc: quadsim_core::model::ModelDescription =
+        serde_json::from_value(v["description"].clone()).unwrap();
+    let model = desc.compile().unwrap();
+    assert_eq!(model.nv, 66);
+    assert!(out.contains("\"stiffness\""), "springs are in the JSON");
+}
+
+#[test]
+fn urdf_export_has_every_link_and_joint() {
+    let (ok, out, _) = quadsim(&["model", "export", "--format", "urdf"]);
+    assert!(ok);
+    // 1 structure + 4 hubs + 8 blades × 3 segments; joints: 4 spins + 8 fixed roots + 16 flaps.
+    assert_eq!(out.matches("<link name=").count(), 29);
+    assert_eq!(out.matches("<joint name=").count(), 28);
+    assert_eq!(out.matches("type=\"continuous\"").count(), 4);
+    assert_eq!(out.matches("<springStiffness>0.0865").count(), 16);
+}
+
+#[test]
+fn bad_scenarios_are_rejected_with_file_key_and_line() {
+    let dir = std::env::temp_dir().join(format!("quadsim-cli-test-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let write = |name: &str, text: &str| {
+        let p = dir.join(name);
+        std::fs::write(&p, text).unwrap();
+        p.display().to_string()
+    };
+    let f = write(
+        "unknown.toml",
+        "[vehicle]\nrotor_count = 4\nblade_colour = \"red\"\n",
+    );
+    let (ok, _, err) = quadsim(&["model", "info", &f]);
+    assert!(!ok);
+    assert!(
+        err.contains("unknown.toml") && err.contains("blade_colour") && err.contains("line 3"),
+        "{err}"
+    );
+    let f = write("type.toml", "[vehicle]\nrotor_count = \"four\"\n");
+    let (ok, _, err) = quadsim(&["model", "info", &f]);
+    assert!(
+        !ok && err.contains("type.toml") && err.contains("rotor_count") && err.contains("line 2"),
+        "{err}"
+    );
+    let f = write("range.toml", "[vehicle]\nblade_chord = 0.0\n");
+    let (ok, _, err) = quadsim(&["model", "info", &f]);
+    assert!(
+        !ok && err.contains("range.toml") && err.contains("vehicle.blade_chord = 0"),
+        "{err}"
+    );
+    let f = write("material.toml", "[vehicle]\nmaterial = \"balsa\"\n");
+    let (ok, _, err) = quadsim(&["model", "info", &f]);
+    assert!(!ok && err.contains("balsa") && err.contains("abs"), "{err}");
+    let (ok, _, err) = quadsim(&["model", "info", "/nonexistent/scenario.toml"]);
+    assert!(!ok && err.contains("/nonexistent/scenario.toml"), "{err}");
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -1,0 +1,50 @@
+//! quadsim's file formats, shared by the command line and the Python module: scenario files
+//! (TOML), and model export (URDF, JSON).
+
+pub mod scenario_file;
+pub mod urdf;
+
+use quadsim_core::Model;
+
+/// Errors of reading and writing files.
+#[derive(Debug, thiserror::Error)]
+pub enum IoError {
+    /// A file could not be read or written.
+    #[error("{path}: {error}")]
+    File {
+        /// The file.
+        path: String,
+        /// The OS error.
+        error: std::io::Error,
+    },
+    /// A scenario's TOML is malformed, has an unknown key or a value of the wrong type.
+    #[error("{origin}: {message}")]
+    Parse {
+        /// The file (or "<string>").
+        origin: String,
+        /// The parser's message, with line, column and key.
+        message: String,
+    },
+    /// A scenario's values are out of range.
+    #[error("{origin}: {error}")]
+    Invalid {
+        /// The file (or "<string>").
+        origin: String,
+        /// The core's error, naming the key.
+        error: Box<quadsim_core::Error>,
+    },
+}
+
+/// The model description plus its compiled totals, as pretty JSON.
+pub fn model_json(model: &Model) -> String {
+    let value = serde_json::json!({
+        "format": "quadsim-model",
+        "version": 1,
+        "units": "SI: m, kg, kg m^2, rad, N m/rad, N m s/rad; quaternions [w, x, y, z]",
+        "nq": model.nq,
+        "nv": model.nv,
+        "total_mass": model.total_mass(),
+        "description": model.description,
+    });
+    serde_json::to_string_pretty(&value).expect("model descriptions serialise") + "\n"
+}

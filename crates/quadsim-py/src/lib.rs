@@ -1,0 +1,221 @@
+//! The Python module `quadsim._core`: a thin layer that converts arguments and delegates to
+//! quadsim-core. No physics lives here.
+//!
+//! Errors map to Python exceptions: `quadsim.ScenarioError` for bad scenario files or text,
+//! `quadsim.ModelError` for values the core rejects (both subclass `quadsim.QuadsimError`, a
+//! `ValueError`).
+
+use nalgebra::DVector;
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1};
+use pyo3::create_exception;
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use quadsim_core::dynamics::{crba, forward_dynamics, forward_kinematics};
+use quadsim_core::model::JointType;
+use quadsim_core::{Data, Model as CoreModel};
+use quadsim_io::{model_json, scenario_file, urdf, IoError};
+
+create_exception!(
+    _core,
+    QuadsimError,
+    PyValueError,
+    "Base class of quadsim's errors."
+);
+create_exception!(
+    _core,
+    ScenarioError,
+    QuadsimError,
+    "A scenario file or text is malformed or out of range."
+);
+create_exception!(
+    _core,
+    ModelError,
+    QuadsimError,
+    "A model, state or input is invalid."
+);
+
+fn io_err(e: IoError) -> PyErr {
+    ScenarioError::new_err(e.to_string())
+}
+
+fn core_err(e: quadsim_core::Error) -> PyErr {
+    ModelError::new_err(e.to_string())
+}
+
+/// Two 1-D arrays returned together.
+type ArrayPair<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
+
+/// A compiled multibody model of a vehicle, built from a scenario.
+#[pyclass(frozen, module = "quadsim._core")]
+struct Model {
+    model: CoreModel,
+}
+
+fn vector(
+    name: &'static str,
+    a: Option<PyReadonlyArray1<'_, f64>>,
+    len: usize,
+) -> PyResult<DVector<f64>> {
+    match a {
+        None => Ok(DVector::zeros(len)),
+        Some(a) => {
+            let s = a.as_slice()?;
+            if s.len() != len {
+                return Err(ModelError::new_err(format!(
+                    "{name} has length {}; the model needs {len}",
+                    s.len()
+                )));
+            }
+            Ok(DVector::from_column_slice(s))
+        }
+    }
+}
+
+#[pymethods]
+impl Model {
+    /// The model of a scenario given as TOML text; the built-in paper scenario if `toml` is None.
+    #[new]
+    #[pyo3(signature = (toml=None))]
+    fn new(toml: Option<&str>) -> PyResult<Self> {
+        let scenario = match toml {
+            Some(t) => scenario_file::parse(t, "<string>").map_err(io_err)?,
+            None => quadsim_core::scenario::Scenario::paper(),
+        };
+        Ok(Self {
+            model: scenario.model().map_err(core_err)?,
+        })
+    }
+
+    /// The model of the scenario file at `path`.
+    #[staticmethod]
+    fn from_file(path: std::path::PathBuf) -> PyResult<Self> {
+        let (scenario, _) = scenario_file::load(Some(&path)).map_err(io_err)?;
+        Ok(Self {
+            model: scenario.model().map_err(core_err)?,
+        })
+    }
+
+    /// Number of configuration coordinates.
+    #[getter]
+    fn nq(&self) -> usize {
+        self.model.nq
+    }
+
+    /// Number of degrees of freedom.
+    #[getter]
+    fn nv(&self) -> usize {
+        self.model.nv
+    }
+
+    /// Total mass (kg).
+    #[getter]
+    fn total_mass(&self) -> f64 {
+        self.model.total_mass()
+    }
+
+    /// Names of the force-element inputs (the motor torques), in order.
+    #[getter]
+    fn inputs(&self) -> Vec<String> {
+        self.model.inputs.clone()
+    }
+
+    /// The joints as (name, type, idx_q, idx_v), in tree order. Types: "free" (q: x y z qw qx
+    /// qy qz; v: wx wy wz vx vy vz in body axes) or "revolute".
+    fn joints(&self) -> Vec<(String, &'static str, usize, usize)> {
+        self.model
+            .bodies
+            .iter()
+            .map(|b| {
+                let kind = match b.joint {
+                    JointType::Free => "free",
+                    JointType::Revolute { .. } => "revolute",
+                };
+                (b.joint_name.clone(), kind, b.idx_q, b.idx_v)
+            })
+            .collect()
+    }
+
+    /// The neutral configuration (identity attitude, zero angles).
+    fn neutral_configuration<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.model
+            .neutral_configuration()
+            .as_slice()
+            .to_vec()
+            .into_pyarray(py)
+    }
+
+    /// Forward dynamics. Returns (qdd, tau_total), where tau_total is `tau` plus the joint
+    /// springs and dampers. `tau` and `inputs` default to zero.
+    #[pyo3(signature = (q, v, tau=None, inputs=None))]
+    fn forward_dynamics<'py>(
+        &self,
+        py: Python<'py>,
+        q: PyReadonlyArray1<'py, f64>,
+        v: PyReadonlyArray1<'py, f64>,
+        tau: Option<PyReadonlyArray1<'py, f64>>,
+        inputs: Option<PyReadonlyArray1<'py, f64>>,
+    ) -> PyResult<ArrayPair<'py>> {
+        let m = &self.model;
+        let (q, v) = (vector("q", Some(q), m.nq)?, vector("v", Some(v), m.nv)?);
+        quadsim_core::sim::check_state(m, &q, &v).map_err(core_err)?;
+        let tau = vector("tau", tau, m.nv)?;
+        let inputs = vector("inputs", inputs, m.inputs.len())?;
+        let mut data = Data::new(m);
+        forward_dynamics(m, &mut data, &q, &v, &tau, inputs.as_slice());
+        Ok((
+            data.qdd.as_slice().to_vec().into_pyarray(py),
+            data.tau.as_slice().to_vec().into_pyarray(py),
+        ))
+    }
+
+    /// The joint-space mass matrix H(q).
+    fn mass_matrix<'py>(
+        &self,
+        py: Python<'py>,
+        q: PyReadonlyArray1<'py, f64>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let m = &self.model;
+        let q = vector("q", Some(q), m.nq)?;
+        let v = DVector::zeros(m.nv);
+        quadsim_core::sim::check_state(m, &q, &v).map_err(core_err)?;
+        let mut data = Data::new(m);
+        forward_kinematics(m, &mut data, &q, &v);
+        crba(m, &mut data);
+        let h = &data.mass_matrix;
+        let rows: Vec<Vec<f64>> = (0..m.nv)
+            .map(|r| (0..m.nv).map(|c| h[(r, c)]).collect())
+            .collect();
+        PyArray2::from_vec2(py, &rows).map_err(|e| ModelError::new_err(e.to_string()))
+    }
+
+    /// The body tree as URDF text.
+    fn urdf(&self) -> String {
+        urdf::to_urdf(&self.model)
+    }
+
+    /// The body tree as quadsim JSON text.
+    fn json(&self) -> String {
+        model_json(&self.model)
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "<quadsim.Model '{}': nq={}, nv={}, {} bodies>",
+            self.model.name,
+            self.model.nq,
+            self.model.nv,
+            self.model.bodies.len()
+        )
+    }
+}
+
+/// The compiled part of the `quadsim` package.
+#[pymodule]
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<Model>()?;
+    m.add("QuadsimError", m.py().get_type::<QuadsimError>())?;
+    m.add("ScenarioError", m.py().get_type::<ScenarioError>())?;
+    m.add("ModelError", m.py().get_type::<ModelError>())?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}

@@ -1,0 +1,8 @@
+"""quadsim: an elastic-bladed quadrotor simulator with a Rust core.
+
+The compiled module ``quadsim._core`` holds the physics; this package re-exports it.
+"""
+
+from quadsim._core import Model, ModelError, QuadsimError, ScenarioError, __version__
+
+__all__ = ["Model", "ModelError", "QuadsimError", "ScenarioError", "__version__"]
