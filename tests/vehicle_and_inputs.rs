@@ -200,6 +200,21 @@ fn unknown_parent_and_cycles_are_rejected() {
     ));
     let e = d.compile().unwrap_err();
     assert!(matches!(e, Error::Cycle { .. }));
+    let mut d = one_body(1.0, [1.0; 3], JointKind::Free);
+    d.bodies.push(body(
+        "float",
+        Some("link"),
+        JointKind::Free,
+        Placement::IDENTITY,
+        1.0,
+        [0.0; 3],
+        [1.0; 3],
+    ));
+    let msg = message(d.compile().unwrap_err());
+    assert!(
+        msg.contains("joint 'float_joint'") && msg.contains("must attach its body to the world"),
+        "{msg}"
+    );
     let msg = message(e);
     assert!(
         msg.contains("a -> b -> a") || msg.contains("b -> a -> b"),

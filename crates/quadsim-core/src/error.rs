@@ -50,6 +50,14 @@ pub enum Error {
         /// Comma-separated list of the bodies that do exist.
         known: String,
     },
+    /// A free joint names a parent body.
+    #[error("joint '{joint}' of body '{body}': a free joint must attach its body to the world (no parent); a free joint transmits no force, so make '{body}' a root")]
+    FreeJointUnderParent {
+        /// Joint name.
+        joint: String,
+        /// Body name.
+        body: String,
+    },
     /// The parent links form a loop, so the bodies are not a tree.
     #[error("bodies form a cycle: {cycle}; the parent links must form a tree rooted at the world")]
     Cycle {

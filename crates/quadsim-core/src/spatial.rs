@@ -371,16 +371,27 @@ impl RigidInertia {
 
     /// The 6×6 spatial inertia matrix about the frame origin, ordered `[ang; lin]`.
     pub fn to_matrix(&self) -> Matrix6<f64> {
-        let c = skew(&self.com);
+        // Written out entry by entry: A = I_c − m [c]×², H = m [c]×, M = m 1. This is on the
+        // ABA's per-body path, where the block copies cost more than the arithmetic.
         let m = self.mass;
-        let mut out = Matrix6::zeros();
-        out.fixed_view_mut::<3, 3>(0, 0)
-            .copy_from(&(self.inertia_com - m * c * c));
-        out.fixed_view_mut::<3, 3>(0, 3).copy_from(&(m * c));
-        out.fixed_view_mut::<3, 3>(3, 0)
-            .copy_from(&(m * c.transpose()));
-        out.fixed_view_mut::<3, 3>(3, 3)
-            .copy_from(&(Matrix3::identity() * m));
+        let (x, y, z) = (self.com.x, self.com.y, self.com.z);
+        let i = &self.inertia_com;
+        let (mx, my, mz) = (m * x, m * y, m * z);
+        let a00 = i[(0, 0)] + my * y + mz * z;
+        let a11 = i[(1, 1)] + mx * x + mz * z;
+        let a22 = i[(2, 2)] + mx * x + my * y;
+        let a01 = i[(0, 1)] - mx * y;
+        let a02 = i[(0, 2)] - mx * z;
+        let a12 = i[(1, 2)] - my * z;
+        #[rustfmt::skip]
+        let out = Matrix6::new(
+            a00, a01, a02, 0.0, -mz,  my,
+            a01, a11, a12,  mz, 0.0, -mx,
+            a02, a12, a22, -my,  mx, 0.0,
+            0.0,  mz, -my,   m, 0.0, 0.0,
+            -mz, 0.0,  mx, 0.0,   m, 0.0,
+             my, -mx, 0.0, 0.0, 0.0,   m,
+        );
         out
     }
 
@@ -391,10 +402,38 @@ impl RigidInertia {
     }
 }
 
+/// `m · v` for a 6×6 matrix, on the raw column-major storage: nalgebra's generic product costs
+/// about twice as much at this size because its loops keep their bounds checks.
+#[inline]
+pub fn mat6_mul_vec6(m: &Matrix6<f64>, v: &Vector6<f64>) -> Vector6<f64> {
+    let a: &[f64; 36] = m.as_slice().try_into().expect("6×6 storage");
+    let mut out = [0.0; 6];
+    for (c, &vc) in v.iter().enumerate() {
+        let col = &a[6 * c..6 * c + 6];
+        for r in 0..6 {
+            out[r] += col[r] * vc;
+        }
+    }
+    Vector6::from(out)
+}
+
+/// `acc += m − d u uᵀ` for 6×6 matrices (ABA's articulated-inertia update), on raw storage.
+#[inline]
+pub fn add_rank1_downdate(acc: &mut Matrix6<f64>, m: &Matrix6<f64>, d: f64, u: &Vector6<f64>) {
+    let a: &[f64; 36] = m.as_slice().try_into().expect("6×6 storage");
+    let out: &mut [f64; 36] = acc.as_mut_slice().try_into().expect("6×6 storage");
+    for c in 0..6 {
+        let duc = d * u[c];
+        for r in 0..6 {
+            out[6 * c + r] += a[6 * c + r] - u[r] * duc;
+        }
+    }
+}
+
 /// Applies a 6×6 inertia-like matrix (motion → force) to a motion.
 #[inline]
 pub fn mat_mul_motion(m: &Matrix6<f64>, v: &Motion) -> Force {
-    Force::from_vector(&(m * v.to_vector()))
+    Force::from_vector(&mat6_mul_vec6(m, &v.to_vector()))
 }
 
 /// Transforms an articulated inertia (motion → force, child coordinates) to parent coordinates:
@@ -486,6 +525,19 @@ mod tests {
         let blocked = transform_inertia_to_parent(&x, &body.to_matrix());
         let direct = body.transformed(&x).to_matrix();
         assert!((blocked - direct).norm() < 1e-14);
+    }
+
+    #[test]
+    fn spatial_inertia_matrix_matches_its_momentum_map() {
+        let body = RigidInertia {
+            mass: 0.3,
+            com: Vector3::new(0.05, 0.01, -0.02),
+            inertia_com: Matrix3::new(2e-3, 1e-4, 3e-5, 1e-4, 3e-3, -2e-4, 3e-5, -2e-4, 1e-3),
+        };
+        let v = Motion::new(Vector3::new(0.3, -1.2, 0.7), Vector3::new(0.4, 0.1, -2.0));
+        let a = mat_mul_motion(&body.to_matrix(), &v).to_vector();
+        let b = body.mul_motion(&v).to_vector();
+        assert!((a - b).norm() < 1e-15 * b.norm());
     }
 
     #[test]

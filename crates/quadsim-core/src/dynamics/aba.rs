@@ -1,83 +1,103 @@
 //! The articulated-body algorithm (Featherstone 2008, Table 7.1), O(n) forward dynamics.
+//!
+//! **Coordinates.** The textbook algorithm works in each body's own axes and must carry every
+//! articulated inertia to its parent's axes, a 6×6 congruence per body that costs more than the
+//! rest of the algorithm. Here all spatial quantities of a subtree are expressed instead in the
+//! axes of its **root body** (the structure, for a vehicle): articulated inertias then
+//! accumulate by plain addition, and only the rigid inertias (10 numbers each) are transformed,
+//! once per body. Pinocchio makes the same move with world axes (Carpentier et al., "The
+//! Pinocchio C++ library", SII 2019); root axes keep its speed without its loss of precision far
+//! from the world origin (a vehicle 50 m out would carry m·(50 m)² terms beside blade inertias
+//! of 1e-7 kg m²). Spatial algebra is the same in any fixed set of axes, so the equations are
+//! unchanged; the bias acceleration is `cᵢ = vᵢ ×ₘ Sᵢ q̇ᵢ` in the common axes (Featherstone
+//! eq. 7.31 with Ṡᵢ = vᵢ ×ₘ Sᵢ).
+//!
+//! RNEA and CRBA stay in body axes, so the ABA-versus-CRBA test compares two different
+//! algorithms in two different coordinate systems.
 
-use nalgebra::{Matrix6, Vector6};
+use nalgebra::{Vector3, Vector6};
 
 use super::{remove_gravity, world_acceleration, write6};
 use crate::data::Data;
 use crate::model::{JointType, Model};
-use crate::spatial::{mat_mul_motion, transform_inertia_to_parent, Force, Motion};
+use crate::spatial::{add_rank1_downdate, mat6_mul_vec6, Force, Motion};
 
 /// Forward dynamics: fills [`Data::qdd`] and [`Data::acc`] from the state set by
 /// [`super::forward_kinematics`], the generalised forces [`Data::tau`] and the external wrenches
 /// [`Data::f_ext`].
 ///
-/// Solves `H(q) q̈ = τ + Jᵀ f_ext − C(q, q̇)` without forming H. Free joints take the 6×6
-/// articulated inertia's Cholesky factorisation (it is always positive definite for positive
-/// masses); revolute joints take the scalar `D = sᵀ Iᴬ s`. The function performs no heap
-/// allocation.
+/// Solves `H(q) q̈ = τ + Jᵀ f_ext − C(q, q̇)` without forming H. A free (root) joint takes the
+/// 6×6 articulated inertia's Cholesky factorisation (positive definite for positive masses);
+/// revolute joints take the scalar `D = sᵀ Iᴬ s`. No heap allocation.
 pub fn aba(model: &Model, data: &mut Data) {
-    // Pass 1b: rigid-body inertias and bias forces pᵢ = vᵢ ×* Iᵢvᵢ − f_extᵢ.
+    // Pass 1: root-axes poses, velocities, bias accelerations, rigid inertias and bias forces.
     for (i, b) in model.bodies.iter().enumerate() {
-        let v = data.vel[i];
-        data.ia[i] = b.spatial_inertia;
-        data.pa[i] = v.cross_force(&b.inertia.mul_motion(&v)) - data.f_ext[i];
+        let x = match b.parent {
+            Some(p) => data.root_from_body[p].compose(&data.parent_from_body[i]),
+            None => crate::spatial::Pose::IDENTITY,
+        };
+        data.root_from_body[i] = x;
+        let v = x.act_motion(&data.vel[i]);
+        data.vel_root[i] = v;
+        data.bias_root[i] = x.act_motion(&data.bias[i]);
+        if let JointType::Revolute { axis } = b.joint {
+            data.s_root[i] = x.act_motion(&Motion::new(axis.into_inner(), Vector3::zeros()));
+        }
+        let inertia = b.inertia.transformed(&x);
+        data.ia[i] = inertia.to_matrix();
+        data.pa[i] = v.cross_force(&inertia.mul_motion(&v)) - x.act_force(&data.f_ext[i]);
     }
-    // Pass 2: articulated inertias, leaves to root.
+    // Pass 2: articulated inertias, leaves to root; all in the same axes, so they just add.
     for (i, b) in model.bodies.iter().enumerate().rev() {
         let ia = data.ia[i];
         let pa = data.pa[i];
-        let (ia_child, pa_child) = match b.joint {
-            JointType::Revolute { axis } => {
-                let s = axis.into_inner();
-                let u = ia.fixed_view::<6, 3>(0, 0) * s;
-                let d_inv = 1.0 / s.dot(&u.fixed_rows::<3>(0));
-                let u_scalar = data.tau[b.idx_v] - s.dot(&pa.ang);
+        match b.joint {
+            JointType::Revolute { .. } => {
+                let s = data.s_root[i].to_vector();
+                let u = mat6_mul_vec6(&ia, &s);
+                let d_inv = 1.0 / s.dot(&u);
+                let u_scalar = data.tau[b.idx_v] - s.dot(&pa.to_vector());
                 data.u_col[i] = u;
                 data.d_inv[i] = d_inv;
                 data.u_scalar[i] = u_scalar;
-                if b.parent.is_none() {
-                    continue;
+                if let Some(p) = b.parent {
+                    // Iᵃ = Iᴬ − U Uᵀ/D and pᵃ = pᴬ + Iᵃ c + U u/D, added to the parent without
+                    // forming Iᵃ: a rank-1 update in place, and Iᵃ c = Iᴬ c − U (Uᵀc)/D.
+                    let c = data.bias_root[i].to_vector();
+                    let pa_a = pa.to_vector()
+                        + mat6_mul_vec6(&ia, &c)
+                        + u * ((u_scalar - u.dot(&c)) * d_inv);
+                    add_rank1_downdate(&mut data.ia[p], &ia, d_inv, &u);
+                    data.pa[p] += Force::from_vector(&pa_a);
                 }
-                let ia_a = ia - u * u.transpose() * d_inv;
-                let pa_a = pa
-                    + mat_mul_motion(&ia_a, &data.bias[i])
-                    + Force::from_vector(&(u * (u_scalar * d_inv)));
-                (ia_a, pa_a)
             }
             JointType::Free => {
                 let tau6 = Vector6::from_column_slice(&data.tau.as_slice()[b.idx_v..b.idx_v + 6]);
-                let rhs = tau6 - pa.to_vector();
                 let chol = ia.cholesky().expect(
                     "articulated inertia of a body with positive mass is positive definite",
                 );
-                data.free_acc[i] = chol.solve(&rhs);
-                if b.parent.is_none() {
-                    continue;
-                }
-                (Matrix6::zeros(), Force::from_vector(&tau6))
+                data.free_acc[i] = chol.solve(&(tau6 - pa.to_vector()));
+                debug_assert!(
+                    b.parent.is_none(),
+                    "free joints are roots (checked on compile)"
+                );
             }
-        };
-        let p = b.parent.expect("handled above");
-        let x = &data.parent_from_body[i];
-        data.ia[p] += transform_inertia_to_parent(x, &ia_child);
-        data.pa[p] += x.act_force(&pa_child);
+        }
     }
     // Pass 3: accelerations, root to leaves.
     let a0 = world_acceleration(model);
     for (i, b) in model.bodies.iter().enumerate() {
-        let x = &data.parent_from_body[i];
-        let a_parent = match b.parent {
-            Some(p) => data.acc[p],
-            None => a0,
+        let a_prime = match b.parent {
+            Some(p) => data.acc_root[p] + data.bias_root[i],
+            // A root's axes are its own; the world's fictitious acceleration in them.
+            None => data.world_from_body[i].inv_act_motion(&a0),
         };
-        let a_prime: Motion = x.inv_act_motion(&a_parent) + data.bias[i];
-        match b.joint {
-            JointType::Revolute { axis } => {
-                let u = &data.u_col[i];
-                let qdd = (data.u_scalar[i] - u.dot(&a_prime.to_vector())) * data.d_inv[i];
+        let a = match b.joint {
+            JointType::Revolute { .. } => {
+                let qdd =
+                    (data.u_scalar[i] - data.u_col[i].dot(&a_prime.to_vector())) * data.d_inv[i];
                 data.qdd[b.idx_v] = qdd;
-                data.acc[i] =
-                    a_prime + Motion::new(axis.into_inner() * qdd, nalgebra::Vector3::zeros());
+                a_prime + data.s_root[i] * qdd
             }
             JointType::Free => {
                 let a = data.free_acc[i];
@@ -85,9 +105,11 @@ pub fn aba(model: &Model, data: &mut Data) {
                     &mut data.qdd.as_mut_slice()[b.idx_v..],
                     &(a - a_prime.to_vector()),
                 );
-                data.acc[i] = Motion::from_vector(&a);
+                Motion::from_vector(&a)
             }
-        }
+        };
+        data.acc_root[i] = a;
+        data.acc[i] = data.root_from_body[i].inv_act_motion(&a);
     }
     remove_gravity(model, data);
 }

@@ -63,7 +63,15 @@ pub(super) fn compile(desc: ModelDescription) -> Result<Model> {
                 });
                 continue;
             }
-            JointKind::Free => (JointType::Free, None),
+            JointKind::Free => {
+                if b.parent.is_some() {
+                    return Err(Error::FreeJointUnderParent {
+                        joint: b.joint_name.clone(),
+                        body: b.name.clone(),
+                    });
+                }
+                (JointType::Free, None)
+            }
             JointKind::Revolute { axis, spring } => {
                 let axis = Unit::new_normalize(Vector3::from(*axis));
                 if let Some(s) = spring {
@@ -79,6 +87,7 @@ pub(super) fn compile(desc: ModelDescription) -> Result<Model> {
         bodies.push(Body {
             name: b.name.clone(),
             parent: carrier,
+            root: carrier.map_or(idx, |c| bodies[c].root),
             joint_name: b.joint_name.clone(),
             joint: joint.0,
             parent_from_joint: placement,

@@ -27,7 +27,9 @@ use crate::spatial::{Pose, RigidInertia};
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum JointType {
     /// 6 DOF: `q = [x, y, z, qw, qx, qy, qz]` (position in the joint frame, attitude
-    /// quaternion), `v = [ω; v]` in body axes (Featherstone ordering).
+    /// quaternion), `v = [ω; v]` in body axes (Featherstone ordering). Only between the world
+    /// and a root body: a free joint transmits no force, so one under a parent body would be
+    /// the same dynamics in less convenient coordinates.
     Free,
     /// 1 DOF about a unit axis in body (= joint) coordinates.
     Revolute {
@@ -61,6 +63,8 @@ pub struct Body {
     pub name: String,
     /// Index of the parent movable body; `None` for a child of the world.
     pub parent: Option<usize>,
+    /// Index of the root of this body's subtree (the body attached to the world).
+    pub root: usize,
     /// Name of the joint to the parent.
     pub joint_name: String,
     /// Joint type.
