@@ -9,7 +9,7 @@ use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use nalgebra::DVector;
 use quadsim_core::dynamics::{crba, forward_dynamics, forward_kinematics};
 use quadsim_core::integrate::{Integrator, IntegratorConfig};
-use quadsim_core::sim::PassiveSystem;
+use quadsim_core::sim::System;
 use quadsim_core::vehicle::VehicleParams;
 use quadsim_core::Data;
 use quadsim_suite::random_state;
@@ -51,7 +51,7 @@ fn bench_crba_and_step(c: &mut Criterion) {
             black_box(data.mass_matrix[(0, 0)])
         })
     });
-    let mut system = PassiveSystem::new(&model, tau, inputs).unwrap();
+    let mut system = System::passive(&model, tau, inputs).unwrap();
     let dt = 1e-4;
     let mut stepper = Integrator::new(&model, IntegratorConfig::Rk4 { dt });
     let (mut qs, mut vs): (DVector<f64>, DVector<f64>) = (q.clone(), v.clone());

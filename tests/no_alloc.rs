@@ -1,5 +1,6 @@
 //! The step loop does not touch the heap: a counting global allocator sees no allocation while
-//! RK4 and DOPRI5 advance the elastic quadrotor (forces, springs, ABA, manifold updates).
+//! RK4 and DOPRI5 advance the elastic quadrotor (forces, springs, blade-element aerodynamics,
+//! ABA, manifold updates).
 
 // A global allocator is unsafe by nature; this test file is the only place the workspace
 // allows it.
@@ -8,8 +9,9 @@
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
+use quadsim_core::aero::{AeroParams, Aerodynamics};
 use quadsim_core::integrate::{Integrator, IntegratorConfig};
-use quadsim_core::sim::PassiveSystem;
+use quadsim_core::sim;
 use quadsim_core::vehicle::VehicleParams;
 use quadsim_suite::random_state;
 
@@ -32,9 +34,11 @@ static GLOBAL: Counting = Counting;
 
 #[test]
 fn integrating_the_elastic_quadrotor_allocates_nothing() {
-    let model = VehicleParams::paper().build().unwrap().compile().unwrap();
+    let vehicle = VehicleParams::paper();
+    let model = vehicle.build().unwrap().compile().unwrap();
+    let aero = Aerodynamics::new(&model, &vehicle, &AeroParams::default()).unwrap();
     let (mut q, mut v, tau, inputs) = random_state(&model, 5, 2.0);
-    let mut system = PassiveSystem::new(&model, tau, inputs).unwrap();
+    let mut system = sim::System::with_aero(&model, &aero, tau, inputs).unwrap();
     for config in [
         IntegratorConfig::Rk4 { dt: 1e-4 },
         IntegratorConfig::Dopri5 {

@@ -9,6 +9,7 @@
 //!
 //! The core has no command line, no Python and no file formats; those live in the other crates.
 
+pub mod aero;
 pub mod data;
 pub mod dynamics;
 pub mod energy;
@@ -20,6 +21,7 @@ pub mod model;
 pub mod scenario;
 pub mod sim;
 pub mod spatial;
+pub mod trim;
 pub mod vehicle;
 
 pub use data::Data;

@@ -1,10 +1,12 @@
 //! A scenario: what one run simulates. Plain serde data, read from TOML by the command line and
 //! from dicts by Python; every section is optional and defaults to the paper's setup.
 //!
-//! Only the `[vehicle]` section exists so far (see [`crate::vehicle::VehicleParams`] for its keys).
+//! Sections so far: `[vehicle]` ([`crate::vehicle::VehicleParams`]) and `[aero]`
+//! ([`crate::aero::AeroParams`]).
 
 use serde::{Deserialize, Serialize};
 
+use crate::aero::{AeroParams, Aerodynamics};
 use crate::error::Result;
 use crate::model::Model;
 use crate::vehicle::VehicleParams;
@@ -15,6 +17,8 @@ use crate::vehicle::VehicleParams;
 pub struct Scenario {
     /// The vehicle.
     pub vehicle: VehicleParams,
+    /// The aerodynamics.
+    pub aero: AeroParams,
 }
 
 impl Scenario {
@@ -23,8 +27,19 @@ impl Scenario {
         Self::default()
     }
 
+    /// Checks every section, naming keys as `section.key`.
+    pub fn validate(&self) -> Result<()> {
+        self.vehicle.validate("vehicle")?;
+        self.aero.validate("aero", &self.vehicle)
+    }
+
     /// Validates the scenario and compiles its vehicle.
     pub fn model(&self) -> Result<Model> {
         self.vehicle.build()?.compile()
+    }
+
+    /// The compiled aerodynamics of the scenario's vehicle `model`.
+    pub fn aerodynamics(&self, model: &Model) -> Result<Aerodynamics> {
+        Aerodynamics::new(model, &self.vehicle, &self.aero)
     }
 }

@@ -5,25 +5,54 @@
 
 use nalgebra::DVector;
 
+use crate::aero::{AeroOutput, Aerodynamics};
 use crate::data::Data;
-use crate::dynamics::forward_dynamics;
+use crate::dynamics::{aba, forward_kinematics};
 use crate::error::{Error, Result};
+use crate::forces::apply_force_elements;
 use crate::integrate::{Dynamics, IntegrationError, Integrator, IntegratorConfig};
 use crate::model::{JointType, Model};
 
-/// A tree driven by constant generalised forces and constant force-element inputs.
-pub struct PassiveSystem<'a> {
+/// A vehicle's equations of motion for the integrators: the tree, its force elements and
+/// springs, optionally the aerodynamics, under generalised forces `tau` and force-element
+/// `inputs` that the caller holds (constant for a passive run; a controller's zero-order hold
+/// otherwise).
+pub struct System<'a> {
     model: &'a Model,
-    /// Scratch, holding the kinematics of the last evaluated stage.
+    aero: Option<&'a Aerodynamics>,
+    /// Scratch, holding the kinematics and loads of the last evaluated stage.
     pub data: Data,
-    tau: DVector<f64>,
-    inputs: Vec<f64>,
+    /// Aerodynamic results of the last evaluated stage.
+    pub aero_out: AeroOutput,
+    /// Generalised forces (length nv).
+    pub tau: DVector<f64>,
+    /// Force-element inputs (length of [`Model::inputs`]).
+    pub inputs: Vec<f64>,
 }
 
-impl<'a> PassiveSystem<'a> {
-    /// A passive system with joint torques `tau` (length nv) and inputs (length of
-    /// [`Model::inputs`]).
-    pub fn new(model: &'a Model, tau: DVector<f64>, inputs: Vec<f64>) -> Result<Self> {
+impl<'a> System<'a> {
+    /// The bare tree with joint torques `tau` (length nv) and inputs (length of
+    /// [`Model::inputs`]); no aerodynamics.
+    pub fn passive(model: &'a Model, tau: DVector<f64>, inputs: Vec<f64>) -> Result<Self> {
+        Self::new(model, None, tau, inputs)
+    }
+
+    /// The tree with aerodynamic loads.
+    pub fn with_aero(
+        model: &'a Model,
+        aero: &'a Aerodynamics,
+        tau: DVector<f64>,
+        inputs: Vec<f64>,
+    ) -> Result<Self> {
+        Self::new(model, Some(aero), tau, inputs)
+    }
+
+    fn new(
+        model: &'a Model,
+        aero: Option<&'a Aerodynamics>,
+        tau: DVector<f64>,
+        inputs: Vec<f64>,
+    ) -> Result<Self> {
         check_len("tau", tau.len(), model.nv)?;
         check_len("inputs", inputs.len(), model.inputs.len())?;
         for (i, x) in tau.iter().chain(inputs.iter()).enumerate() {
@@ -37,14 +66,27 @@ impl<'a> PassiveSystem<'a> {
         }
         Ok(Self {
             model,
+            aero,
             data: Data::new(model),
+            aero_out: aero.map(|a| a.output()).unwrap_or_default(),
             tau,
             inputs,
         })
     }
+
+    /// Evaluates the accelerations at `(q, v)` into [`Data::qdd`] (and every body's kinematics
+    /// and loads into `data`, `aero_out`).
+    pub fn evaluate(&mut self, q: &DVector<f64>, v: &DVector<f64>) {
+        forward_kinematics(self.model, &mut self.data, q, v);
+        apply_force_elements(self.model, &mut self.data, q, v, &self.tau, &self.inputs);
+        if let Some(aero) = self.aero {
+            aero.apply(&mut self.data, v, &mut self.aero_out);
+        }
+        aba(self.model, &mut self.data);
+    }
 }
 
-impl Dynamics for PassiveSystem<'_> {
+impl Dynamics for System<'_> {
     fn acceleration(
         &mut self,
         _t: f64,
@@ -52,7 +94,7 @@ impl Dynamics for PassiveSystem<'_> {
         v: &DVector<f64>,
         qdd: &mut DVector<f64>,
     ) {
-        forward_dynamics(self.model, &mut self.data, q, v, &self.tau, &self.inputs);
+        self.evaluate(q, v);
         qdd.copy_from(&self.data.qdd);
     }
 }
@@ -177,7 +219,7 @@ impl PassiveRun {
         check_state(model, &self.q0, &self.v0)?;
         crate::error::check_min("duration", self.duration, 0.0, false)?;
         crate::error::check_min("sample_dt", self.sample_dt, 0.0, true)?;
-        let mut system = PassiveSystem::new(model, self.tau, self.inputs)?;
+        let mut system = System::passive(model, self.tau, self.inputs)?;
         let mut stepper = Integrator::new(model, self.integrator);
         let (mut q, mut v) = (self.q0, self.v0);
         let mut out = Trajectory::default();

@@ -18,7 +18,8 @@
 //! Each flap hinge turns about its segment's y axis, in the rotor plane and perpendicular to the
 //! span (the classical flap hinge), not about the chord line pitched by α_s: the difference in the
 //! hinge moment arm is cos α_s = 0.986 at the paper's 9.5°, and an in-plane hinge keeps the flap
-//! angle meaning what rotorcraft texts (Johnson, *Helicopter Theory*, ch. 5) mean by it.
+//! angle meaning what rotorcraft texts (Johnson, *Helicopter Theory*, ch. 5) mean by it. The joint
+//! axis is −y, so a positive flap angle β lifts the tip (β > 0 up, Johnson's sign).
 //!
 //! Mass properties (PHYSICS.md §2): a blade segment is a uniform box of its length × chord ×
 //! thickness, pitched by α_s about the span (nose up for the rotor's spin sense), of the
@@ -455,7 +456,7 @@ impl VehicleParams {
                 (
                     format!("{name}_flap{}", k + 1),
                     JointKind::Revolute {
-                        axis: [0.0, 1.0, 0.0],
+                        axis: [0.0, -1.0, 0.0],
                         spring: Some(spring),
                     },
                     Placement::translation([prev_len, 0.0, 0.0]),

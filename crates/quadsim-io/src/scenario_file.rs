@@ -15,13 +15,10 @@ pub fn parse(text: &str, origin: &str) -> Result<Scenario, IoError> {
         origin: origin.to_string(),
         message: e.to_string().trim_end().to_string(),
     })?;
-    scenario
-        .vehicle
-        .validate("vehicle")
-        .map_err(|error| IoError::Invalid {
-            origin: origin.to_string(),
-            error: Box::new(error),
-        })?;
+    scenario.validate().map_err(|error| IoError::Invalid {
+        origin: origin.to_string(),
+        error: Box::new(error),
+    })?;
     Ok(scenario)
 }
 

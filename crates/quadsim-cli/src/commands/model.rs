@@ -5,6 +5,9 @@ use std::path::Path;
 
 use anyhow::{Context, Result};
 use nalgebra::DVector;
+use quadsim_core::aero::{
+    hover_drag_moment, hover_speed, pressure_centre_radius, representative_radius,
+};
 use quadsim_core::dynamics::forward_kinematics;
 use quadsim_core::model::{JointKind, Model};
 use quadsim_core::spatial::RigidInertia;
@@ -75,6 +78,15 @@ pub fn info(scenario: Option<&Path>) -> Result<()> {
         p.hinge_damper(),
         if p.hinge_damping.is_some() { " (override)" } else { " (eq. 6)" },
         p.continuous_flap_frequency()
+    );
+    let a = &scenario.aero;
+    out += &format!(
+        "hover (simple model, PHYSICS.md §2): Omega0 = {:.3} rad/s, CDM_0 = {:.6} N m, k = {:.5}, r_rep0 = {:.5} m, r_cp0 = {:.5} m\n",
+        hover_speed(a, p),
+        hover_drag_moment(a, p),
+        a.induced_drag_factor(p),
+        representative_radius(p.blade_root_radius, p.blade_root_radius + p.blade_length),
+        pressure_centre_radius(p.blade_root_radius, p.blade_root_radius + p.blade_length)
     );
     print!("{out}");
     Ok(())
