@@ -36,8 +36,10 @@
 //!   [`pressure_centre_radius`], since the quadrature integrates r² and r³ exactly.
 //! - `complete`, (10)-(12): the full kinematic velocity and α_i, lift normal to the relative air;
 //!   pressure centre and representative point move.
-//! - `elastic_complete`, (13)-(14): the complete model on an elastic blade, per segment; it is the
-//!   same code, and the scenario checks the blades are elastic.
+//! - `elastic_complete`, (13)-(14): the complete model on an elastic blade, per segment. It is the
+//!   same code as `complete` (which on elastic blades already works per segment); naming it makes
+//!   the scenario check that the blades are elastic. The default is `complete`, so a scenario with
+//!   rigid blades needs no aero section.
 //!
 //! **Structure drag**: `TD = −c_TD (v − wind)` at the structure's origin (Section III).
 //!
@@ -122,7 +124,7 @@ pub struct AeroParams {
 impl Default for AeroParams {
     fn default() -> Self {
         Self {
-            model: AeroModelKind::ElasticComplete,
+            model: AeroModelKind::Complete,
             air_density: 1.225,
             lift_coefficient_zero: 0.0,
             lift_slope: 5.7,
