@@ -10,6 +10,7 @@
 //! The core has no command line, no Python and no file formats; those live in the other crates.
 
 pub mod aero;
+pub mod blade;
 pub mod data;
 pub mod dynamics;
 pub mod energy;

@@ -52,6 +52,22 @@ pub enum BladeStructure {
     },
 }
 
+/// How the flap hinge spring is chosen when no explicit `hinge_stiffness` is given.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FlapSpringRule {
+    /// The paper's eq. (5).
+    #[default]
+    Eq5,
+    /// Match the continuous cantilever's static tip deflection under a tip load:
+    /// `k = 3EI Σ_k (L − x_k)² / L³` over the hinge positions x_k (closed form).
+    TipDeflection,
+    /// Match the continuous cantilever's first natural frequency (non-rotating): eq. (5) scaled
+    /// by (ω₁,continuous / ω₁,discrete)², computed on the blade's own multibody model. With the
+    /// eq. (6) damper this also makes the first mode's damping ratio equal the material's ξ.
+    FirstFrequency,
+}
+
 /// Rotor sense of rotation of rotor 1, seen from above; the others alternate.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -99,7 +115,9 @@ pub struct VehicleParams {
     /// `name`, `youngs_modulus`, `density`, `damping_ratio`.
     #[serde(with = "crate::materials::by_name_or_value")]
     pub material: Material,
-    /// Overrides eq. (5)'s hinge spring (N m/rad).
+    /// Rule for the hinge spring (default: eq. (5)).
+    pub flap_spring_rule: FlapSpringRule,
+    /// Overrides the rule's hinge spring (N m/rad).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub hinge_stiffness: Option<f64>,
     /// Overrides eq. (6)'s hinge damper (N m s/rad).
@@ -149,6 +167,7 @@ impl VehicleParams {
                 segments: vec![0.2, 0.4, 0.4],
             },
             material: abs,
+            flap_spring_rule: FlapSpringRule::Eq5,
             hinge_stiffness: None,
             hinge_damping: Some(PAPER_FLAP_DAMPER),
             gravity: 9.81,
@@ -273,16 +292,49 @@ impl VehicleParams {
         }
     }
 
-    /// The flap hinge spring b_n (N m/rad): the override, or eq. (5).
+    /// Eq. (5)'s hinge spring for this blade (N m/rad).
+    pub fn eq5_spring(&self) -> f64 {
+        flap_spring(
+            self.material.youngs_modulus,
+            self.section_second_moment(),
+            self.blade_length,
+            self.root_fraction(),
+        )
+    }
+
+    /// The flap hinge spring b_n (N m/rad): the override, or the rule.
     pub fn hinge_spring(&self) -> f64 {
-        self.hinge_stiffness.unwrap_or_else(|| {
-            flap_spring(
-                self.material.youngs_modulus,
-                self.section_second_moment(),
-                self.blade_length,
-                self.root_fraction(),
-            )
-        })
+        if let Some(k) = self.hinge_stiffness {
+            return k;
+        }
+        let ei = self.material.youngs_modulus * self.section_second_moment();
+        match self.flap_spring_rule {
+            FlapSpringRule::Eq5 => self.eq5_spring(),
+            FlapSpringRule::TipDeflection => {
+                let l = self.blade_length;
+                let mut x = 0.0;
+                let mut sum = 0.0;
+                for (k, f) in self.segment_fractions().iter().enumerate() {
+                    if k > 0 {
+                        sum += (l - x) * (l - x);
+                    }
+                    x += f * l;
+                }
+                3.0 * ei * sum / l.powi(3)
+            }
+            FlapSpringRule::FirstFrequency => {
+                let eq5 = Self {
+                    flap_spring_rule: FlapSpringRule::Eq5,
+                    ..self.clone()
+                };
+                let discrete = crate::blade::flap_modes(&eq5, 0.0)
+                    .expect("a validated blade has a flap model")
+                    .first()
+                    .map(|m| m.frequency)
+                    .unwrap_or(f64::NAN);
+                self.eq5_spring() * (self.continuous_flap_frequency() / discrete).powi(2)
+            }
+        }
     }
 
     /// First flap frequency of the continuous (Euler-Bernoulli) blade, ω₁ (rad/s).
@@ -425,6 +477,36 @@ impl VehicleParams {
             gravity: [0.0, 0.0, -self.gravity],
             bodies,
             forces,
+        })
+    }
+
+    /// One blade on a hub that spins about world z, alone, in vacuum and without gravity: the
+    /// model [`crate::blade`] analyses with the hub's motion prescribed.
+    pub fn blade_chain(&self) -> Result<ModelDescription> {
+        self.validate("vehicle")?;
+        let (hub_mass, hub_spin) = self.hub_mass_properties();
+        let mut bodies = vec![BodyDescription {
+            name: "rotor1".into(),
+            parent: None,
+            joint_name: "rotor1_spin".into(),
+            joint: JointKind::Revolute {
+                axis: [0.0, 0.0, 1.0],
+                spring: None,
+            },
+            placement: Placement::IDENTITY,
+            inertia: InertiaDescription {
+                mass: hub_mass,
+                com: [0.0; 3],
+                inertia: diag([0.5 * hub_spin, 0.5 * hub_spin, hub_spin]),
+            },
+            shape: None,
+        }];
+        self.push_blade(&mut bodies, "rotor1", 0, 0);
+        Ok(ModelDescription {
+            name: "blade on a spinning hub".into(),
+            gravity: [0.0; 3],
+            bodies,
+            forces: vec![],
         })
     }
 
