@@ -182,9 +182,10 @@ pub fn integrate_configuration(
     }
 }
 
-/// The derivative of the tangent coordinates `Θ` at `q = q₀ ⊕ Θ` for velocity `v`: identity for
+/// The derivative of the tangent coordinates `Θ` at `q = q₀ ⊕ Θ` for velocity `v` (into `out`,
+/// length nv): identity for
 /// angles, `R v_lin` for free-joint positions, `dexp⁻¹(Θ) ω` for attitudes.
-fn tangent_rate(
+pub fn tangent_rate(
     model: &Model,
     q: &DVector<f64>,
     theta: &DVector<f64>,

@@ -17,6 +17,7 @@ pub mod energy;
 pub mod error;
 pub mod forces;
 pub mod integrate;
+pub mod linearize;
 pub mod materials;
 pub mod model;
 pub mod scenario;
