@@ -43,6 +43,32 @@ enum ModelAction {
         /// Scenario file (TOML); the built-in paper scenario if omitted.
         scenario: Option<PathBuf>,
     },
+    /// Linearise about hover (or rest): A, B, C, D with named signals, as FILE.json and FILE.mat.
+    Linearize {
+        /// Output path without extension (a .json or .mat extension is replaced).
+        #[arg(long, short, default_value = "linear")]
+        out: PathBuf,
+        /// Operating point.
+        #[arg(long, value_enum, default_value_t = Point::Hover)]
+        at: Point,
+        /// Scenario file (TOML); the built-in paper scenario if omitted.
+        scenario: Option<PathBuf>,
+    },
+    /// Natural frequencies and damping ratios, labelled, at rest and at hover; and the blade
+    /// against the Euler-Bernoulli cantilever.
+    Modes {
+        /// Scenario file (TOML); the built-in paper scenario if omitted.
+        scenario: Option<PathBuf>,
+    },
+}
+
+/// Operating points for linearisation.
+#[derive(Clone, Copy, ValueEnum)]
+pub enum Point {
+    /// Hover trim with the scenario's aerodynamics.
+    Hover,
+    /// At rest, not rotating, in vacuum, without gravity.
+    Rest,
 }
 
 /// Export formats.
@@ -73,6 +99,10 @@ fn run(cli: Cli) -> Result<()> {
                 out,
                 scenario,
             } => commands::model::export(scenario.as_deref(), format, out.as_deref()),
+            ModelAction::Linearize { out, at, scenario } => {
+                commands::model::linearize(scenario.as_deref(), at, &out)
+            }
+            ModelAction::Modes { scenario } => commands::model::modes(scenario.as_deref()),
         },
     }
 }

@@ -112,3 +112,44 @@ fn bad_scenarios_are_rejected_with_file_key_and_line() {
     assert!(!ok && err.contains("/nonexistent/scenario.toml"), "{err}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn linearize_writes_json_and_mat_and_modes_prints_the_blade_comparison() {
+    let dir = std::env::temp_dir().join(format!("quadsim-lin-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("hover.mat");
+    let (ok, text, err) = quadsim(&["model", "linearize", "--out", &out.display().to_string()]);
+    assert!(ok, "{err}");
+    assert!(text.contains("52 states, 4 inputs"), "{text}");
+    let mat = std::fs::read(dir.join("hover.mat")).unwrap();
+    assert!(mat.starts_with(b"MATLAB 5.0 MAT-file") && &mat[126..128] == b"IM");
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("hover.json")).unwrap()).unwrap();
+    assert_eq!(json["A"].as_array().unwrap().len(), 52);
+    let (ok, text, err) = quadsim(&["model", "modes"]);
+    assert!(ok, "{err}");
+    assert!(
+        text.contains("tip-load deflection 1.6667") && text.contains("K = 2.68"),
+        "{text}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn bad_aero_values_name_their_key() {
+    let dir = std::env::temp_dir().join(format!("quadsim-aero-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    for (text, key) in [
+        ("[aero]\nair_density = -1.2\n", "aero.air_density = -1.2"),
+        ("[aero]\nstall_angle = 0.0\n", "aero.stall_angle = 0"),
+        ("[aero]\ngauss_points = 0\n", "aero.gauss_points = 0"),
+        ("[vehicle]\nblade_structure = { type = \"rigid\" }\n[aero]\nmodel = \"elastic_complete\"\n", "aero.model"),
+        ("[aero]\nmodel = \"vortex\"\n", "unknown variant `vortex`"),
+    ] {
+        let f = dir.join("a.toml");
+        std::fs::write(&f, text).unwrap();
+        let (ok, _, err) = quadsim(&["model", "info", &f.display().to_string()]);
+        assert!(!ok && err.contains(key), "expected '{key}' in {err}");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -324,19 +324,24 @@ pub fn modes(lin: &LinearModel) -> Vec<Mode> {
                 x = y / Complex::new(norm, 0.0);
             }
         }
-        let pos = x.rows(0, nv);
-        let (mut best, mut best_mag) = (0, -1.0);
-        let part = if pos.norm() > 1e-9 {
-            pos
-        } else {
-            x.rows(nv, nv)
+        // Label by the configuration coordinate that moves most, rotor angles and rates last:
+        // a rotor's angle is cyclic and integrates any speed change, so it would dominate every
+        // slow mode without saying what physically moves.
+        let is_rotor = |i: usize| lin.state_names[i].starts_with("rotor");
+        let magnitude = |i: usize| x[i].norm().max(x[nv + i].norm() / lambda.norm().max(1e-12));
+        let pick = |allow_rotor: bool| {
+            (0..nv)
+                .filter(|&i| allow_rotor || !is_rotor(i))
+                .map(|i| (i, magnitude(i)))
+                .fold((0, -1.0), |a, b| if b.1 > a.1 { b } else { a })
         };
-        for (i, c) in part.iter().enumerate() {
-            if c.norm() > best_mag {
-                best_mag = c.norm();
-                best = i;
-            }
-        }
+        let (all_best, all_mag) = pick(true);
+        let (other_best, other_mag) = pick(false);
+        let best = if other_mag >= 1e-3 * all_mag {
+            other_best
+        } else {
+            all_best
+        };
         let state = lin.state_names[best].clone();
         let w = lambda.norm();
         out.push(Mode {
@@ -349,4 +354,51 @@ pub fn modes(lin: &LinearModel) -> Vec<Mode> {
     }
     out.sort_by(|a, b| a.natural_frequency.total_cmp(&b.natural_frequency));
     out
+}
+
+/// Where to linearise a scenario's vehicle.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum OperatingPoint {
+    /// Hover trim ([`crate::trim::hover_trim`]) with the scenario's aerodynamics and gravity.
+    Hover,
+    /// At rest and not rotating, in vacuum and without gravity: the structural modes.
+    Rest,
+}
+
+/// Linearises a scenario's vehicle about `point`.
+pub fn linearize_scenario(
+    scenario: &crate::scenario::Scenario,
+    point: OperatingPoint,
+) -> crate::error::Result<LinearModel> {
+    use crate::aero::{AeroModelKind, AeroParams, Aerodynamics};
+    scenario.validate()?;
+    let (vehicle, aero_params) = match point {
+        OperatingPoint::Hover => (scenario.vehicle.clone(), scenario.aero.clone()),
+        OperatingPoint::Rest => (
+            crate::vehicle::VehicleParams {
+                gravity: 0.0,
+                ..scenario.vehicle.clone()
+            },
+            AeroParams {
+                model: AeroModelKind::None,
+                structure_drag: 0.0,
+                ..scenario.aero.clone()
+            },
+        ),
+    };
+    let model = vehicle.build()?.compile()?;
+    let aero = Aerodynamics::new(&model, &vehicle, &aero_params)?;
+    let (q0, v0, u0) = match point {
+        OperatingPoint::Hover => {
+            let trim = crate::trim::hover_trim(&model, &vehicle, &aero_params)?;
+            (trim.q, trim.v, trim.motor_torques)
+        }
+        OperatingPoint::Rest => (
+            model.neutral_configuration(),
+            DVector::zeros(model.nv),
+            vec![0.0; model.inputs.len()],
+        ),
+    };
+    let mut system = System::with_aero(&model, &aero, DVector::zeros(model.nv), u0.clone())?;
+    Ok(linearize(&mut system, &model, &q0, &v0, &u0))
 }

@@ -1,6 +1,8 @@
 //! quadsim's file formats, shared by the command line and the Python module: scenario files
-//! (TOML), and model export (URDF, JSON).
+//! (TOML), model export (URDF, JSON), linear models (JSON, MATLAB .mat).
 
+pub mod linear_export;
+pub mod mat5;
 pub mod scenario_file;
 pub mod urdf;
 

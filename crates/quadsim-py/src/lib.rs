@@ -11,8 +11,10 @@ use pyo3::create_exception;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use quadsim_core::dynamics::{crba, forward_dynamics, forward_kinematics};
+use quadsim_core::linearize::{linearize_scenario, OperatingPoint};
 use quadsim_core::model::JointType;
 use quadsim_core::{Data, Model as CoreModel};
+use quadsim_io::linear_export::{linear_json, linear_mat};
 use quadsim_io::{model_json, scenario_file, urdf, IoError};
 
 create_exception!(
@@ -209,10 +211,51 @@ impl Model {
     }
 }
 
+/// Linearises the scenario given as TOML text (the built-in paper scenario if None) about
+/// `at` ("hover" or "rest") and writes `path`.json and `path`.mat. Returns the two paths.
+#[pyfunction]
+#[pyo3(signature = (path, toml=None, at="hover"))]
+fn write_linear_model(
+    py: Python<'_>,
+    path: std::path::PathBuf,
+    toml: Option<&str>,
+    at: &str,
+) -> PyResult<(String, String)> {
+    let scenario = match toml {
+        Some(t) => scenario_file::parse(t, "<string>").map_err(io_err)?,
+        None => quadsim_core::scenario::Scenario::paper(),
+    };
+    let (point, name) = match at {
+        "hover" => (OperatingPoint::Hover, "hover trim"),
+        "rest" => (
+            OperatingPoint::Rest,
+            "rest: not rotating, vacuum, no gravity",
+        ),
+        other => {
+            return Err(ModelError::new_err(format!(
+                "at = '{other}' is not allowed; use 'hover' or 'rest'"
+            )))
+        }
+    };
+    let lin = py
+        .allow_threads(|| linearize_scenario(&scenario, point))
+        .map_err(core_err)?;
+    let base = path.with_extension("");
+    let (json, mat) = (base.with_extension("json"), base.with_extension("mat"));
+    let write = |p: &std::path::Path, bytes: &[u8]| {
+        std::fs::write(p, bytes)
+            .map_err(|e| ScenarioError::new_err(format!("{}: {e}", p.display())))
+    };
+    write(&json, linear_json(&lin, name).as_bytes())?;
+    write(&mat, &linear_mat(&lin))?;
+    Ok((json.display().to_string(), mat.display().to_string()))
+}
+
 /// The compiled part of the `quadsim` package.
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Model>()?;
+    m.add_function(wrap_pyfunction!(write_linear_model, m)?)?;
     m.add("QuadsimError", m.py().get_type::<QuadsimError>())?;
     m.add("ScenarioError", m.py().get_type::<ScenarioError>())?;
     m.add("ModelError", m.py().get_type::<ModelError>())?;

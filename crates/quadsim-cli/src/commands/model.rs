@@ -13,9 +13,13 @@ use quadsim_core::model::{JointKind, Model};
 use quadsim_core::spatial::RigidInertia;
 use quadsim_core::Data;
 
+use quadsim_core::blade::{compare_with_cantilever, southwell_fit};
+use quadsim_core::linearize::{linearize_scenario, modes as linear_modes, OperatingPoint};
+use quadsim_core::vehicle::BladeStructure;
+use quadsim_io::linear_export::{linear_json, linear_mat};
 use quadsim_io::{model_json, scenario_file, urdf};
 
-use crate::Format;
+use crate::{Format, Point};
 
 /// Prints the body tree and its totals.
 pub fn info(scenario: Option<&Path>) -> Result<()> {
@@ -166,5 +170,109 @@ pub fn export(scenario: Option<&Path>, format: Format, out: Option<&Path>) -> Re
             .with_context(|| format!("cannot write {}", path.display()))?,
         None => std::io::stdout().write_all(text.as_bytes())?,
     }
+    Ok(())
+}
+
+fn operating_point(at: Point) -> (OperatingPoint, &'static str) {
+    match at {
+        Point::Hover => (OperatingPoint::Hover, "hover trim"),
+        Point::Rest => (
+            OperatingPoint::Rest,
+            "rest: not rotating, vacuum, no gravity",
+        ),
+    }
+}
+
+/// Writes the linear model about `at` as `out.json` and `out.mat`.
+pub fn linearize(scenario: Option<&Path>, at: Point, out: &Path) -> Result<()> {
+    let (scenario, source) = scenario_file::load(scenario)?;
+    let (point, name) = operating_point(at);
+    let lin = linearize_scenario(&scenario, point)
+        .with_context(|| format!("linearising {source} about {name}"))?;
+    let base = out.with_extension("");
+    let (json_path, mat_path) = (base.with_extension("json"), base.with_extension("mat"));
+    std::fs::write(&json_path, linear_json(&lin, name))
+        .with_context(|| format!("cannot write {}", json_path.display()))?;
+    std::fs::write(&mat_path, linear_mat(&lin))
+        .with_context(|| format!("cannot write {}", mat_path.display()))?;
+    println!(
+        "linear model about {name}: {} states, {} inputs, {} outputs; finite-difference error estimate {:.1e}\nwrote {} and {}",
+        lin.a.nrows(),
+        lin.b.ncols(),
+        lin.c.nrows(),
+        lin.error_estimate,
+        json_path.display(),
+        mat_path.display()
+    );
+    Ok(())
+}
+
+/// Prints the labelled modes at rest and at hover, and the blade comparison.
+pub fn modes(scenario: Option<&Path>) -> Result<()> {
+    let (scenario, source) = scenario_file::load(scenario)?;
+    let mut out = format!("modes of {source}\n");
+    for at in [Point::Rest, Point::Hover] {
+        let (point, name) = operating_point(at);
+        let lin = linearize_scenario(&scenario, point)
+            .with_context(|| format!("linearising about {name}"))?;
+        let all = linear_modes(&lin);
+        // Free degrees of freedom give zero eigenvalues, split by rounding into ±1e-5.
+        let (zero, rest): (Vec<_>, Vec<_>) = all.iter().partition(|m| m.natural_frequency < 1e-3);
+        out += &format!(
+            "\nat {name}: {} eigenvalues |lambda| < 1e-3 /s (free rigid-body and spin motion)\n",
+            zero.len()
+        );
+        out +=
+            "  natural frequency          damping   eigenvalue (1/s)           what moves most\n";
+        for m in rest {
+            let (freq, damping) = if m.eigenvalue.im == 0.0 {
+                let kind = if m.eigenvalue.re > 0.0 {
+                    "unstable"
+                } else {
+                    "decay"
+                };
+                (
+                    format!("real root, {kind} rate {:>9.3} /s ", m.eigenvalue.re.abs()),
+                    String::from("     -  "),
+                )
+            } else {
+                (
+                    format!(
+                        "{:>10.3} rad/s {:>8.3} Hz",
+                        m.natural_frequency,
+                        m.natural_frequency / std::f64::consts::TAU
+                    ),
+                    format!("{:>8.4}", m.damping_ratio),
+                )
+            };
+            out += &format!(
+                "  {freq}  {damping}   {:>+11.4e} {:>+11.4e}i   {}\n",
+                m.eigenvalue.re, m.eigenvalue.im, m.label
+            );
+        }
+        out += "  (a negative damping ratio or an unstable rate is open-loop instability: hover without control is unstable)\n";
+    }
+    let v = &scenario.vehicle;
+    if matches!(v.blade_structure, BladeStructure::Elastic { .. }) {
+        let c = compare_with_cantilever(v)?;
+        out += &format!(
+            "\nclamped blade against the Euler-Bernoulli cantilever (discrete / continuous):\n  tip-load deflection {:.4}, uniform-load deflection {:.4}\n",
+            c.tip_load_ratio, c.uniform_load_ratio
+        );
+        for n in 0..2.min(c.discrete_frequencies.len()) {
+            out += &format!(
+                "  mode {}: {:.2} / {:.2} rad/s = {:.4}, damping ratio {:.4} (material xi = {})\n",
+                n + 1,
+                c.discrete_frequencies[n],
+                c.continuous_frequencies[n],
+                c.frequency_ratio(n),
+                c.discrete_damping_ratios[n],
+                v.material.damping_ratio
+            );
+        }
+        let (w0, k, misfit) = southwell_fit(v, &[0.0, 100.0, 200.0, 300.0, 400.0, 500.0])?;
+        out += &format!("  centrifugal stiffening: omega^2 = omega0^2 + K Omega^2 with omega0 = {w0:.2} rad/s, K = {k:.4} (fit within {:.1e})\n", misfit);
+    }
+    print!("{out}");
     Ok(())
 }
