@@ -193,3 +193,143 @@ fn forward_flight_lift_varies_once_per_rev_per_blade_and_twice_per_rotor() {
     );
     assert!((amplitude - k * 2.0 * omega * speed * (r * r - e * e) / 2.0).abs() < 1e-12);
 }
+
+#[test]
+fn simple_hover_representative_radius_is_r_rep0() {
+    let vehicle = VehicleParams::paper_rigid();
+    let model = vehicle.build().unwrap().compile().unwrap();
+    let params = aero(AeroModelKind::Simple);
+    let trim = hover_trim(&model, &vehicle, &params).unwrap();
+    let a = Aerodynamics::new(&model, &vehicle, &params).unwrap();
+    let mut system = System::with_aero(
+        &model,
+        &a,
+        DVector::zeros(model.nv),
+        trim.motor_torques.clone(),
+    )
+    .unwrap();
+    system.evaluate(&trim.q, &trim.v);
+    for r in &system.aero_out.blade_representative_radius {
+        assert!(
+            (r - representative_radius(0.05, 0.12)).abs() < 1e-12,
+            "r_rep {r}"
+        );
+    }
+}
+
+#[test]
+fn in_plane_drag_gives_the_same_hover_moment_and_an_h_force_in_forward_flight() {
+    use quadsim_core::aero::DragModel;
+    let vehicle = VehicleParams::paper_rigid();
+    let model = vehicle.build().unwrap().compile().unwrap();
+    let moment = AeroParams {
+        structure_drag: 0.0,
+        ..aero(AeroModelKind::Complete)
+    };
+    let in_plane = AeroParams {
+        drag_model: DragModel::InPlane,
+        ..moment.clone()
+    };
+    let (am, ai) = (
+        Aerodynamics::new(&model, &vehicle, &moment).unwrap(),
+        Aerodynamics::new(&model, &vehicle, &in_plane).unwrap(),
+    );
+    let eval = |a: &Aerodynamics, speed: f64| {
+        let mut q = model.neutral_configuration();
+        let mut v = DVector::zeros(model.nv);
+        for (i, b) in model
+            .bodies
+            .iter()
+            .enumerate()
+            .filter(|(_, b)| b.joint_name.ends_with("_spin"))
+        {
+            v[b.idx_v] = vehicle.spin_sign(i - 1) * 420.0;
+            q[b.idx_q] = 0.3 * i as f64;
+        }
+        v[3] = speed;
+        let mut s = System::with_aero(&model, a, DVector::zeros(model.nv), vec![0.0; 4]).unwrap();
+        s.evaluate(&q, &v);
+        // Net aerodynamic force on the vehicle in world axes.
+        let f: nalgebra::Vector3<f64> = (0..model.bodies.len())
+            .map(|b| s.data.world_from_body[b].rot * s.data.f_ext[b].lin)
+            .sum();
+        (s.aero_out.rotor_drag_moment.clone(), f)
+    };
+    let (m_moment, _) = eval(&am, 0.0);
+    let (m_plane, f_hover) = eval(&ai, 0.0);
+    for (a, b) in m_moment.iter().zip(&m_plane) {
+        assert!(
+            (a - b).abs() < 1e-12 * a.abs(),
+            "hover drag moment {a} vs {b}"
+        );
+    }
+    assert!(
+        f_hover.x.abs() < 1e-12 && f_hover.y.abs() < 1e-12,
+        "no H-force in hover with two blades: {f_hover}"
+    );
+    let (_, f_fwd) = eval(&ai, 5.0);
+    let (_, f_fwd_moment) = eval(&am, 5.0);
+    eprintln!(
+        "H-force at 5 m/s: {:.4e} N (in-plane drag) vs {:.4e} N (rotor-moment drag)",
+        f_fwd.x, f_fwd_moment.x
+    );
+    assert!(
+        f_fwd.x < 0.0 && f_fwd.x < f_fwd_moment.x,
+        "the in-plane drag opposes the flight"
+    );
+}
+
+#[test]
+fn fast_descent_stalls_the_blades_and_counts_them() {
+    let vehicle = VehicleParams::paper_rigid();
+    let model = vehicle.build().unwrap().compile().unwrap();
+    let a = Aerodynamics::new(&model, &vehicle, &aero(AeroModelKind::Complete)).unwrap();
+    let state = |descent: f64| {
+        let q = model.neutral_configuration();
+        let mut v = DVector::zeros(model.nv);
+        for (i, b) in model
+            .bodies
+            .iter()
+            .enumerate()
+            .filter(|(_, b)| b.joint_name.ends_with("_spin"))
+        {
+            v[b.idx_v] = vehicle.spin_sign(i - 1) * 420.0;
+        }
+        v[5] = -descent;
+        let mut s = System::with_aero(&model, &a, DVector::zeros(model.nv), vec![0.0; 4]).unwrap();
+        s.evaluate(&q, &v);
+        (
+            s.aero_out.stalled_points,
+            s.aero_out.total_points,
+            s.aero_out.blade_lift[0],
+        )
+    };
+    let (stalled, total, _) = state(0.0);
+    assert_eq!((stalled, total), (0, 32));
+    // Descending at 8 m/s: α = 9.5° + atan(8 / (420 r)) passes 12° everywhere (at the tip
+    // atan(8/50.4) = 9.0°), so every point is stalled and C_L is held at its 12° value.
+    let (stalled, total, lift) = state(8.0);
+    assert_eq!(stalled, total);
+    let (e, r): (f64, f64) = (0.05, 0.12);
+    // ∫ V² dr with V² = (Ωr)² + 8², lift along the rotor axis is L cos α_i at each point, so check
+    // the lift magnitude.
+    let cl = 5.7 * 12f64.to_radians();
+    let exact = 0.5
+        * 1.225
+        * 0.02
+        * cl
+        * (420.0f64.powi(2) * (r.powi(3) - e.powi(3)) / 3.0 + 64.0 * (r - e));
+    assert!((lift - exact).abs() < 1e-9 * exact, "{lift} vs {exact}");
+}
+
+#[test]
+fn hexacopter_trims_too() {
+    let vehicle = VehicleParams {
+        rotor_count: 6,
+        ..VehicleParams::paper()
+    };
+    let model = vehicle.build().unwrap().compile().unwrap();
+    let trim = hover_trim(&model, &vehicle, &AeroParams::default()).unwrap();
+    assert!(trim.max_residual < 1e-6);
+    assert_eq!(trim.motor_torques.len(), 6);
+}

@@ -297,6 +297,7 @@ pub struct Aerodynamics {
     rotors: Vec<(usize, f64, usize)>,
     structure: usize,
     blades_per_rotor: usize,
+    blade_length: f64,
 }
 
 /// Per-step aerodynamic results, preallocated (for logs and metrics).
@@ -310,6 +311,9 @@ pub struct AeroOutput {
     pub blade_pressure_centre: Vec<f64>,
     /// Lift-weighted mean angle of attack of each blade (rad).
     pub blade_alpha: Vec<f64>,
+    /// Representative radius of each blade (m): the r at which the rotor's own speed Ω r gives
+    /// the blade's span-averaged V², as r_rep in (10) (`√(mean V²) / |Ω|`; 0 if Ω = 0).
+    pub blade_representative_radius: Vec<f64>,
     /// Thrust of each rotor along its axis (N).
     pub rotor_thrust: Vec<f64>,
     /// Aerodynamic drag moment on each rotor about +Z of its axis (N m).
@@ -374,6 +378,7 @@ impl Aerodynamics {
             rotors,
             structure: model.body_index("str")?,
             blades_per_rotor: vehicle.blade_count,
+            blade_length: vehicle.blade_length,
         })
     }
 
@@ -395,6 +400,7 @@ impl Aerodynamics {
             blade_drag: vec![0.0; nb],
             blade_pressure_centre: vec![0.0; nb],
             blade_alpha: vec![0.0; nb],
+            blade_representative_radius: vec![0.0; nb],
             rotor_thrust: vec![0.0; self.rotors.len()],
             rotor_drag_moment: vec![0.0; self.rotors.len()],
             stalled_points: 0,
@@ -424,6 +430,7 @@ impl Aerodynamics {
         out.blade_drag.fill(0.0);
         out.blade_pressure_centre.fill(0.0);
         out.blade_alpha.fill(0.0);
+        out.blade_representative_radius.fill(0.0);
         out.rotor_thrust.fill(0.0);
         out.rotor_drag_moment.fill(0.0);
         out.stalled_points = 0;
@@ -455,7 +462,7 @@ impl Aerodynamics {
             let slot = el.rotor * self.blades_per_rotor + el.blade;
             let mut wrench = Force::ZERO;
             let (mut lift, mut drag, mut lift_r, mut lift_alpha) = (0.0, 0.0, 0.0, 0.0);
-            let (mut thrust, mut drag_moment) = (0.0, 0.0);
+            let (mut thrust, mut drag_moment, mut v2_span) = (0.0, 0.0, 0.0);
             for &(x, w) in &self.rule {
                 let s_pt = x * el.length;
                 let r = el.r_root + s_pt;
@@ -470,6 +477,7 @@ impl Aerodynamics {
                     }
                 };
                 let v2 = u_t * u_t + u_p * u_p;
+                v2_span += v2 * w * el.length;
                 let (cl, cd, stalled) = self.coefficients(alpha);
                 out.stalled_points += stalled as usize;
                 out.total_points += 1;
@@ -514,13 +522,22 @@ impl Aerodynamics {
             out.blade_drag[slot] += drag;
             out.blade_pressure_centre[slot] += lift_r;
             out.blade_alpha[slot] += lift_alpha;
+            // Accumulate ∫V² dr here; divided by the blade length and Ω² below.
+            out.blade_representative_radius[slot] += v2_span;
         }
-        for k in 0..out.blade_lift.len() {
+        let span = self.blade_length;
+        for (k, rotor) in (0..out.blade_lift.len()).map(|k| (k, k / self.blades_per_rotor)) {
             let l = out.blade_lift[k];
             if l != 0.0 {
                 out.blade_pressure_centre[k] /= l;
                 out.blade_alpha[k] /= l;
             }
+            let omega = v[self.rotors[rotor].2].abs();
+            out.blade_representative_radius[k] = if omega > 0.0 {
+                (out.blade_representative_radius[k] / span).sqrt() / omega
+            } else {
+                0.0
+            };
         }
     }
 }
