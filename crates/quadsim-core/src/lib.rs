@@ -11,6 +11,7 @@
 
 pub mod aero;
 pub mod blade;
+pub mod control;
 pub mod data;
 pub mod dynamics;
 pub mod energy;
@@ -20,6 +21,8 @@ pub mod integrate;
 pub mod linearize;
 pub mod materials;
 pub mod model;
+pub mod reference;
+pub mod run;
 pub mod scenario;
 pub mod sim;
 pub mod spatial;

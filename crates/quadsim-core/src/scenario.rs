@@ -1,14 +1,19 @@
 //! A scenario: what one run simulates. Plain serde data, read from TOML by the command line and
 //! from dicts by Python; every section is optional and defaults to the paper's setup.
 //!
-//! Sections so far: `[vehicle]` ([`crate::vehicle::VehicleParams`]) and `[aero]`
-//! ([`crate::aero::AeroParams`]).
+//! Sections: `[vehicle]` ([`crate::vehicle::VehicleParams`]), `[aero]`
+//! ([`crate::aero::AeroParams`]), `[controller]` ([`crate::control::ControllerParams`]),
+//! `[reference]` ([`crate::reference::ReferenceSpec`]), `[simulation]`
+//! ([`crate::run::SimulationParams`]) and `[output]` ([`OutputParams`]).
 
 use serde::{Deserialize, Serialize};
 
 use crate::aero::{AeroParams, Aerodynamics};
+use crate::control::ControllerParams;
 use crate::error::Result;
 use crate::model::Model;
+use crate::reference::ReferenceSpec;
+use crate::run::SimulationParams;
 use crate::vehicle::VehicleParams;
 
 /// A scenario.
@@ -19,6 +24,37 @@ pub struct Scenario {
     pub vehicle: VehicleParams,
     /// The aerodynamics.
     pub aero: AeroParams,
+    /// The controller.
+    pub controller: ControllerParams,
+    /// The reference trajectory.
+    pub reference: ReferenceSpec,
+    /// Integration, duration, logging, metrics.
+    pub simulation: SimulationParams,
+    /// What `quadsim run` writes.
+    pub output: OutputParams,
+}
+
+/// The `[output]` section: which files `quadsim run` writes (the directory is a command-line
+/// option).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct OutputParams {
+    /// Write the MCAP log.
+    pub mcap: bool,
+    /// Write the CSV time series.
+    pub csv: bool,
+    /// Name of the run's files (without extension).
+    pub name: String,
+}
+
+impl Default for OutputParams {
+    fn default() -> Self {
+        Self {
+            mcap: true,
+            csv: true,
+            name: "run".into(),
+        }
+    }
 }
 
 impl Scenario {
@@ -30,7 +66,23 @@ impl Scenario {
     /// Checks every section, naming keys as `section.key`.
     pub fn validate(&self) -> Result<()> {
         self.vehicle.validate("vehicle")?;
-        self.aero.validate("aero", &self.vehicle)
+        self.aero.validate("aero", &self.vehicle)?;
+        self.controller
+            .validate("controller", self.vehicle.rotor_count)?;
+        self.reference.validate("reference")?;
+        self.simulation
+            .validate("simulation", self.controller.rate_hz)?;
+        if self.output.name.is_empty() || self.output.name.contains(['/', '\\']) {
+            return Err(crate::error::Error::OutOfRange {
+                key: "output.name".into(),
+                value: 0.0,
+                allowed: format!(
+                    "'{}' must be a non-empty file name without directory separators",
+                    self.output.name
+                ),
+            });
+        }
+        Ok(())
     }
 
     /// Validates the scenario and compiles its vehicle.

@@ -1,0 +1,233 @@
+//! The PVA controller closed around the multibody model: signs, hover, the paper's cases.
+
+use quadsim_core::aero::AeroModelKind;
+use quadsim_core::control::AccelerationFeedback;
+use quadsim_core::reference::{PathSpec, ReferenceSpec, Timing, YawSpec};
+use quadsim_core::run::{Metrics, Prepared, Recorder, Sample, Status};
+use quadsim_core::scenario::Scenario;
+use quadsim_core::vehicle::BladeStructure;
+
+fn rigid_simple() -> Scenario {
+    let mut s = Scenario::paper();
+    s.vehicle.blade_structure = BladeStructure::Rigid;
+    s.aero.model = AeroModelKind::Simple;
+    s
+}
+
+fn quintic(to: [f64; 3], duration: f64) -> ReferenceSpec {
+    ReferenceSpec {
+        path: PathSpec::Quintic {
+            from: [0.0; 3],
+            to,
+            start: 0.5,
+            timing: Timing::Duration(duration),
+        },
+        yaw: YawSpec::Constant { yaw: 0.0 },
+    }
+}
+
+/// Final position and metrics.
+struct Last {
+    pos: [f64; 3],
+    yaw: f64,
+    lift: Vec<f64>,
+}
+
+impl Recorder for Last {
+    fn record(&mut self, s: &Sample) {
+        self.pos = s.measurement.pos.into();
+        self.yaw = s.measurement.euler[0].z;
+        self.lift.push(s.aero.rotor_thrust.iter().sum());
+    }
+}
+
+fn run(s: &Scenario) -> (Metrics, Last) {
+    let p = Prepared::new(s).unwrap();
+    let mut last = Last {
+        pos: [0.0; 3],
+        yaw: 0.0,
+        lift: Vec::new(),
+    };
+    let m = p.run(&mut last, &mut |_| {});
+    (m, last)
+}
+
+#[test]
+fn a_plus_one_metre_reference_moves_the_vehicle_that_way() {
+    for axis in 0..3 {
+        let mut s = rigid_simple();
+        let mut to = [0.0; 3];
+        to[axis] = 1.0;
+        s.reference = quintic(to, 4.0);
+        s.simulation.duration = 10.0;
+        let (m, last) = run(&s);
+        eprintln!(
+            "axis {axis}: final position {:?}, rms error {:?}",
+            last.pos, m.rms_error
+        );
+        assert_eq!(m.status, Status::Completed);
+        assert!(
+            (last.pos[axis] - 1.0).abs() < 0.02,
+            "axis {axis}: reached {:?}",
+            last.pos
+        );
+        for other in (0..3).filter(|&o| o != axis) {
+            assert!(
+                last.pos[other].abs() < 0.01,
+                "axis {axis}: drifted on {other}: {:?}",
+                last.pos
+            );
+        }
+    }
+}
+
+#[test]
+fn a_yaw_command_turns_the_vehicle_with_constant_lift() {
+    let mut s = rigid_simple();
+    s.reference = ReferenceSpec {
+        path: PathSpec::Hold { position: [0.0; 3] },
+        yaw: YawSpec::Quintic {
+            from: 0.0,
+            to: 0.3,
+            start: 0.5,
+            duration: 4.0,
+        },
+    };
+    s.simulation.duration = 12.0;
+    let (m, last) = run(&s);
+    eprintln!(
+        "yaw reached {:.4} rad, rms position error {:?}",
+        last.yaw, m.rms_error
+    );
+    assert!((last.yaw - 0.3).abs() < 0.03, "yaw {}", last.yaw);
+    // Lift-keeping pair torques: the total lift stays at the weight (within 1%) while yawing.
+    let weight = 0.89 * 9.81;
+    assert!(
+        last.lift.iter().all(|l| (l - weight).abs() < 0.01 * weight),
+        "lift left [{:.4}, {:.4}]",
+        last.lift.iter().cloned().fold(f64::INFINITY, f64::min),
+        last.lift.iter().cloned().fold(0.0, f64::max)
+    );
+    assert!(m.max_error[2] < 0.01);
+}
+
+#[test]
+fn simple_model_hover_holds_position_within_a_millimetre_for_ten_seconds() {
+    let mut s = rigid_simple();
+    s.reference = ReferenceSpec {
+        path: PathSpec::Hold {
+            position: [0.0, 0.0, 2.0],
+        },
+        yaw: YawSpec::Constant { yaw: 0.0 },
+    };
+    s.simulation.duration = 10.0;
+    let (m, _) = run(&s);
+    eprintln!("hover max error {:?}", m.max_error);
+    assert!(m.max_error.iter().all(|e| *e < 1e-3), "{:?}", m.max_error);
+}
+
+#[test]
+fn papers_one_metre_x_displacement_settles_below_cm_max() {
+    let s = rigid_simple();
+    let (m, last) = run(&s);
+    eprintln!(
+        "1 m X (rigid simple): settling {:?} s, max torque {:?}, rms {:?}",
+        m.settling_time, m.max_torque, m.rms_error
+    );
+    assert!(m.settling_time.is_some() && m.settling_time.unwrap() < 8.0);
+    assert!((last.pos[0] - 1.0).abs() < 0.02);
+    assert!(
+        m.max_torque.iter().all(|t| *t < 0.11),
+        "torques {:?}",
+        m.max_torque
+    );
+    assert!(m.saturation_time.iter().all(|t| *t == 0.0));
+}
+
+/// Peak torques and saturation time over 4 s, step against smooth reference of `d` metres.
+fn step_and_smooth(d: f64) -> (Metrics, Metrics) {
+    let mut smooth = rigid_simple();
+    smooth.reference = ReferenceSpec {
+        path: PathSpec::Quintic {
+            from: [0.0; 3],
+            to: [d, 0.0, 0.0],
+            start: 0.5,
+            timing: Timing::Limits {
+                max_speed: 1.0,
+                max_acceleration: 0.5,
+            },
+        },
+        yaw: YawSpec::Constant { yaw: 0.0 },
+    };
+    smooth.simulation.duration = 4.0;
+    let mut step = smooth.clone();
+    step.reference.path = PathSpec::Step {
+        from: [0.0; 3],
+        to: [d, 0.0, 0.0],
+        start: 0.5,
+    };
+    (run(&step).0, run(&smooth).0)
+}
+
+#[test]
+fn a_step_saturates_where_the_smooth_reference_does_not() {
+    // With Table 1's gains the step's first kick is CM_3 ≈ CDM_0 + k1θ k1x d: below CM_max up
+    // to d ≈ 21 m. (Figs. 8-9 show 1 and 5 m steps saturating; the paper notes steps need
+    // other gains, which it does not give. Reported in the issue note.)
+    let (step, smooth) = step_and_smooth(1.0);
+    assert!(step.saturation_time.iter().all(|t| *t == 0.0) && step.max_torque[2] < 0.06);
+    assert!(smooth.max_torque.iter().all(|t| *t < 0.062));
+    let (step, smooth) = step_and_smooth(25.0);
+    eprintln!(
+        "25 m: step max torque {:?} (saturated {:?} s), smooth {:?}",
+        step.max_torque, step.saturation_time, smooth.max_torque
+    );
+    assert!(
+        step.saturation_time.iter().any(|t| *t > 0.0),
+        "the 25 m step saturates"
+    );
+    assert!(
+        smooth.saturation_time.iter().all(|t| *t == 0.0)
+            && smooth.max_torque.iter().all(|t| *t < 0.08)
+    );
+}
+
+#[test]
+fn elastic_complete_torques_oscillate_and_the_adaptive_correction_cuts_it() {
+    let base = Scenario::paper();
+    let (plain, _) = run(&base);
+    let mut adaptive = base.clone();
+    adaptive.controller.acceleration_feedback = AccelerationFeedback::Adaptive {
+        tolerance: 0.1,
+        max_weight: 1.0,
+    };
+    let (corr, _) = run(&adaptive);
+    let mut lowpass = base.clone();
+    lowpass.controller.acceleration_feedback = AccelerationFeedback::LowPass { cutoff_hz: 10.0 };
+    let (lp, _) = run(&lowpass);
+    let simple = rigid_simple();
+    let (sm, _) = run(&simple);
+    eprintln!(
+        "torque oscillation RMS above {:.1} Hz (rotors 1-4):\n  rigid simple {:?}\n  elastic complete {:?}\n  adaptive {:?}\n  low-pass 10 Hz {:?}\n  tracking rms x: {:.4} / {:.4} / {:.4}",
+        plain.oscillation_cutoff_hz, sm.torque_oscillation_rms, plain.torque_oscillation_rms, corr.torque_oscillation_rms, lp.torque_oscillation_rms,
+        plain.rms_error[0], corr.rms_error[0], lp.rms_error[0]
+    );
+    for i in 0..4 {
+        // The blade loads add oscillation at the rotor frequencies on every rotor ...
+        assert!(
+            plain.torque_oscillation_rms[i] > 2.0 * sm.torque_oscillation_rms[i],
+            "rotor {i}"
+        );
+        // ... and the adaptive correction of (36), which acts on the angular accelerations
+        // only, removes part of it on every rotor: most on the roll pair, less on the pitch
+        // pair, whose remainder comes through the height loop's measured z̈.
+        assert!(
+            corr.torque_oscillation_rms[i] < 0.8 * plain.torque_oscillation_rms[i],
+            "rotor {i}"
+        );
+    }
+    assert!(corr.torque_oscillation_rms[1] < 0.4 * plain.torque_oscillation_rms[1]);
+    // The trajectory is the same (Section VII: "leading to the same trajectory").
+    assert!((corr.rms_error[0] - plain.rms_error[0]).abs() < 0.2 * plain.rms_error[0]);
+    assert!(corr.max_torque.iter().all(|t| *t < 0.11));
+}
