@@ -18,6 +18,15 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Run one scenario: MCAP log (Foxglove), CSV, metrics JSON and a summary.
+    Run {
+        /// Scenario file (TOML); the built-in default (the paper's 1 m X displacement with the
+        /// elastic complete model) if omitted.
+        scenario: Option<PathBuf>,
+        /// Output directory.
+        #[arg(long, short, default_value = "quadsim-out")]
+        out: PathBuf,
+    },
     /// Build the vehicle's body tree and inspect or export it.
     Model {
         #[command(subcommand)]
@@ -92,6 +101,7 @@ fn main() -> std::process::ExitCode {
 
 fn run(cli: Cli) -> Result<()> {
     match cli.command {
+        Command::Run { scenario, out } => commands::run::run(scenario.as_deref(), &out),
         Command::Model { action } => match action {
             ModelAction::Info { scenario } => commands::model::info(scenario.as_deref()),
             ModelAction::Export {

@@ -3,6 +3,8 @@
 
 pub mod linear_export;
 pub mod mat5;
+pub mod recorders;
+pub mod run_files;
 pub mod scenario_file;
 pub mod urdf;
 

@@ -251,11 +251,40 @@ fn write_linear_model(
     Ok((json.display().to_string(), mat.display().to_string()))
 }
 
+/// Runs the scenario given as TOML text (the built-in default if None), writing NAME.mcap,
+/// NAME.csv and NAME.metrics.json into `out`. Returns the metrics as a dict (the JSON of
+/// quadsim's Metrics) with the files written.
+#[pyfunction]
+#[pyo3(signature = (out, toml=None))]
+fn run(py: Python<'_>, out: std::path::PathBuf, toml: Option<&str>) -> PyResult<PyObject> {
+    let scenario = match toml {
+        Some(t) => scenario_file::parse(t, "<string>").map_err(io_err)?,
+        None => quadsim_core::scenario::Scenario::paper(),
+    };
+    let prepared = quadsim_core::run::Prepared::new(&scenario).map_err(core_err)?;
+    let written = py
+        .allow_threads(|| {
+            quadsim_io::run_files::run_to_dir(&prepared, "<python>", &out, &mut |_| {})
+        })
+        .map_err(io_err)?;
+    let mut value =
+        serde_json::to_value(&written.metrics).map_err(|e| ModelError::new_err(e.to_string()))?;
+    value["files"] = serde_json::json!(written
+        .files
+        .iter()
+        .map(|f| f.display().to_string())
+        .collect::<Vec<_>>());
+    value["wall_time_s"] = serde_json::json!(written.wall_time);
+    let json = py.import("json")?;
+    Ok(json.call_method1("loads", (value.to_string(),))?.unbind())
+}
+
 /// The compiled part of the `quadsim` package.
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Model>()?;
     m.add_function(wrap_pyfunction!(write_linear_model, m)?)?;
+    m.add_function(wrap_pyfunction!(run, m)?)?;
     m.add("QuadsimError", m.py().get_type::<QuadsimError>())?;
     m.add("ScenarioError", m.py().get_type::<ScenarioError>())?;
     m.add("ModelError", m.py().get_type::<ModelError>())?;

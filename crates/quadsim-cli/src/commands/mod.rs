@@ -1,3 +1,4 @@
 //! One module per `quadsim` subcommand.
 
 pub mod model;
+pub mod run;

@@ -1,0 +1,88 @@
+//! `quadsim run`: one scenario, with its MCAP log, CSV, metrics JSON and a summary.
+
+use std::io::IsTerminal;
+use std::path::Path;
+
+use anyhow::{Context, Result};
+use quadsim_core::run::{Metrics, Prepared, Status};
+use quadsim_core::scenario::Scenario;
+use quadsim_io::run_files::run_to_dir;
+use quadsim_io::scenario_file;
+
+/// Runs the scenario at `path` (or the default) writing into `out`.
+pub fn run(path: Option<&Path>, out: &Path) -> Result<()> {
+    let (scenario, source) = scenario_file::load(path)?;
+    let prepared = Prepared::new(&scenario).with_context(|| format!("preparing {source}"))?;
+    let duration = scenario.simulation.duration;
+    let bar = std::io::stderr().is_terminal().then(|| {
+        let b = indicatif::ProgressBar::new((duration * 1000.0) as u64);
+        b.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{bar:40} {pos}/{len} ms simulated, {elapsed} elapsed, eta {eta}",
+            )
+            .expect("valid template"),
+        );
+        b
+    });
+    let written = run_to_dir(&prepared, &source, out, &mut |t| {
+        if let Some(b) = &bar {
+            b.set_position((t * 1000.0) as u64);
+        }
+    })?;
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    print!(
+        "{}",
+        summary(
+            &source,
+            &scenario,
+            &written.metrics,
+            written.wall_time,
+            prepared.hover_speed()
+        )
+    );
+    for f in &written.files {
+        println!("wrote {}", f.display());
+    }
+    Ok(())
+}
+
+/// The one-screen summary.
+pub fn summary(source: &str, s: &Scenario, m: &Metrics, wall: f64, hover_speed: f64) -> String {
+    let status = match &m.status {
+        Status::Completed => "completed".to_string(),
+        Status::Diverged { time, reason } => format!("DIVERGED at t = {time:.3} s: {reason}"),
+    };
+    let f = |a: &[f64]| {
+        a.iter()
+            .map(|x| format!("{x:.4}"))
+            .collect::<Vec<_>>()
+            .join(" ")
+    };
+    format!(
+        "quadsim run: {source}\n  model: {:?} aerodynamics, {} blades of {}, controller {:?} ({:?})\n  status: {status}, {:.2} s simulated in {wall:.2} s wall ({} steps)\n  tracking error x y z: rms [{}] m, max [{}] m, final [{}] m; settling {}\n  torques: max |CM| [{}] N m (CM_max {}), saturated [{}] s\n  torque oscillation above {:.1} Hz (half the hover rotor frequency, Omega0 = {hover_speed:.1} rad/s): rms [{}] N m\n  blades: max tip deflection {:.3e} m, max flap angle {:.4} rad, stall fraction {:.4}\n",
+        s.aero.model,
+        match s.vehicle.blade_structure {
+            quadsim_core::vehicle::BladeStructure::Rigid => "rigid",
+            quadsim_core::vehicle::BladeStructure::Elastic { .. } => "elastic",
+        },
+        s.vehicle.material.name,
+        s.controller.kind,
+        s.controller.acceleration_feedback,
+        m.simulated_time,
+        m.steps,
+        f(&m.rms_error),
+        f(&m.max_error),
+        f(&m.final_error),
+        m.settling_time.map(|t| format!("{t:.3} s")).unwrap_or_else(|| "not within the band".into()),
+        f(&m.max_torque),
+        s.controller.max_torque,
+        f(&m.saturation_time),
+        m.oscillation_cutoff_hz,
+        m.torque_oscillation_rms.iter().map(|x| format!("{x:.3e}")).collect::<Vec<_>>().join(" "),
+        m.max_tip_deflection,
+        m.max_flap_angle,
+        m.stall_fraction
+    )
+}

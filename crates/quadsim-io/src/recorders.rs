@@ -1,0 +1,468 @@
+//! Run recorders: an MCAP log that Foxglove opens, and a CSV of the main time series.
+//!
+//! **MCAP** (JSON message encoding, JSON-Schema schemas, log time = simulated time in ns):
+//! - `/tf` — `foxglove.FrameTransform`: `world → <frame>` for the structure and every rotor and
+//!   blade segment, at each sample;
+//! - `/scene` — `foxglove.SceneUpdate`, once: arms, hubs and blades as frame-locked cubes and
+//!   cylinders, so the 3D panel draws the vehicle moving;
+//! - `/reference` — `foxglove.PoseInFrame`: the reference position and yaw in `world`;
+//! - `/state`, `/control`, `/aero` — `quadsim.State`, `quadsim.Control`, `quadsim.Aero`:
+//!   the structure's state (position, velocity, acceleration, attitude, rates, rotor speeds, flap
+//!   angles), the control torques by component, and the aerodynamic loads per blade;
+//! - the scenario itself as the attachment `scenario.toml`, and the run's parameters and metrics
+//!   as the metadata records `parameters` and `metrics`.
+//!
+//! Write errors inside [`Recorder::record`] cannot be returned through the trait; the first is
+//! kept and returned by `finish`.
+
+use std::collections::BTreeMap;
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::Path;
+
+use nalgebra::{Quaternion, Rotation3, UnitQuaternion};
+use quadsim_core::model::{Model, Shape};
+use quadsim_core::run::{Metrics, Recorder, Sample};
+use serde_json::{json, Value};
+
+use crate::IoError;
+
+fn io_error(path: &Path, e: impl std::fmt::Display) -> IoError {
+    IoError::File {
+        path: path.display().to_string(),
+        error: std::io::Error::other(e.to_string()),
+    }
+}
+
+const VEC3: &str = r#"{"type":"object","properties":{"x":{"type":"number"},"y":{"type":"number"},"z":{"type":"number"}}}"#;
+const QUAT: &str = r#"{"type":"object","properties":{"x":{"type":"number"},"y":{"type":"number"},"z":{"type":"number"},"w":{"type":"number"}}}"#;
+const TIME: &str =
+    r#"{"type":"object","properties":{"sec":{"type":"integer"},"nsec":{"type":"integer"}}}"#;
+
+fn pose_schema() -> String {
+    format!(r#"{{"type":"object","properties":{{"position":{VEC3},"orientation":{QUAT}}}}}"#)
+}
+
+fn frame_transform_schema() -> String {
+    format!(
+        r#"{{"title":"foxglove.FrameTransform","type":"object","properties":{{"timestamp":{TIME},"parent_frame_id":{{"type":"string"}},"child_frame_id":{{"type":"string"}},"translation":{VEC3},"rotation":{QUAT}}}}}"#
+    )
+}
+
+fn pose_in_frame_schema() -> String {
+    format!(
+        r#"{{"title":"foxglove.PoseInFrame","type":"object","properties":{{"timestamp":{TIME},"frame_id":{{"type":"string"}},"pose":{}}}}}"#,
+        pose_schema()
+    )
+}
+
+fn scene_update_schema() -> String {
+    let color = r#"{"type":"object","properties":{"r":{"type":"number"},"g":{"type":"number"},"b":{"type":"number"},"a":{"type":"number"}}}"#;
+    let cube = format!(
+        r#"{{"type":"object","properties":{{"pose":{},"size":{VEC3},"color":{color}}}}}"#,
+        pose_schema()
+    );
+    let cylinder = format!(
+        r#"{{"type":"object","properties":{{"pose":{},"size":{VEC3},"bottom_scale":{{"type":"number"}},"top_scale":{{"type":"number"}},"color":{color}}}}}"#,
+        pose_schema()
+    );
+    let list = |items: &str| format!(r#"{{"type":"array","items":{items}}}"#);
+    let any = r#"{"type":"array","items":{"type":"object"}}"#;
+    let entity = format!(
+        r#"{{"type":"object","properties":{{"timestamp":{TIME},"frame_id":{{"type":"string"}},"id":{{"type":"string"}},"lifetime":{TIME},"frame_locked":{{"type":"boolean"}},"metadata":{any},"arrows":{any},"cubes":{},"spheres":{any},"cylinders":{},"lines":{any},"triangles":{any},"texts":{any},"models":{any}}}}}"#,
+        list(&cube),
+        list(&cylinder)
+    );
+    format!(
+        r#"{{"title":"foxglove.SceneUpdate","type":"object","properties":{{"deletions":{any},"entities":{}}}}}"#,
+        list(&entity)
+    )
+}
+
+fn free_schema(title: &str, description: &str) -> String {
+    json!({"title": title, "description": description, "type": "object"}).to_string()
+}
+
+fn time(t: f64) -> Value {
+    let ns = (t * 1e9).round() as u64;
+    json!({"sec": ns / 1_000_000_000, "nsec": ns % 1_000_000_000})
+}
+
+fn quat_json(rot: &nalgebra::Matrix3<f64>) -> Value {
+    let q = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(*rot));
+    json!({"x": q.i, "y": q.j, "z": q.k, "w": q.w})
+}
+
+fn v3(v: &nalgebra::Vector3<f64>) -> Value {
+    json!({"x": v.x, "y": v.y, "z": v.z})
+}
+
+/// Channel ids of the MCAP log.
+struct Channels {
+    tf: u16,
+    scene: u16,
+    reference: u16,
+    state: u16,
+    control: u16,
+    aero: u16,
+}
+
+/// Writes one run's MCAP log.
+pub struct McapRecorder {
+    path: std::path::PathBuf,
+    writer: mcap::Writer<BufWriter<File>>,
+    channels: Channels,
+    sequence: u32,
+    scene_written: bool,
+    error: Option<IoError>,
+    buf: Vec<u8>,
+}
+
+impl McapRecorder {
+    /// Creates `path`, with the scenario text `scenario_toml` as an attachment.
+    pub fn create(path: &Path, scenario_toml: &str) -> Result<Self, IoError> {
+        let file = File::create(path).map_err(|error| IoError::File {
+            path: path.display().to_string(),
+            error,
+        })?;
+        let mut w = mcap::Writer::new(BufWriter::new(file)).map_err(|e| io_error(path, e))?;
+        let meta = BTreeMap::new();
+        let channel = |w: &mut mcap::Writer<BufWriter<File>>,
+                       topic: &str,
+                       name: &str,
+                       schema: String|
+         -> Result<u16, IoError> {
+            let id = w
+                .add_schema(name, "jsonschema", schema.as_bytes())
+                .map_err(|e| io_error(path, e))?;
+            w.add_channel(id, topic, "json", &meta)
+                .map_err(|e| io_error(path, e))
+        };
+        let channels = Channels {
+            tf: channel(&mut w, "/tf", "foxglove.FrameTransform", frame_transform_schema())?,
+            scene: channel(&mut w, "/scene", "foxglove.SceneUpdate", scene_update_schema())?,
+            reference: channel(&mut w, "/reference", "foxglove.PoseInFrame", pose_in_frame_schema())?,
+            state: channel(&mut w, "/state", "quadsim.State", free_schema("quadsim.State", "Structure state: world position/velocity/acceleration (m, m/s, m/s^2), Z-Y-X Euler angles/rates/accelerations (rad), body rates (rad/s), rotor speeds signed about +Z (rad/s), flap angles (rad, tip up positive)"))?,
+            control: channel(&mut w, "/control", "quadsim.Control", free_schema("quadsim.Control", "Motor torques per rotor by PVA component (N m, signed about +Z): height (16), roll (17)-(18), pitch (19)-(20), yaw (21)-(22), counter_drag (33), total after saturation (29)-(32)"))?,
+            aero: channel(&mut w, "/aero", "quadsim.Aero", free_schema("quadsim.Aero", "Aerodynamic loads per blade (index rotor*B+blade): lift and drag (N), pressure centre (m), mean angle of attack (rad); per rotor thrust (N) and drag moment (N m)"))?,
+        };
+        w.attach(&mcap::Attachment {
+            log_time: 0,
+            create_time: 0,
+            name: "scenario.toml".into(),
+            media_type: "application/toml".into(),
+            data: std::borrow::Cow::Borrowed(scenario_toml.as_bytes()),
+        })
+        .map_err(|e| io_error(path, e))?;
+        Ok(Self {
+            path: path.to_path_buf(),
+            writer: w,
+            channels,
+            sequence: 0,
+            scene_written: false,
+            error: None,
+            buf: Vec::with_capacity(4096),
+        })
+    }
+
+    fn write(&mut self, channel: u16, t: f64, value: &Value) {
+        if self.error.is_some() {
+            return;
+        }
+        self.buf.clear();
+        serde_json::to_writer(&mut self.buf, value).expect("JSON values serialise");
+        let ns = (t * 1e9).round() as u64;
+        self.sequence += 1;
+        let header = mcap::records::MessageHeader {
+            channel_id: channel,
+            sequence: self.sequence,
+            log_time: ns,
+            publish_time: ns,
+        };
+        if let Err(e) = self.writer.write_to_known_channel(&header, &self.buf) {
+            self.error = Some(io_error(&self.path, e));
+        }
+    }
+
+    fn scene(&mut self, model: &Model, t: f64) {
+        let mut entities = Vec::new();
+        for (i, f) in model.frames.iter().enumerate() {
+            let Some(shape) = model.description.bodies[i].shape else {
+                continue;
+            };
+            let (mut cubes, mut cylinders) = (Vec::new(), Vec::new());
+            let identity = json!({"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0});
+            match shape {
+                Shape::Box { size, center } => {
+                    let pos = json!({"x": center[0], "y": center[1], "z": center[2]});
+                    let color = if f.name == "str" {
+                        json!({"r": 0.2, "g": 0.2, "b": 0.25, "a": 1.0})
+                    } else {
+                        json!({"r": 0.9, "g": 0.5, "b": 0.1, "a": 1.0})
+                    };
+                    cubes.push(json!({"pose": {"position": pos, "orientation": identity}, "size": {"x": size[0], "y": size[1], "z": size[2]}, "color": color}));
+                    if f.name == "str" {
+                        // The structure is drawn as a "+": a second arm along Y.
+                        cubes.push(json!({"pose": {"position": pos, "orientation": identity}, "size": {"x": size[1], "y": size[0], "z": size[2]}, "color": color}));
+                    }
+                }
+                Shape::Cylinder {
+                    radius,
+                    length,
+                    center,
+                } => {
+                    cylinders.push(json!({"pose": {"position": {"x": center[0], "y": center[1], "z": center[2]}, "orientation": identity}, "size": {"x": 2.0 * radius, "y": 2.0 * radius, "z": length}, "bottom_scale": 1.0, "top_scale": 1.0, "color": {"r": 0.3, "g": 0.5, "b": 0.8, "a": 1.0}}));
+                }
+            }
+            entities.push(json!({
+                "timestamp": time(t), "frame_id": f.name, "id": f.name, "lifetime": {"sec": 0, "nsec": 0},
+                "frame_locked": true, "metadata": [], "arrows": [], "cubes": cubes, "spheres": [], "cylinders": cylinders,
+                "lines": [], "triangles": [], "texts": [], "models": [],
+            }));
+        }
+        let c = self.channels.scene;
+        self.write(c, t, &json!({"deletions": [], "entities": entities}));
+    }
+
+    /// Writes the parameters and metrics as metadata, closes the file, and reports the first
+    /// write error, if any.
+    pub fn finish(
+        mut self,
+        parameters: BTreeMap<String, String>,
+        metrics: &Metrics,
+    ) -> Result<(), IoError> {
+        let m = serde_json::to_value(metrics).expect("metrics serialise");
+        let mut flat = BTreeMap::new();
+        if let Value::Object(map) = m {
+            for (k, v) in map {
+                flat.insert(k, v.to_string());
+            }
+        }
+        for (name, metadata) in [("parameters", parameters), ("metrics", flat)] {
+            self.writer
+                .write_metadata(&mcap::records::Metadata {
+                    name: name.into(),
+                    metadata,
+                })
+                .map_err(|e| io_error(&self.path, e))?;
+        }
+        self.writer.finish().map_err(|e| io_error(&self.path, e))?;
+        match self.error.take() {
+            Some(e) => Err(e),
+            None => Ok(()),
+        }
+    }
+}
+
+impl Recorder for McapRecorder {
+    fn record(&mut self, s: &Sample) {
+        if !self.scene_written {
+            self.scene(s.model, s.t);
+            self.scene_written = true;
+        }
+        for f in &s.model.frames {
+            let pose = match f.body {
+                Some(b) => s.data.world_from_body[b].compose(&f.body_from_frame),
+                None => f.body_from_frame,
+            };
+            let msg = json!({
+                "timestamp": time(s.t), "parent_frame_id": "world", "child_frame_id": f.name,
+                "translation": v3(&pose.pos), "rotation": quat_json(&pose.rot),
+            });
+            let c = self.channels.tf;
+            self.write(c, s.t, &msg);
+        }
+        let r = s.reference;
+        let yaw_q = UnitQuaternion::from_quaternion(Quaternion::new(
+            (0.5 * r.yaw[0]).cos(),
+            0.0,
+            0.0,
+            (0.5 * r.yaw[0]).sin(),
+        ));
+        let msg = json!({"timestamp": time(s.t), "frame_id": "world", "pose": {"position": v3(&r.pos[0]), "orientation": {"x": yaw_q.i, "y": yaw_q.j, "z": yaw_q.k, "w": yaw_q.w}}});
+        let c = self.channels.reference;
+        self.write(c, s.t, &msg);
+        let m = s.measurement;
+        let flaps: Vec<f64> = s
+            .model
+            .bodies
+            .iter()
+            .filter(|b| b.joint_name.contains("_flap"))
+            .map(|b| s.q[b.idx_q])
+            .collect();
+        let b_str = s.model.body_index("str").expect("vehicle has a structure");
+        let msg = json!({
+            "t": s.t, "position": v3(&m.pos), "velocity": v3(&m.vel), "acceleration": v3(&m.acc),
+            "euler": v3(&m.euler[0]), "euler_rates": v3(&m.euler[1]), "euler_accelerations": v3(&m.euler[2]),
+            "body_rates": v3(&s.data.vel[b_str].ang), "rotor_speeds": m.rotor_speed, "flap_angles": flaps,
+            "reference": v3(&r.pos[0]), "reference_yaw": r.yaw[0],
+        });
+        let c = self.channels.state;
+        self.write(c, s.t, &msg);
+        let tq = s.torques;
+        let msg = json!({
+            "t": s.t, "height": tq.height, "roll": tq.roll, "pitch": tq.pitch, "yaw": tq.yaw,
+            "counter_drag": tq.counter_drag, "total": tq.total, "attitude_ref": tq.attitude_ref,
+            "feedback_acceleration": tq.feedback_acceleration, "adaptive_weight": tq.adaptive_weight,
+        });
+        let c = self.channels.control;
+        self.write(c, s.t, &msg);
+        let a = s.aero;
+        let msg = json!({
+            "t": s.t, "blade_lift": a.blade_lift, "blade_drag": a.blade_drag, "blade_pressure_centre": a.blade_pressure_centre,
+            "blade_alpha": a.blade_alpha, "rotor_thrust": a.rotor_thrust, "rotor_drag_moment": a.rotor_drag_moment,
+            "stalled_points": a.stalled_points,
+        });
+        let c = self.channels.aero;
+        self.write(c, s.t, &msg);
+    }
+}
+
+/// Writes the main time series as CSV: one row per sample.
+pub struct CsvRecorder {
+    path: std::path::PathBuf,
+    out: BufWriter<File>,
+    header_written: bool,
+    error: Option<IoError>,
+}
+
+impl CsvRecorder {
+    /// Creates `path`.
+    pub fn create(path: &Path) -> Result<Self, IoError> {
+        let file = File::create(path).map_err(|error| IoError::File {
+            path: path.display().to_string(),
+            error,
+        })?;
+        Ok(Self {
+            path: path.to_path_buf(),
+            out: BufWriter::new(file),
+            header_written: false,
+            error: None,
+        })
+    }
+
+    /// Flushes the file and reports the first write error, if any.
+    pub fn finish(mut self) -> Result<(), IoError> {
+        if let Err(e) = self.out.flush() {
+            self.error.get_or_insert(io_error(&self.path, e));
+        }
+        match self.error {
+            Some(e) => Err(e),
+            None => Ok(()),
+        }
+    }
+
+    fn header(model: &Model) -> String {
+        let mut h: Vec<String> = [
+            "t_s",
+            "x_m",
+            "y_m",
+            "z_m",
+            "vx_mps",
+            "vy_mps",
+            "vz_mps",
+            "ax_mps2",
+            "ay_mps2",
+            "az_mps2",
+            "roll_rad",
+            "pitch_rad",
+            "yaw_rad",
+            "roll_rate_radps",
+            "pitch_rate_radps",
+            "yaw_rate_radps",
+            "roll_acc_radps2",
+            "pitch_acc_radps2",
+            "yaw_acc_radps2",
+            "ref_x_m",
+            "ref_y_m",
+            "ref_z_m",
+            "ref_yaw_rad",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+        for i in 1..=4 {
+            h.push(format!("omega{i}_radps"));
+        }
+        for i in 1..=4 {
+            h.push(format!("cm{i}_Nm"));
+        }
+        for part in ["height", "roll", "pitch", "yaw"] {
+            for i in 1..=4 {
+                h.push(format!("cm{i}_{part}_Nm"));
+            }
+        }
+        for b in model
+            .bodies
+            .iter()
+            .filter(|b| b.joint_name.contains("_flap"))
+        {
+            h.push(format!("{}_rad", b.joint_name));
+        }
+        h.join(",")
+    }
+}
+
+impl Recorder for CsvRecorder {
+    fn record(&mut self, s: &Sample) {
+        if self.error.is_some() {
+            return;
+        }
+        let mut line = String::with_capacity(1024);
+        if !self.header_written {
+            line.push_str(&Self::header(s.model));
+            line.push('\n');
+            self.header_written = true;
+        }
+        let m = s.measurement;
+        let r = s.reference;
+        let mut push = |x: f64| {
+            use std::fmt::Write as _;
+            let _ = write!(line, "{x},");
+        };
+        push(s.t);
+        for v in [
+            m.pos, m.vel, m.acc, m.euler[0], m.euler[1], m.euler[2], r.pos[0],
+        ] {
+            for k in 0..3 {
+                push(v[k]);
+            }
+        }
+        push(r.yaw[0]);
+        for x in m
+            .rotor_speed
+            .iter()
+            .chain(&s.torques.total)
+            .chain(&s.torques.height)
+            .chain(&s.torques.roll)
+            .chain(&s.torques.pitch)
+            .chain(&s.torques.yaw)
+        {
+            push(*x);
+        }
+        for b in s
+            .model
+            .bodies
+            .iter()
+            .filter(|b| b.joint_name.contains("_flap"))
+        {
+            push(s.q[b.idx_q]);
+        }
+        line.pop();
+        line.push('\n');
+        if let Err(e) = self.out.write_all(line.as_bytes()) {
+            self.error = Some(io_error(&self.path, e));
+        }
+    }
+}
+
+/// Sends each sample to several recorders.
+pub struct Tee<'a>(pub Vec<&'a mut dyn Recorder>);
+
+impl Recorder for Tee<'_> {
+    fn record(&mut self, s: &Sample) {
+        for r in self.0.iter_mut() {
+            r.record(s);
+        }
+    }
+}
