@@ -145,6 +145,14 @@ fn bad_aero_values_name_their_key() {
         ("[aero]\ngauss_points = 0\n", "aero.gauss_points = 0"),
         ("[vehicle]\nblade_structure = { type = \"rigid\" }\n[aero]\nmodel = \"elastic_complete\"\n", "aero.model"),
         ("[aero]\nmodel = \"vortex\"\n", "unknown variant `vortex`"),
+        ("[controller]\nrate_hz = 1000.0\n[controller.gains]\nk1_theta = 0.5\nk2_theta = nan\n", "line 5: controller.gains.k2_theta = NaN"),
+        ("[controller.gains]\nk1_thta = 0.5\n", "unknown field `k1_thta`"),
+        ("[controller]\nmax_torque = 0.0\n", "line 2: controller.max_torque = 0"),
+        ("[controller]\nacceleration_feedback = { type = \"adaptive\", tolerance = 0.1, max_weight = 2.0 }\n", "controller.acceleration_feedback.max_weight = 2"),
+        ("[simulation]\nduration = -1.0\n", "line 2: simulation.duration = -1"),
+        ("[simulation]\ndt = 0.01\n", "simulation.dt = 0.01 is not allowed; it must not exceed the control period"),
+        ("[reference.path]\ntype = \"helix\"\ncenter = [0.0, 0.0, 0.0]\nradius = 3.0\nclimb = 50.0\nturns = 2.0\nduration = 0.0\n", "line 7: reference.path.duration = 0"),
+        ("[output]\nname = \"a/b\"\n", "output.name"),
     ] {
         let f = dir.join("a.toml");
         std::fs::write(&f, text).unwrap();

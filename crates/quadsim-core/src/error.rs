@@ -126,10 +126,14 @@ pub(crate) fn check_min(key: impl Into<String>, value: f64, min: f64, strict: bo
         Err(Error::OutOfRange {
             key: key.into(),
             value,
-            allowed: format!(
-                "it must be a finite number {} {min}",
-                if strict { ">" } else { ">=" }
-            ),
+            allowed: if min == f64::NEG_INFINITY {
+                "it must be a finite number".to_string()
+            } else {
+                format!(
+                    "it must be a finite number {} {min}",
+                    if strict { ">" } else { ">=" }
+                )
+            },
         })
     }
 }

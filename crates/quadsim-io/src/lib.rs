@@ -30,10 +30,12 @@ pub enum IoError {
         message: String,
     },
     /// A scenario's values are out of range.
-    #[error("{origin}: {error}")]
+    #[error("{origin}{}: {error}", line.map(|l| format!(", line {l}")).unwrap_or_default())]
     Invalid {
         /// The file (or "<string>").
         origin: String,
+        /// The line of the offending key, when it is in the file (a default is not).
+        line: Option<usize>,
         /// The core's error, naming the key.
         error: Box<quadsim_core::Error>,
     },

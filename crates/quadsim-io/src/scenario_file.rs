@@ -17,9 +17,41 @@ pub fn parse(text: &str, origin: &str) -> Result<Scenario, IoError> {
     })?;
     scenario.validate().map_err(|error| IoError::Invalid {
         origin: origin.to_string(),
+        line: match &error {
+            quadsim_core::Error::OutOfRange { key, .. } => line_of(text, key),
+            _ => None,
+        },
         error: Box::new(error),
     })?;
     Ok(scenario)
+}
+
+/// The 1-based line of the dotted `key` (`controller.gains.k1_theta`, `reference.path.points[2]`)
+/// in the TOML `text`, or of its deepest ancestor that the text sets.
+pub fn line_of(text: &str, key: &str) -> Option<usize> {
+    let doc = toml_edit::ImDocument::parse(text).ok()?;
+    let mut item = doc.as_item();
+    let mut span = None;
+    'walk: for segment in key.split('.') {
+        let mut parts = segment.split('[');
+        let name = parts.next()?;
+        let Some(next) = item.get(name) else { break };
+        item = next;
+        span = item.span().or(span);
+        for idx in parts {
+            let Some(i) = idx
+                .trim_end_matches(']')
+                .parse::<usize>()
+                .ok()
+                .and_then(|i| item.get(i))
+            else {
+                break 'walk;
+            };
+            item = i;
+            span = item.span().or(span);
+        }
+    }
+    span.map(|s| text[..s.start].matches('\n').count() + 1)
 }
 
 /// Loads a scenario from `path`, or the built-in default when `path` is `None`. Returns the

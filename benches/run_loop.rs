@@ -1,0 +1,56 @@
+//! One simulated second of the paper's 1 m X case (PVA at 1 kHz, RK4 at 1e-4 s) for the rigid
+//! simple, rigid complete and elastic complete models; and the elastic complete run with and
+//! without MCAP + CSV logging at the default 100 Hz, whose ratio is the cost of logging.
+
+// criterion_group! generates an undocumented function.
+#![allow(missing_docs)]
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use quadsim_core::aero::AeroModelKind;
+use quadsim_core::run::{NoRecorder, Prepared, Recorder};
+use quadsim_core::scenario::Scenario;
+use quadsim_core::vehicle::BladeStructure;
+use quadsim_io::recorders::{CsvRecorder, McapRecorder, Tee};
+
+fn scenario(rigid: bool, model: AeroModelKind) -> Scenario {
+    let mut s = Scenario::paper();
+    if rigid {
+        s.vehicle.blade_structure = BladeStructure::Rigid;
+    }
+    s.aero.model = model;
+    s.simulation.duration = 1.0;
+    s
+}
+
+fn bench_models(c: &mut Criterion) {
+    let mut g = c.benchmark_group("one_simulated_second");
+    g.sample_size(10);
+    for (name, s) in [
+        ("rigid_simple", scenario(true, AeroModelKind::Simple)),
+        ("rigid_complete", scenario(true, AeroModelKind::Complete)),
+        ("elastic_complete", scenario(false, AeroModelKind::Complete)),
+    ] {
+        let p = Prepared::new(&s).unwrap();
+        g.bench_function(name, |b| b.iter(|| p.run(&mut NoRecorder, &mut |_| {})));
+    }
+    let p = Prepared::new(&scenario(false, AeroModelKind::Complete)).unwrap();
+    let dir = std::env::temp_dir().join(format!("quadsim-bench-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    g.bench_function("elastic_complete_logged_mcap_csv", |b| {
+        b.iter(|| {
+            let mut mcap = McapRecorder::create(&dir.join("b.mcap"), "").unwrap();
+            let mut csv = CsvRecorder::create(&dir.join("b.csv")).unwrap();
+            let m = {
+                let sinks: Vec<&mut dyn Recorder> = vec![&mut mcap, &mut csv];
+                p.run(&mut Tee(sinks), &mut |_| {})
+            };
+            mcap.finish(Default::default(), &m).unwrap();
+            csv.finish().unwrap();
+        })
+    });
+    g.finish();
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+criterion_group!(benches, bench_models);
+criterion_main!(benches);

@@ -1,0 +1,61 @@
+//! Every shipped scenario file loads, and the paper's 3-D trajectories are tracked.
+
+use std::path::Path;
+
+use quadsim_core::run::{NoRecorder, Prepared, Status};
+use quadsim_io::scenario_file;
+
+fn scenario_files(dir: &Path, out: &mut Vec<std::path::PathBuf>) {
+    for entry in std::fs::read_dir(dir).unwrap() {
+        let p = entry.unwrap().path();
+        if p.is_dir() {
+            scenario_files(&p, out);
+        } else if p.extension().is_some_and(|e| e == "toml") {
+            out.push(p);
+        }
+    }
+}
+
+#[test]
+fn every_scenario_file_loads_and_trims() {
+    let mut files = Vec::new();
+    scenario_files(
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios"),
+        &mut files,
+    );
+    assert!(files.len() >= 20, "{files:?}");
+    for f in files {
+        let (s, _) = scenario_file::load(Some(&f)).unwrap_or_else(|e| panic!("{e}"));
+        Prepared::new(&s).unwrap_or_else(|e| panic!("{}: {e}", f.display()));
+    }
+}
+
+fn track(file: &str) -> quadsim_core::run::Metrics {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("scenarios/paper")
+        .join(file);
+    let (s, _) = scenario_file::load(Some(&path)).unwrap();
+    let m = Prepared::new(&s).unwrap().run(&mut NoRecorder, &mut |_| {});
+    eprintln!(
+        "{file}: rms error {:?} m, max {:?} m, max torque {:?} N m",
+        m.rms_error, m.max_error, m.max_torque
+    );
+    assert_eq!(m.status, Status::Completed);
+    assert!(
+        m.max_torque.iter().all(|t| *t < 0.11),
+        "torques stay below CM_max"
+    );
+    m
+}
+
+#[test]
+fn the_helix_is_tracked_within_a_few_centimetres() {
+    let m = track("fig17_helix.toml");
+    assert!(m.rms_error.iter().all(|e| *e < 0.05) && m.max_error.iter().all(|e| *e < 0.1));
+}
+
+#[test]
+fn the_rectangle_is_tracked_within_a_few_centimetres() {
+    let m = track("fig18_rectangle.toml");
+    assert!(m.rms_error.iter().all(|e| *e < 0.05) && m.max_error.iter().all(|e| *e < 0.1));
+}
