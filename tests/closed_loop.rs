@@ -231,3 +231,70 @@ fn elastic_complete_torques_oscillate_and_the_adaptive_correction_cuts_it() {
     assert!((corr.rms_error[0] - plain.rms_error[0]).abs() < 0.2 * plain.rms_error[0]);
     assert!(corr.max_torque.iter().all(|t| *t < 0.11));
 }
+
+#[test]
+fn sensor_noise_is_seeded_and_repeatable() {
+    let mut s = rigid_simple();
+    s.simulation.duration = 2.0;
+    s.controller.noise.attitude = 1e-4;
+    s.controller.noise.position = 1e-4;
+    let (a, _) = run(&s);
+    let (b, _) = run(&s);
+    assert_eq!(a, b, "same seed, same run");
+    s.controller.noise.seed = 7;
+    let (c, _) = run(&s);
+    assert_ne!(a.rms_error, c.rms_error);
+    let (clean, _) = run(&Scenario {
+        controller: Default::default(),
+        ..s.clone()
+    });
+    assert!(a.rms_error != clean.rms_error);
+}
+
+#[test]
+fn a_diverging_run_is_recorded_with_its_time_and_reason() {
+    let mut s = rigid_simple();
+    s.controller.gains.k1_theta = -50.0;
+    let (m, _) = run(&s);
+    match &m.status {
+        Status::Diverged { time, reason } => {
+            eprintln!("diverged at {time} s: {reason}");
+            assert!(*time > 0.0 && *time < 8.0 && !reason.is_empty());
+            assert!((m.simulated_time - time).abs() < 1e-12);
+        }
+        other => panic!("expected divergence, got {other:?}"),
+    }
+}
+
+#[test]
+fn no_aerodynamics_and_no_controller_is_a_free_fall() {
+    let mut s = Scenario::paper();
+    s.aero.model = AeroModelKind::None;
+    s.aero.structure_drag = 0.0;
+    s.controller.kind = quadsim_core::control::ControllerKind::None;
+    s.reference = ReferenceSpec {
+        path: PathSpec::Hold { position: [0.0; 3] },
+        yaw: YawSpec::Constant { yaw: 0.0 },
+    };
+    s.simulation.duration = 1.0;
+    let (m, last) = run(&s);
+    assert_eq!(m.status, Status::Completed);
+    assert!(
+        (last.pos[2] + 0.5 * 9.81).abs() < 1e-9,
+        "fell to {}",
+        last.pos[2]
+    );
+}
+
+#[test]
+fn model_matched_counter_drag_equals_eq33_for_the_simple_model() {
+    let mut a = rigid_simple();
+    a.simulation.duration = 3.0;
+    let mut b = a.clone();
+    b.controller.counter_drag = quadsim_core::control::CounterDrag::Hover;
+    let (ma, _) = run(&a);
+    let (mb, _) = run(&b);
+    for k in 0..3 {
+        assert!((ma.rms_error[k] - mb.rms_error[k]).abs() < 1e-9 + 1e-6 * mb.rms_error[k]);
+    }
+}

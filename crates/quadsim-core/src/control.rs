@@ -26,7 +26,10 @@
 //!   constant, `Ω_a CM_a + Ω_b CM_b = 0` with the measured Ω, so `CM_4φ = −(Ω_2/Ω_4) CM_2φ`,
 //!   `CM_1θ = −(Ω_3/Ω_1) CM_3θ`, and `CM_{2,4ψ} = −((Ω_1+Ω_3)/(Ω_2+Ω_4)) CM_{1,3ψ}` (the same sign as
 //!   CM_{1,3ψ} at hover, unlike the printed (22));
-//! - counter-drag (33): `CDM_i = σ_i CDM_0`, evaluated with Ω0, never with the actual Ω_i;
+//! - counter-drag (33)-(35): the opposite of the drag moment the scenario's aerodynamic model
+//!   gives at the current state with every rotor at σ_i Ω0 (never the actual Ω_i): for the
+//!   simple model that is (33), `σ_i CDM_0`; for the complete models it adds the translational
+//!   speed and incidence, (34)-(35). `counter_drag = "hover"` forces (33) for every model;
 //! - totals (29)-(32), each saturated at ±CM_max.
 //!
 //! **Acceleration feedback.** The angular accelerations (φ̈, θ̈, ψ̈) fed to the inner loops are
@@ -215,6 +218,16 @@ impl Default for Noise {
     }
 }
 
+/// Which counter-drag moment (33)-(35).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CounterDrag {
+    /// (33): σ_i CDM_0, constant.
+    Hover,
+    /// (33)-(35) matched to the aerodynamic model: its drag moment at Ω0 and the current state.
+    Model,
+}
+
 /// Which controller.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -237,6 +250,8 @@ pub struct ControllerParams {
     pub rate_hz: f64,
     /// Saturation CM_max (N m).
     pub max_torque: f64,
+    /// Counter-drag moment.
+    pub counter_drag: CounterDrag,
     /// Angular-acceleration feedback.
     pub acceleration_feedback: AccelerationFeedback,
     /// Measurement noise.
@@ -252,6 +267,7 @@ impl Default for ControllerParams {
             gains: Gains::default(),
             rate_hz: 1000.0,
             max_torque: 0.11,
+            counter_drag: CounterDrag::Model,
             acceleration_feedback: AccelerationFeedback::Measured,
             noise: Noise::default(),
             constant_torques: None,
@@ -484,13 +500,15 @@ impl Pva {
         )
     }
 
-    /// One update: torques from measurement `m`, reference `r`, and (for the adaptive rule) the
-    /// rigid-simple model's Euler accelerations `model_acc` at the same state.
+    /// One update: torques from measurement `m`, reference `r`, (for the adaptive rule) the
+    /// rigid-simple model's Euler accelerations `model_acc` at the same state, and the
+    /// model-matched counter-drag moments `counter_drag` (None: (33)).
     pub fn update(
         &mut self,
         m: &Measurement,
         r: &RefSample,
         model_acc: Option<Vector3<f64>>,
+        counter_drag: Option<[f64; 4]>,
     ) -> TorqueBreakdown {
         let g = &self.params.gains;
         let dt = 1.0 / self.params.rate_hz;
@@ -602,7 +620,7 @@ impl Pva {
             ..Default::default()
         };
         out.height = s.map(|si| si * u_z);
-        out.counter_drag = s.map(|si| si * self.hover_drag_moment);
+        out.counter_drag = counter_drag.unwrap_or(s.map(|si| si * self.hover_drag_moment));
         out.roll[1] = s[1] * u_phi;
         out.roll[3] = partner(om[1], om[3], out.roll[1]);
         out.pitch[2] = s[2] * u_theta;

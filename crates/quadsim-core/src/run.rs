@@ -280,6 +280,8 @@ impl Prepared {
 /// Per-run mutable state.
 struct Run<'a> {
     system: System<'a>,
+    /// Evaluates the counter-drag moments (34)-(35) at Ω0.
+    counter_drag: Option<System<'a>>,
     rigid: Option<System<'a>>,
     stepper: Integrator,
     pva: Option<Pva>,
@@ -311,8 +313,20 @@ impl<'a> Run<'a> {
         let spin = [0, 1, 2, 3].map(|i| s.vehicle.spin_sign(i));
         let pva = (s.controller.kind == ControllerKind::Pva)
             .then(|| Pva::new(&s.controller, spin, p.cdm0));
+        let counter_drag = (s.controller.kind == ControllerKind::Pva
+            && s.controller.counter_drag == crate::control::CounterDrag::Model)
+            .then(|| {
+                System::with_aero(
+                    &p.model,
+                    &p.aero,
+                    DVector::zeros(p.model.nv),
+                    vec![0.0; p.model.inputs.len()],
+                )
+                .expect("same model")
+            });
         Self {
             system,
+            counter_drag,
             rigid,
             stepper: Integrator::new(&p.model, integrator_config(&s.simulation)),
             pva,
@@ -401,7 +415,15 @@ impl<'a> Run<'a> {
                     }
                     _ => None,
                 };
-                torques = pva.update(&measured, &reference, model_acc);
+                let cdm = self.counter_drag.as_mut().map(|cs| {
+                    let mut v0 = v.clone();
+                    for (i, &iv) in rotor_v.iter().enumerate() {
+                        v0[iv] = s.vehicle.spin_sign(i) * p.hover_speed;
+                    }
+                    cs.evaluate(&q, &v0);
+                    std::array::from_fn(|i| -cs.aero_out.rotor_drag_moment[i])
+                });
+                torques = pva.update(&measured, &reference, model_acc, cdm);
                 held.copy_from_slice(&torques.total);
             }
             for (i, x) in torques.total.iter().enumerate() {
