@@ -19,8 +19,9 @@
 //!
 //! For ABS this gives c_n ≈ 5.7e-5 N m s/rad, about 16× less than the paper's printed
 //! 0.0009 N m s/rad (which would need ξ ≈ 1.5 under this reading, or ξ ≈ 0.25 if ω_n were taken
-//! in rad/s). The paper preset therefore keeps the printed value as an explicit override, and
-//! every other material uses (6) as above.
+//! in rad/s). The paper preset therefore keeps the printed value
+//! (`vehicle.flap_damper_rule = "paper"`, the default); `"eq6"` uses (6) as above, which is what a
+//! material sweep should use.
 
 use serde::{Deserialize, Serialize};
 

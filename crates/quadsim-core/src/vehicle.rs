@@ -68,6 +68,18 @@ pub enum FlapSpringRule {
     FirstFrequency,
 }
 
+/// How the flap hinge damper is chosen when no explicit `hinge_damping` is given.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FlapDamperRule {
+    /// The paper's printed c_n = 0.0009 N m s/rad, whatever the material (Section IV).
+    #[default]
+    Paper,
+    /// Eq. (6) from the material's damping ratio (see [`crate::materials`]): what a material
+    /// sweep should use.
+    Eq6,
+}
+
 /// Rotor sense of rotation of rotor 1, seen from above; the others alternate.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -120,7 +132,9 @@ pub struct VehicleParams {
     /// Overrides the rule's hinge spring (N m/rad).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub hinge_stiffness: Option<f64>,
-    /// Overrides eq. (6)'s hinge damper (N m s/rad).
+    /// Rule for the hinge damper (default: the paper's printed value).
+    pub flap_damper_rule: FlapDamperRule,
+    /// Overrides the rule's hinge damper (N m s/rad).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub hinge_damping: Option<f64>,
     /// Gravitational acceleration g (m/s²), acting along −Z.
@@ -142,8 +156,8 @@ impl VehicleParams {
     /// The paper's quadrotor (Table 2 and PHYSICS.md §2) with elastic blades of 1/5 + 2/5 + 2/5.
     ///
     /// The blade thickness is the one that makes eq. (5) give the paper's b_n with ABS
-    /// (h ≈ 1.19 mm, PHYSICS.md §2); the hinge damper is the paper's printed c_n (see
-    /// [`crate::materials`] for why eq. (6) does not give it).
+    /// (h ≈ 1.19 mm, PHYSICS.md §2); the hinge damper is the paper's printed c_n
+    /// ([`FlapDamperRule::Paper`]; see [`crate::materials`] for why eq. (6) does not give it).
     pub fn paper() -> Self {
         let abs = Material::builtin("abs").expect("abs is built in");
         let (length, chord, root) = (0.07, 0.020, 0.2);
@@ -169,7 +183,8 @@ impl VehicleParams {
             material: abs,
             flap_spring_rule: FlapSpringRule::Eq5,
             hinge_stiffness: None,
-            hinge_damping: Some(PAPER_FLAP_DAMPER),
+            flap_damper_rule: FlapDamperRule::Paper,
+            hinge_damping: None,
             gravity: 9.81,
         }
     }
@@ -347,15 +362,17 @@ impl VehicleParams {
         )
     }
 
-    /// The flap hinge damper c_n (N m s/rad): the override, or eq. (6).
+    /// The flap hinge damper c_n (N m s/rad): the override, or the rule.
     pub fn hinge_damper(&self) -> f64 {
-        self.hinge_damping.unwrap_or_else(|| {
-            flap_damper(
-                self.material.damping_ratio,
-                self.hinge_spring(),
-                self.continuous_flap_frequency(),
-            )
-        })
+        self.hinge_damping
+            .unwrap_or_else(|| match self.flap_damper_rule {
+                FlapDamperRule::Paper => PAPER_FLAP_DAMPER,
+                FlapDamperRule::Eq6 => flap_damper(
+                    self.material.damping_ratio,
+                    self.hinge_spring(),
+                    self.continuous_flap_frequency(),
+                ),
+            })
     }
 
     /// Spin sign of rotor `i` (0-based): +1 counter-clockwise from above, −1 clockwise.

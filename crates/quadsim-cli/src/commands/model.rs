@@ -15,7 +15,7 @@ use quadsim_core::Data;
 
 use quadsim_core::blade::{compare_with_cantilever, southwell_fit};
 use quadsim_core::linearize::{linearize_scenario, modes as linear_modes, OperatingPoint};
-use quadsim_core::vehicle::BladeStructure;
+use quadsim_core::vehicle::{BladeStructure, FlapDamperRule};
 use quadsim_io::linear_export::{linear_json, linear_mat};
 use quadsim_io::{model_json, scenario_file, urdf};
 
@@ -80,7 +80,11 @@ pub fn info(scenario: Option<&Path>) -> Result<()> {
         p.hinge_spring(),
         if p.hinge_stiffness.is_some() { " (override)" } else { " (eq. 5)" },
         p.hinge_damper(),
-        if p.hinge_damping.is_some() { " (override)" } else { " (eq. 6)" },
+        match (p.hinge_damping, p.flap_damper_rule) {
+            (Some(_), _) => " (override)",
+            (None, FlapDamperRule::Paper) => " (the paper's printed value)",
+            (None, FlapDamperRule::Eq6) => " (eq. 6)",
+        },
         p.continuous_flap_frequency()
     );
     let a = &scenario.aero;
