@@ -6,6 +6,7 @@ pub mod mat5;
 pub mod recorders;
 pub mod run_files;
 pub mod scenario_file;
+pub mod sweep;
 pub mod urdf;
 
 use quadsim_core::Model;

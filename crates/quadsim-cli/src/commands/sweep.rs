@@ -1,0 +1,175 @@
+//! `quadsim sweep`: parallel, resumable parameter sweeps.
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+
+use anyhow::{bail, Context, Result};
+use quadsim_io::sweep::{describe, ranked, run_sweep, McapPolicy, Row, Sweep, SweepOptions};
+
+/// The built-in default sweep (`scenarios/sweeps/default.toml`).
+const DEFAULT_SWEEP: &str = include_str!("../../../../scenarios/sweeps/default.toml");
+
+static STOP: AtomicBool = AtomicBool::new(false);
+
+/// Parses `--mcap`: all, none, failed, best:K.
+pub fn parse_mcap(s: &str) -> Result<McapPolicy, String> {
+    match s {
+        "all" => Ok(McapPolicy::All),
+        "none" => Ok(McapPolicy::None),
+        "failed" => Ok(McapPolicy::Failed),
+        other => other
+            .strip_prefix("best:")
+            .and_then(|k| k.parse().ok())
+            .map(McapPolicy::Best)
+            .ok_or_else(|| {
+                format!("'{other}' is not allowed; use all, none, failed or best:K (e.g. best:5)")
+            }),
+    }
+}
+
+/// Options of the command.
+pub struct Args {
+    /// Sweep file; the built-in default if None.
+    pub file: Option<PathBuf>,
+    /// Output directory.
+    pub out: PathBuf,
+    /// Threads (0: all cores).
+    pub jobs: usize,
+    /// MCAP policy.
+    pub mcap: McapPolicy,
+    /// Ranking metric.
+    pub rank_by: String,
+    /// Rows in the final table.
+    pub top: usize,
+    /// Exit non-zero if a run diverged or failed.
+    pub fail_on_diverged: bool,
+    /// List the runs only.
+    pub dry_run: bool,
+}
+
+/// Runs the command.
+pub fn sweep(a: Args) -> Result<()> {
+    let sweep = match &a.file {
+        Some(f) => Sweep::load(f)?,
+        None => Sweep::parse(
+            DEFAULT_SWEEP,
+            "built-in default sweep (scenarios/sweeps/default.toml)",
+            Path::new("."),
+        )?,
+    };
+    if a.dry_run {
+        let mut text = format!(
+            "{} runs over {}:\n",
+            sweep.runs.len(),
+            sweep.keys.join(", ")
+        );
+        for r in &sweep.runs {
+            let vals: Vec<String> = sweep
+                .keys
+                .iter()
+                .zip(&r.values)
+                .map(|(k, v)| format!("{k}={v}"))
+                .collect();
+            text += &format!("  {}  {}\n", r.id, vals.join("  "));
+        }
+        // A closed pipe (`| head`) is not an error of the sweep.
+        match std::io::Write::write_all(&mut std::io::stdout().lock(), text.as_bytes()) {
+            Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => return Err(e.into()),
+            _ => return Ok(()),
+        }
+    }
+    ctrlc::set_handler(|| {
+        if STOP.swap(true, Ordering::SeqCst) {
+            std::process::exit(130);
+        }
+        eprintln!("\ninterrupted: finishing the runs in flight (Ctrl-C again to quit now)");
+    })
+    .context("installing the Ctrl-C handler")?;
+    let jobs = if a.jobs == 0 {
+        std::thread::available_parallelism()
+            .map(|n| n.get())
+            .unwrap_or(1)
+    } else {
+        a.jobs
+    };
+    let total = sweep.runs.len();
+    let bar = std::io::IsTerminal::is_terminal(&std::io::stderr()).then(|| {
+        let b = indicatif::ProgressBar::new(total as u64);
+        b.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{bar:40} {pos}/{len} runs, {msg} {per_sec} eta {eta}",
+            )
+            .expect("valid template"),
+        );
+        b
+    });
+    let failed = AtomicUsize::new(0);
+    let opts = SweepOptions {
+        out: a.out.clone(),
+        jobs,
+        mcap: a.mcap,
+        rank_by: a.rank_by.clone(),
+        stop: &STOP,
+    };
+    let started = std::time::Instant::now();
+    let on_row = |r: &Row| {
+        if r.status != "completed" {
+            failed.fetch_add(1, Ordering::SeqCst);
+        }
+        if let Some(b) = &bar {
+            b.inc(1);
+            b.set_message(format!("{} failed,", failed.load(Ordering::SeqCst)));
+        }
+    };
+    if let Some(b) = &bar {
+        b.set_message("0 failed,");
+    }
+    let report = run_sweep(&sweep, &opts, &on_row)?;
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    let wall = started.elapsed().as_secs_f64();
+    let bad = report
+        .rows
+        .iter()
+        .filter(|r| r.status != "completed")
+        .count();
+    println!(
+        "sweep: {} runs ({} done now in {wall:.1} s on {jobs} threads, {} already complete), {bad} diverged or failed{}",
+        total,
+        report.ran,
+        report.skipped,
+        if report.interrupted { "; INTERRUPTED: run the same command again to resume" } else { "" }
+    );
+    println!("summary: {}", a.out.join("summary.csv").display());
+    println!(
+        "best {} by {} (lower is better):",
+        a.top.min(report.rows.len()),
+        a.rank_by
+    );
+    for (i, r) in ranked(&report.rows, &a.rank_by)
+        .into_iter()
+        .take(a.top)
+        .enumerate()
+    {
+        let params: Vec<String> = describe(&sweep.keys, r)
+            .into_iter()
+            .map(|(k, v)| format!("{}={v}", k.rsplit('.').next().unwrap_or(&k)))
+            .collect();
+        println!(
+            "  {:>2}. {} {:<9} {} = {:<12} {}",
+            i + 1,
+            r.id,
+            r.status,
+            a.rank_by,
+            r.metric(&a.rank_by)
+                .map(|x| format!("{x:.6}"))
+                .unwrap_or_default(),
+            params.join(" ")
+        );
+    }
+    if a.fail_on_diverged && bad > 0 {
+        bail!("{bad} runs diverged or failed (--fail-on-diverged)");
+    }
+    Ok(())
+}

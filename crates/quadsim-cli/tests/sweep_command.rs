@@ -1,0 +1,234 @@
+//! `quadsim sweep` end to end: determinism across thread counts, kill and resume, divergence,
+//! bad axis keys.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+
+fn quadsim(args: &[&str]) -> (bool, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_quadsim"))
+        .args(args)
+        .output()
+        .expect("run quadsim");
+    (
+        out.status.success(),
+        String::from_utf8_lossy(&out.stdout).into(),
+        String::from_utf8_lossy(&out.stderr).into(),
+    )
+}
+
+fn temp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("quadsim-sweep-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// A quick sweep: rigid simple model, `duration` s, two gains × `n` values.
+fn sweep_file(dir: &Path, n: usize, duration: f64, extra: &str) -> String {
+    let vals: Vec<String> = (0..n)
+        .map(|i| format!("{}", 0.3 + 0.1 * i as f64))
+        .collect();
+    let text = format!(
+        "[base.vehicle]\nblade_structure = {{ type = \"rigid\" }}\n[base.aero]\nmodel = \"simple\"\n[base.simulation]\nduration = {duration}\n\n[[axis]]\nkey = \"controller.gains.k1_theta\"\nvalues = [{}]\n\n[[axis]]\nkey = \"controller.gains.k2_theta\"\nvalues = [0.2, 0.3]\n{extra}",
+        vals.join(", ")
+    );
+    let p = dir.join("sweep.toml");
+    std::fs::write(&p, text).unwrap();
+    p.display().to_string()
+}
+
+/// Summary rows sorted by id, without the wall-time column.
+fn rows(dir: &Path) -> Vec<String> {
+    let text = std::fs::read_to_string(dir.join("summary.csv")).unwrap();
+    let mut r: Vec<String> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.rsplit_once(',').unwrap().0.to_string())
+        .collect();
+    r.sort();
+    r
+}
+
+#[test]
+fn jobs_one_and_two_give_bit_identical_rows() {
+    let dir = temp("jobs");
+    let f = sweep_file(&dir, 3, 1.5, "");
+    let (a, b) = (dir.join("a"), dir.join("b"));
+    assert!(
+        quadsim(&[
+            "sweep",
+            &f,
+            "--out",
+            &a.display().to_string(),
+            "--jobs",
+            "1"
+        ])
+        .0
+    );
+    assert!(
+        quadsim(&[
+            "sweep",
+            &f,
+            "--out",
+            &b.display().to_string(),
+            "--jobs",
+            "2"
+        ])
+        .0
+    );
+    let (ra, rb) = (rows(&a), rows(&b));
+    assert_eq!(ra.len(), 6);
+    assert_eq!(ra, rb);
+}
+
+#[test]
+fn a_killed_sweep_resumes_with_only_the_unfinished_runs() {
+    let dir = temp("resume");
+    let f = sweep_file(&dir, 6, 2.0, "");
+    let reference = dir.join("reference");
+    assert!(
+        quadsim(&[
+            "sweep",
+            &f,
+            "--out",
+            &reference.display().to_string(),
+            "--jobs",
+            "2"
+        ])
+        .0
+    );
+    let out = dir.join("killed");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_quadsim"))
+        .args([
+            "sweep",
+            &f,
+            "--out",
+            &out.display().to_string(),
+            "--jobs",
+            "1",
+        ])
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    // Wait for a few rows, then kill -9 (no chance to clean up).
+    let summary = out.join("summary.csv");
+    let started = std::time::Instant::now();
+    loop {
+        let n = std::fs::read_to_string(&summary)
+            .map(|t| t.lines().count())
+            .unwrap_or(0);
+        if n >= 4 || started.elapsed().as_secs() > 60 {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let before = rows(&out).len();
+    assert!((3..12).contains(&before), "{before} rows before the kill");
+    let (ok, text, err) = quadsim(&[
+        "sweep",
+        &f,
+        "--out",
+        &out.display().to_string(),
+        "--jobs",
+        "2",
+    ]);
+    assert!(ok, "{err}");
+    let expected = format!("({} done now", 12 - before);
+    assert!(
+        text.contains(&expected) && text.contains(&format!("{before} already complete")),
+        "{text}"
+    );
+    assert_eq!(rows(&out), rows(&reference));
+    // A third start has nothing left to do.
+    let (_, text, _) = quadsim(&["sweep", &f, "--out", &out.display().to_string()]);
+    assert!(
+        text.contains("(0 done now") && text.contains("12 already complete"),
+        "{text}"
+    );
+}
+
+#[test]
+fn a_diverging_run_is_a_row_and_the_sweep_goes_on() {
+    let dir = temp("diverge");
+    let f = sweep_file(
+        &dir,
+        1,
+        3.0,
+        "\n[[axis]]\nkey = \"controller.gains.k1_phi\"\nvalues = [0.5, -80.0]\n",
+    );
+    let out = dir.join("out").display().to_string();
+    let (ok, text, err) = quadsim(&["sweep", &f, "--out", &out]);
+    assert!(ok, "diverged runs do not fail the sweep by default: {err}");
+    let summary = std::fs::read_to_string(dir.join("out/summary.csv")).unwrap();
+    let diverged: Vec<&str> = summary
+        .lines()
+        .filter(|l| l.contains(",diverged,"))
+        .collect();
+    assert_eq!(diverged.len(), 2, "{summary}");
+    assert!(
+        diverged.iter().all(|l| l.contains("at t = ")),
+        "reason with time: {diverged:?}"
+    );
+    assert_eq!(
+        summary
+            .lines()
+            .filter(|l| l.contains(",completed,"))
+            .count(),
+        2
+    );
+    assert!(text.contains("2 diverged or failed"), "{text}");
+    let (ok, _, err) = quadsim(&["sweep", &f, "--out", &out, "--fail-on-diverged"]);
+    assert!(!ok && err.contains("diverged"), "{err}");
+}
+
+#[test]
+fn a_bad_axis_key_is_rejected_before_any_run_with_the_nearest_keys() {
+    let dir = temp("badkey");
+    let text = "[[axis]]\nkey = \"controller.gains.k1_thetaa\"\nvalues = [0.5]\n";
+    let f = dir.join("bad.toml");
+    std::fs::write(&f, text).unwrap();
+    let out = dir.join("out");
+    let (ok, _, err) = quadsim(&[
+        "sweep",
+        &f.display().to_string(),
+        "--out",
+        &out.display().to_string(),
+    ]);
+    assert!(!ok);
+    assert!(
+        err.contains("'controller.gains.k1_thetaa' is not a scenario key")
+            && err.contains("controller.gains.k1_theta"),
+        "{err}"
+    );
+    assert!(!out.exists(), "nothing ran");
+    // A bad value is named with its run, also before anything runs.
+    std::fs::write(
+        &f,
+        "[[axis]]\nkey = \"controller.rate_hz\"\nvalues = [1000.0, -5.0]\n",
+    )
+    .unwrap();
+    let (ok, _, err) = quadsim(&[
+        "sweep",
+        &f.display().to_string(),
+        "--out",
+        &out.display().to_string(),
+    ]);
+    assert!(!ok && err.contains("controller.rate_hz = -5"), "{err}");
+    assert!(!out.exists());
+}
+
+#[test]
+fn dry_run_lists_the_default_sweep() {
+    let (ok, text, _) = quadsim(&["sweep", "--dry-run"]);
+    assert!(ok);
+    assert!(text.starts_with("108 runs over controller.gains.k1_theta, controller.gains.k2_theta, controller.gains.k3_theta, vehicle.material"), "{text}");
+    let ids: std::collections::HashSet<&str> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split_whitespace().next().unwrap())
+        .collect();
+    assert_eq!(ids.len(), 108, "ids are unique");
+}

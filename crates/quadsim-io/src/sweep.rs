@@ -1,0 +1,846 @@
+//! Parameter sweeps: a base scenario, axes over any scenario key, a run list with stable ids,
+//! parallel runs with rayon, and a `summary.csv` that is appended as runs finish and lets an
+//! interrupted sweep resume.
+//!
+//! **Sweep file** (TOML):
+//! ```toml
+//! base = "../paper/fig13_elastic_corrected.toml"   # or an inline [base] table (a scenario)
+//! mode = "grid"                                    # "grid" | "random" | "latin_hypercube"
+//! count = 100                                      # samples, for random / latin_hypercube
+//! seed = 1
+//! [[axis]]
+//! key = "controller.gains.k1_theta"
+//! values = [0.3, 0.5, 0.7]
+//! [[axis]]
+//! key = "controller.gains.k2_theta"
+//! range = { from = 0.1, to = 1.0, count = 4, scale = "log" }   # "linear" | "log"
+//! ```
+//! A grid takes every combination (a range contributes its `count` points); random and
+//! Latin-hypercube sampling draw `count` runs, ranges continuously (log-uniformly for `log`),
+//! value lists by index.
+//!
+//! **Run ids** are the first 16 hex digits of the FNV-1a hash of the run's assignments
+//! (`key=value` joined by `;`, in axis order), so they do not depend on run order, thread
+//! count or sampling mode, and a resumed sweep finds its finished runs by id.
+//!
+//! **Resume.** Each finished run's row is appended to `summary.csv` and synced to disk at once.
+//! On start, the rows already there (and, with `--mcap all`, their complete MCAP files) mark
+//! the runs to skip; a torn last line from a kill or power loss is dropped. MCAP files are
+//! written as `.partial` and renamed when complete.
+
+use std::collections::{BTreeMap, HashSet};
+use std::fs::{File, OpenOptions};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::Mutex;
+
+use quadsim_core::run::{Metrics, NoRecorder, Prepared, Status};
+use quadsim_core::scenario::Scenario;
+use rayon::prelude::*;
+use serde::Deserialize;
+use toml::Value;
+
+use crate::recorders::McapRecorder;
+use crate::IoError;
+
+/// A range of values along one axis.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Range {
+    /// First value.
+    pub from: f64,
+    /// Last value.
+    pub to: f64,
+    /// Number of grid points (≥ 2; or 1 for `from` only).
+    pub count: usize,
+    /// Spacing.
+    #[serde(default)]
+    pub scale: Scale,
+}
+
+/// Spacing of a range.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Scale {
+    /// Evenly spaced.
+    #[default]
+    Linear,
+    /// Evenly spaced in log (from and to must be positive).
+    Log,
+}
+
+/// One axis of a sweep.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Axis {
+    /// A dotted scenario key.
+    pub key: String,
+    /// Explicit values (numbers, strings, booleans, tables).
+    pub values: Option<Vec<Value>>,
+    /// Or a numeric range.
+    pub range: Option<Range>,
+}
+
+/// Sampling modes.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Mode {
+    /// Every combination.
+    #[default]
+    Grid,
+    /// Independent uniform draws.
+    Random,
+    /// Latin-hypercube: each axis stratified into `count` bins, one draw per bin.
+    LatinHypercube,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SweepFile {
+    base: Option<Value>,
+    #[serde(default)]
+    mode: Mode,
+    count: Option<usize>,
+    #[serde(default = "default_seed")]
+    seed: u64,
+    #[serde(default)]
+    axis: Vec<Axis>,
+}
+
+fn default_seed() -> u64 {
+    1
+}
+
+/// A validated sweep: the base scenario (as TOML) and the list of runs.
+#[derive(Clone, Debug)]
+pub struct Sweep {
+    /// The base scenario as a TOML table.
+    pub base: Value,
+    /// The axes' keys, in order.
+    pub keys: Vec<String>,
+    /// The runs.
+    pub runs: Vec<RunSpec>,
+}
+
+/// One run of a sweep.
+#[derive(Clone, Debug)]
+pub struct RunSpec {
+    /// Stable id.
+    pub id: String,
+    /// Values per axis, in axis order.
+    pub values: Vec<Value>,
+    /// The scenario.
+    pub scenario: Scenario,
+}
+
+fn err(origin: &str, message: impl Into<String>) -> IoError {
+    IoError::Parse {
+        origin: origin.to_string(),
+        message: message.into(),
+    }
+}
+
+/// Every leaf key of a TOML table, dotted.
+fn leaf_keys(v: &Value, prefix: &str, out: &mut Vec<String>) {
+    if let Value::Table(t) = v {
+        for (k, x) in t {
+            let key = if prefix.is_empty() {
+                k.clone()
+            } else {
+                format!("{prefix}.{k}")
+            };
+            match x {
+                Value::Table(_) => leaf_keys(x, &key, out),
+                _ => out.push(key),
+            }
+        }
+    }
+}
+
+fn edit_distance(a: &str, b: &str) -> usize {
+    let (a, b): (Vec<char>, Vec<char>) = (a.chars().collect(), b.chars().collect());
+    let mut prev: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.iter().enumerate() {
+        let mut cur = vec![i + 1];
+        for (j, cb) in b.iter().enumerate() {
+            cur.push(
+                (prev[j] + usize::from(ca != cb))
+                    .min(prev[j + 1] + 1)
+                    .min(cur[j] + 1),
+            );
+        }
+        prev = cur;
+    }
+    prev[b.len()]
+}
+
+/// The valid scenario keys nearest to `key`.
+fn nearest_keys(key: &str) -> Vec<String> {
+    let mut keys = Vec::new();
+    leaf_keys(
+        &Value::try_from(Scenario::paper()).expect("scenarios serialise"),
+        "",
+        &mut keys,
+    );
+    for extra in [
+        "vehicle.hinge_stiffness",
+        "vehicle.hinge_damping",
+        "simulation.oscillation_cutoff_hz",
+        "controller.constant_torques",
+    ] {
+        keys.push(extra.into());
+    }
+    keys.sort_by_key(|k| (edit_distance(key, k), k.clone()));
+    keys.truncate(3);
+    keys
+}
+
+/// Sets the dotted `key` of `table` to `value`, creating tables on the way.
+fn set_key(table: &mut Value, key: &str, value: Value) {
+    let mut cur = table;
+    let parts: Vec<&str> = key.split('.').collect();
+    for p in &parts[..parts.len() - 1] {
+        let t = cur.as_table_mut().expect("tables on the path");
+        cur = t
+            .entry(p.to_string())
+            .or_insert_with(|| Value::Table(Default::default()));
+        if !cur.is_table() {
+            *cur = Value::Table(Default::default());
+        }
+    }
+    cur.as_table_mut()
+        .expect("table")
+        .insert(parts[parts.len() - 1].to_string(), value);
+}
+
+/// The scenario of `base` with `assignments` applied, validated.
+fn scenario_with(
+    base: &Value,
+    keys: &[String],
+    values: &[Value],
+    origin: &str,
+) -> Result<Scenario, IoError> {
+    let mut v = base.clone();
+    for (k, x) in keys.iter().zip(values) {
+        set_key(&mut v, k, x.clone());
+    }
+    let text = toml::to_string(&v).map_err(|e| err(origin, e.to_string()))?;
+    crate::scenario_file::parse(&text, origin)
+}
+
+fn fnv1a(s: &str) -> String {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in s.bytes() {
+        h ^= b as u64;
+        h = h.wrapping_mul(0x0100_0000_01b3);
+    }
+    format!("{h:016x}")
+}
+
+fn value_text(v: &Value) -> String {
+    match v {
+        Value::String(s) => s.clone(),
+        other => other.to_string(),
+    }
+}
+
+/// SplitMix64 in [0, 1).
+struct Rng(u64);
+
+impl Rng {
+    fn next(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^= z >> 31;
+        (z >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+fn range_point(r: &Range, u: f64) -> f64 {
+    match r.scale {
+        Scale::Linear => r.from + (r.to - r.from) * u,
+        Scale::Log => (r.from.ln() + (r.to.ln() - r.from.ln()) * u).exp(),
+    }
+}
+
+impl Sweep {
+    /// Reads and validates the sweep file at `path`: every axis key is checked, and every run's
+    /// scenario validated, before anything runs.
+    pub fn load(path: &Path) -> Result<Self, IoError> {
+        let origin = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|error| IoError::File {
+            path: origin.clone(),
+            error,
+        })?;
+        Self::parse(&text, &origin, path.parent().unwrap_or(Path::new(".")))
+    }
+
+    /// Parses a sweep from TOML text; `dir` resolves a relative `base` path.
+    pub fn parse(text: &str, origin: &str, dir: &Path) -> Result<Self, IoError> {
+        let file: SweepFile =
+            toml::from_str(text).map_err(|e| err(origin, e.to_string().trim_end()))?;
+        let base = match file.base {
+            None => Value::try_from(Scenario::paper()).expect("scenarios serialise"),
+            Some(Value::String(p)) => {
+                let path = dir.join(&p);
+                let t = std::fs::read_to_string(&path).map_err(|error| IoError::File {
+                    path: path.display().to_string(),
+                    error,
+                })?;
+                crate::scenario_file::parse(&t, &path.display().to_string())?;
+                toml::from_str(&t).map_err(|e| err(&path.display().to_string(), e.to_string()))?
+            }
+            Some(v @ Value::Table(_)) => v,
+            Some(other) => return Err(err(
+                origin,
+                format!(
+                    "base = {other} is not allowed; give a scenario file path or a [base] table"
+                ),
+            )),
+        };
+        if file.axis.is_empty() {
+            return Err(err(origin, "a sweep needs at least one [[axis]]"));
+        }
+        let keys: Vec<String> = file.axis.iter().map(|a| a.key.clone()).collect();
+        // Check each key on its own first, so the error names it.
+        for a in &file.axis {
+            let probe = match (&a.values, &a.range) {
+                (Some(v), None) if !v.is_empty() => v[0].clone(),
+                (None, Some(r)) => {
+                    if r.count == 0
+                        || !(r.from.is_finite() && r.to.is_finite())
+                        || (r.scale == Scale::Log && (r.from <= 0.0 || r.to <= 0.0))
+                    {
+                        return Err(err(origin, format!("axis '{}': range {{ from = {}, to = {}, count = {} }} is not allowed; count must be >= 1 and a log range positive", a.key, r.from, r.to, r.count)));
+                    }
+                    Value::Float(r.from)
+                }
+                _ => {
+                    return Err(err(
+                        origin,
+                        format!(
+                            "axis '{}': give exactly one of a non-empty `values` list or a `range`",
+                            a.key
+                        ),
+                    ))
+                }
+            };
+            let mut probe_table = base.clone();
+            set_key(&mut probe_table, &a.key, probe);
+            let text = toml::to_string(&probe_table).map_err(|e| err(origin, e.to_string()))?;
+            if let Err(e) = toml::from_str::<Scenario>(&text) {
+                let msg = e.to_string();
+                if msg.contains("unknown field")
+                    || msg.contains("unknown variant") && !a.key.contains("model")
+                {
+                    return Err(err(
+                        origin,
+                        format!(
+                            "axis key '{}' is not a scenario key; nearest valid keys: {}",
+                            a.key,
+                            nearest_keys(&a.key).join(", ")
+                        ),
+                    ));
+                }
+                return Err(err(origin, format!("axis '{}': {}", a.key, msg.trim_end())));
+            }
+        }
+        let grid_of = |a: &Axis| -> Vec<Value> {
+            match (&a.values, &a.range) {
+                (Some(v), _) => v.clone(),
+                (None, Some(r)) if r.count == 1 => vec![Value::Float(r.from)],
+                (None, Some(r)) => (0..r.count)
+                    .map(|i| Value::Float(range_point(r, i as f64 / (r.count - 1) as f64)))
+                    .collect(),
+                _ => unreachable!("checked above"),
+            }
+        };
+        let assignments: Vec<Vec<Value>> = match file.mode {
+            Mode::Grid => {
+                let mut out = vec![Vec::new()];
+                for a in &file.axis {
+                    let vals = grid_of(a);
+                    out = out
+                        .into_iter()
+                        .flat_map(|prefix| {
+                            vals.iter()
+                                .map(move |v| [prefix.clone(), vec![v.clone()]].concat())
+                        })
+                        .collect();
+                }
+                out
+            }
+            Mode::Random | Mode::LatinHypercube => {
+                let n = file.count.ok_or_else(|| {
+                    err(
+                        origin,
+                        "count is required for random and latin_hypercube sampling",
+                    )
+                })?;
+                if n == 0 {
+                    return Err(err(origin, "count = 0 is not allowed; it must be >= 1"));
+                }
+                let mut rng = Rng(file.seed);
+                let mut columns: Vec<Vec<Value>> = Vec::new();
+                for a in &file.axis {
+                    let mut u: Vec<f64> = (0..n)
+                        .map(|i| {
+                            if file.mode == Mode::Random {
+                                rng.next()
+                            } else {
+                                (i as f64 + rng.next()) / n as f64
+                            }
+                        })
+                        .collect();
+                    if file.mode == Mode::LatinHypercube {
+                        // Shuffle the strata (Fisher-Yates).
+                        for i in (1..n).rev() {
+                            let j = (rng.next() * (i + 1) as f64) as usize;
+                            u.swap(i, j.min(i));
+                        }
+                    }
+                    columns.push(
+                        u.iter()
+                            .map(|&x| match (&a.values, &a.range) {
+                                (Some(v), _) => {
+                                    v[((x * v.len() as f64) as usize).min(v.len() - 1)].clone()
+                                }
+                                (None, Some(r)) => Value::Float(range_point(r, x)),
+                                _ => unreachable!("checked above"),
+                            })
+                            .collect(),
+                    );
+                }
+                (0..n)
+                    .map(|i| columns.iter().map(|c| c[i].clone()).collect())
+                    .collect()
+            }
+        };
+        let mut runs = Vec::with_capacity(assignments.len());
+        let mut seen = HashSet::new();
+        for values in assignments {
+            let canon: Vec<String> = keys
+                .iter()
+                .zip(&values)
+                .map(|(k, v)| format!("{k}={v}"))
+                .collect();
+            let id = fnv1a(&canon.join(";"));
+            if !seen.insert(id.clone()) {
+                continue;
+            }
+            let scenario = scenario_with(
+                &base,
+                &keys,
+                &values,
+                &format!("{origin} (run {})", canon.join(", ")),
+            )?;
+            runs.push(RunSpec {
+                id,
+                values,
+                scenario,
+            });
+        }
+        Ok(Self { base, keys, runs })
+    }
+}
+
+/// The metric columns of the summary, lower is better for every one.
+pub const METRIC_COLUMNS: [&str; 20] = [
+    "rms_x_m",
+    "rms_y_m",
+    "rms_z_m",
+    "rms_norm_m",
+    "max_x_m",
+    "max_y_m",
+    "max_z_m",
+    "final_norm_m",
+    "settling_time_s",
+    "max_torque_Nm",
+    "saturation_time_s",
+    "torque_osc_1_Nm",
+    "torque_osc_2_Nm",
+    "torque_osc_3_Nm",
+    "torque_osc_4_Nm",
+    "torque_osc_max_Nm",
+    "max_tip_deflection_m",
+    "max_flap_angle_rad",
+    "stall_fraction",
+    "simulated_time_s",
+];
+
+fn metric_values(m: &Metrics) -> [f64; 20] {
+    let norm = |v: [f64; 3]| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+    let osc = m.torque_oscillation_rms;
+    [
+        m.rms_error[0],
+        m.rms_error[1],
+        m.rms_error[2],
+        norm(m.rms_error),
+        m.max_error[0],
+        m.max_error[1],
+        m.max_error[2],
+        norm(m.final_error),
+        m.settling_time.unwrap_or(f64::INFINITY),
+        m.max_torque.iter().cloned().fold(0.0, f64::max),
+        m.saturation_time.iter().sum(),
+        osc[0],
+        osc[1],
+        osc[2],
+        osc[3],
+        osc.iter().cloned().fold(0.0, f64::max),
+        m.max_tip_deflection,
+        m.max_flap_angle,
+        m.stall_fraction,
+        m.simulated_time,
+    ]
+}
+
+/// One finished run's summary row.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Row {
+    /// Run id.
+    pub id: String,
+    /// "completed", "diverged" or "failed".
+    pub status: String,
+    /// Divergence or failure reason.
+    pub reason: String,
+    /// Axis values, as text.
+    pub values: Vec<String>,
+    /// Metric values, as text (shortest round-trip decimal: bit-exact).
+    pub metrics: Vec<String>,
+    /// Wall time (s).
+    pub wall_time: f64,
+}
+
+impl Row {
+    fn csv(&self) -> String {
+        let quote = |s: &str| {
+            if s.contains([',', '"', '\n']) {
+                format!("\"{}\"", s.replace('"', "\"\""))
+            } else {
+                s.to_string()
+            }
+        };
+        let mut f = vec![quote(&self.id), quote(&self.status), quote(&self.reason)];
+        f.extend(self.values.iter().map(|v| quote(v)));
+        f.extend(self.metrics.iter().cloned());
+        f.push(format!("{}", self.wall_time));
+        f.join(",") + "\n"
+    }
+
+    /// The value of metric column `name`.
+    pub fn metric(&self, name: &str) -> Option<f64> {
+        METRIC_COLUMNS
+            .iter()
+            .position(|c| *c == name)
+            .and_then(|i| self.metrics[i].parse().ok())
+    }
+}
+
+fn header(keys: &[String]) -> String {
+    let mut h = vec!["run_id".to_string(), "status".into(), "reason".into()];
+    h.extend(keys.iter().cloned());
+    h.extend(METRIC_COLUMNS.iter().map(|s| s.to_string()));
+    h.push("wall_time_s".into());
+    h.join(",") + "\n"
+}
+
+/// Splits one CSV line (with the quoting [`Row`] writes).
+fn split_csv(line: &str) -> Vec<String> {
+    let (mut out, mut cur, mut quoted, mut chars) =
+        (Vec::new(), String::new(), false, line.chars().peekable());
+    while let Some(c) = chars.next() {
+        match (c, quoted) {
+            ('"', true) if chars.peek() == Some(&'"') => {
+                cur.push('"');
+                chars.next();
+            }
+            ('"', _) => quoted = !quoted,
+            (',', false) => out.push(std::mem::take(&mut cur)),
+            _ => cur.push(c),
+        }
+    }
+    out.push(cur);
+    out
+}
+
+/// Which runs write an MCAP file.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum McapPolicy {
+    /// Every run.
+    All,
+    /// None.
+    None,
+    /// Diverged or failed runs.
+    Failed,
+    /// The best K by the ranking metric, rerun after the sweep.
+    Best(usize),
+}
+
+/// How to run a sweep.
+pub struct SweepOptions {
+    /// Output directory.
+    pub out: PathBuf,
+    /// Worker threads.
+    pub jobs: usize,
+    /// MCAP policy.
+    pub mcap: McapPolicy,
+    /// Ranking metric (a [`METRIC_COLUMNS`] name).
+    pub rank_by: String,
+    /// Set to stop starting new runs (Ctrl-C); runs in flight finish and are recorded.
+    pub stop: &'static AtomicBool,
+}
+
+/// What a sweep did.
+pub struct SweepReport {
+    /// Every row in the summary (resumed and new).
+    pub rows: Vec<Row>,
+    /// Runs skipped because they were already complete.
+    pub skipped: usize,
+    /// Runs done now.
+    pub ran: usize,
+    /// Whether it stopped early.
+    pub interrupted: bool,
+}
+
+fn metrics_row(id: &str, values: &[Value], m: &Metrics, wall: f64) -> Row {
+    let (status, reason) = match &m.status {
+        Status::Completed => ("completed".to_string(), String::new()),
+        Status::Diverged { time, reason } => {
+            ("diverged".to_string(), format!("at t = {time} s: {reason}"))
+        }
+    };
+    Row {
+        id: id.to_string(),
+        status,
+        reason,
+        values: values.iter().map(value_text).collect(),
+        metrics: metric_values(m).iter().map(|x| format!("{x}")).collect(),
+        wall_time: wall,
+    }
+}
+
+fn mcap_path(out: &Path, id: &str) -> PathBuf {
+    out.join("runs").join(format!("{id}.mcap"))
+}
+
+/// Runs one sweep run, writing its MCAP when `with_mcap`.
+fn run_one(spec: &RunSpec, out: &Path, with_mcap: bool) -> Result<(Metrics, f64), String> {
+    let started = std::time::Instant::now();
+    let prepared = Prepared::new(&spec.scenario).map_err(|e| e.to_string())?;
+    let metrics = if with_mcap {
+        let final_path = mcap_path(out, &spec.id);
+        let partial = final_path.with_extension("mcap.partial");
+        let text = toml::to_string(&spec.scenario).map_err(|e| e.to_string())?;
+        let mut rec = McapRecorder::create(&partial, &text).map_err(|e| e.to_string())?;
+        let m = prepared.run(&mut rec, &mut |_| {});
+        rec.finish(crate::run_files::parameters(&spec.scenario), &m)
+            .map_err(|e| e.to_string())?;
+        std::fs::rename(&partial, &final_path).map_err(|e| e.to_string())?;
+        m
+    } else {
+        prepared.run(&mut NoRecorder, &mut |_| {})
+    };
+    Ok((metrics, started.elapsed().as_secs_f64()))
+}
+
+/// Reads the rows already in `summary.csv` (dropping a torn last line) and rewrites the file
+/// with exactly those, so appends continue from a clean line.
+fn existing_rows(path: &Path, keys: &[String]) -> Result<Vec<Row>, IoError> {
+    let head = header(keys);
+    let text = match std::fs::read_to_string(path) {
+        Ok(t) => t,
+        Err(_) => {
+            std::fs::write(path, &head).map_err(|error| IoError::File {
+                path: path.display().to_string(),
+                error,
+            })?;
+            return Ok(Vec::new());
+        }
+    };
+    let mut lines = text.split_inclusive('\n');
+    if lines.next() != Some(head.as_str()) {
+        return Err(err(
+            &path.display().to_string(),
+            "summary.csv has another sweep's columns; use another --out directory",
+        ));
+    }
+    let n = 3 + keys.len() + METRIC_COLUMNS.len() + 1;
+    let mut rows = Vec::new();
+    for line in lines {
+        if !line.ends_with('\n') {
+            break; // torn by a kill: redo that run
+        }
+        let f = split_csv(line.trim_end_matches('\n'));
+        if f.len() != n {
+            break;
+        }
+        rows.push(Row {
+            id: f[0].clone(),
+            status: f[1].clone(),
+            reason: f[2].clone(),
+            values: f[3..3 + keys.len()].to_vec(),
+            metrics: f[3 + keys.len()..n - 1].to_vec(),
+            wall_time: f[n - 1].parse().unwrap_or(0.0),
+        });
+    }
+    let mut clean = head;
+    for r in &rows {
+        clean.push_str(&r.csv());
+    }
+    let tmp = path.with_extension("csv.tmp");
+    std::fs::write(&tmp, clean)
+        .and_then(|_| std::fs::rename(&tmp, path))
+        .map_err(|error| IoError::File {
+            path: path.display().to_string(),
+            error,
+        })?;
+    Ok(rows)
+}
+
+/// Runs the sweep with `opts`, calling `on_row` as each run finishes.
+pub fn run_sweep(
+    sweep: &Sweep,
+    opts: &SweepOptions,
+    on_row: &(dyn Fn(&Row) + Sync),
+) -> Result<SweepReport, IoError> {
+    if !METRIC_COLUMNS.contains(&opts.rank_by.as_str()) {
+        return Err(err(
+            "--rank-by",
+            format!(
+                "'{}' is not a metric; metrics: {}",
+                opts.rank_by,
+                METRIC_COLUMNS.join(", ")
+            ),
+        ));
+    }
+    std::fs::create_dir_all(opts.out.join("runs")).map_err(|error| IoError::File {
+        path: opts.out.display().to_string(),
+        error,
+    })?;
+    let summary_path = opts.out.join("summary.csv");
+    let previous = existing_rows(&summary_path, &sweep.keys)?;
+    let done: HashSet<String> = previous
+        .iter()
+        .filter(|r| opts.mcap != McapPolicy::All || mcap_path(&opts.out, &r.id).exists())
+        .map(|r| r.id.clone())
+        .collect();
+    let mut rows: Vec<Row> = previous
+        .into_iter()
+        .filter(|r| done.contains(&r.id))
+        .collect();
+    let todo: Vec<&RunSpec> = sweep
+        .runs
+        .iter()
+        .filter(|r| !done.contains(&r.id))
+        .collect();
+    let skipped = sweep.runs.len() - todo.len();
+    let file = OpenOptions::new()
+        .append(true)
+        .open(&summary_path)
+        .map_err(|error| IoError::File {
+            path: summary_path.display().to_string(),
+            error,
+        })?;
+    let sink = Mutex::new((file, Vec::<Row>::new()));
+    let ran = AtomicUsize::new(0);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(opts.jobs.max(1))
+        .build()
+        .map_err(|e| err("--jobs", e.to_string()))?;
+    let write_error: Mutex<Option<IoError>> = Mutex::new(None);
+    pool.install(|| {
+        todo.par_iter().with_max_len(1).for_each(|spec| {
+            if opts.stop.load(Ordering::SeqCst) {
+                return;
+            }
+            let with_mcap = opts.mcap == McapPolicy::All;
+            let mut row = match run_one(spec, &opts.out, with_mcap) {
+                Ok((m, wall)) => metrics_row(&spec.id, &spec.values, &m, wall),
+                Err(reason) => Row {
+                    id: spec.id.clone(),
+                    status: "failed".into(),
+                    reason,
+                    values: spec.values.iter().map(value_text).collect(),
+                    metrics: vec!["NaN".into(); METRIC_COLUMNS.len()],
+                    wall_time: 0.0,
+                },
+            };
+            if opts.mcap == McapPolicy::Failed && row.status != "completed" {
+                if let Err(e) = run_one(spec, &opts.out, true) {
+                    row.reason.push_str(&format!(" (MCAP not written: {e})"));
+                }
+            }
+            let mut guard = sink.lock().expect("no panics while holding the lock");
+            let line = row.csv();
+            if let Err(error) = guard
+                .0
+                .write_all(line.as_bytes())
+                .and_then(|_| guard.0.sync_data())
+            {
+                write_error
+                    .lock()
+                    .expect("lock")
+                    .get_or_insert(IoError::File {
+                        path: summary_path.display().to_string(),
+                        error,
+                    });
+            }
+            on_row(&row);
+            guard.1.push(row);
+            ran.fetch_add(1, Ordering::SeqCst);
+        })
+    });
+    if let Some(e) = write_error.into_inner().expect("lock") {
+        return Err(e);
+    }
+    rows.extend(sink.into_inner().expect("lock").1);
+    let ran = ran.into_inner();
+    let interrupted = skipped + ran < sweep.runs.len();
+    if let (McapPolicy::Best(k), false) = (opts.mcap, interrupted) {
+        for row in ranked(&rows, &opts.rank_by).into_iter().take(k) {
+            if let Some(spec) = sweep.runs.iter().find(|s| s.id == row.id) {
+                if !mcap_path(&opts.out, &spec.id).exists() {
+                    run_one(spec, &opts.out, true).map_err(|e| err(&spec.id, e))?;
+                }
+            }
+        }
+    }
+    Ok(SweepReport {
+        rows,
+        skipped,
+        ran,
+        interrupted,
+    })
+}
+
+/// Rows ordered best first by `metric` (lower is better; diverged and failed runs last).
+pub fn ranked<'a>(rows: &'a [Row], metric: &str) -> Vec<&'a Row> {
+    let mut v: Vec<&Row> = rows.iter().collect();
+    let key = |r: &Row| {
+        (
+            r.status != "completed",
+            r.metric(metric)
+                .filter(|x| x.is_finite())
+                .unwrap_or(f64::INFINITY),
+        )
+    };
+    v.sort_by(|a, b| {
+        let (ka, kb) = (key(a), key(b));
+        ka.0.cmp(&kb.0)
+            .then(ka.1.total_cmp(&kb.1))
+            .then(a.id.cmp(&b.id))
+    });
+    v
+}
+
+/// The parameter names and values of a row, for tables.
+pub fn describe(keys: &[String], row: &Row) -> BTreeMap<String, String> {
+    keys.iter()
+        .cloned()
+        .zip(row.values.iter().cloned())
+        .collect()
+}
