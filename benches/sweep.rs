@@ -31,9 +31,16 @@ fn bench_sweep(c: &mut Criterion) {
     for jobs in [1, 2] {
         g.bench_function(format!("jobs_{jobs}"), |b| {
             b.iter(|| {
-                let out = std::env::temp_dir().join(format!("quadsim-bench-sweep-{}-{jobs}", std::process::id()));
+                let out = std::env::temp_dir()
+                    .join(format!("quadsim-bench-sweep-{}-{jobs}", std::process::id()));
                 let _ = std::fs::remove_dir_all(&out);
-                let opts = SweepOptions { out: out.clone(), jobs, mcap: McapPolicy::None, rank_by: "rms_norm_m".into(), stop: &STOP };
+                let opts = SweepOptions {
+                    out: out.clone(),
+                    jobs,
+                    mcap: McapPolicy::None,
+                    rank_by: "rms_norm_m".into(),
+                    stop: &STOP,
+                };
                 let r = run_sweep(&sweep, &opts, &|_| {}).unwrap();
                 assert_eq!(r.ran, 20);
                 std::fs::remove_dir_all(&out).ok();

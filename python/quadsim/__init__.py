@@ -3,6 +3,6 @@
 The compiled module ``quadsim._core`` holds the physics; this package re-exports it.
 """
 
-from quadsim._core import Model, ModelError, QuadsimError, ScenarioError, __version__, run, write_linear_model
+from quadsim._core import Model, ModelError, QuadsimError, ScenarioError, __version__, run, sweep, write_linear_model
 
-__all__ = ["Model", "ModelError", "QuadsimError", "ScenarioError", "__version__", "run", "write_linear_model"]
+__all__ = ["Model", "ModelError", "QuadsimError", "ScenarioError", "__version__", "run", "sweep", "write_linear_model"]

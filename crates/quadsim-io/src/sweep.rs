@@ -294,12 +294,14 @@ impl Sweep {
                 toml::from_str(&t).map_err(|e| err(&path.display().to_string(), e.to_string()))?
             }
             Some(v @ Value::Table(_)) => v,
-            Some(other) => return Err(err(
-                origin,
-                format!(
+            Some(other) => {
+                return Err(err(
+                    origin,
+                    format!(
                     "base = {other} is not allowed; give a scenario file path or a [base] table"
                 ),
-            )),
+                ))
+            }
         };
         if file.axis.is_empty() {
             return Err(err(origin, "a sweep needs at least one [[axis]]"));

@@ -279,12 +279,62 @@ fn run(py: Python<'_>, out: std::path::PathBuf, toml: Option<&str>) -> PyResult<
     Ok(json.call_method1("loads", (value.to_string(),))?.unbind())
 }
 
+static SWEEP_STOP: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+/// Runs the sweep given as TOML text (the built-in default sweep if None) in parallel on `jobs`
+/// threads (0: every core), into `out` (resumable, as `quadsim sweep`). Returns one dict per
+/// run: id, status, reason, params (axis key -> value text) and metrics (column -> float).
+#[pyfunction]
+#[pyo3(signature = (out, toml=None, jobs=0))]
+fn sweep(
+    py: Python<'_>,
+    out: std::path::PathBuf,
+    toml: Option<&str>,
+    jobs: usize,
+) -> PyResult<PyObject> {
+    use quadsim_io::sweep::{run_sweep, McapPolicy, Sweep, SweepOptions, METRIC_COLUMNS};
+    let text = toml.unwrap_or(include_str!("../../../scenarios/sweeps/default.toml"));
+    let sweep = Sweep::parse(text, "<string>", std::path::Path::new(".")).map_err(io_err)?;
+    let jobs = if jobs == 0 {
+        std::thread::available_parallelism()
+            .map(|n| n.get())
+            .unwrap_or(1)
+    } else {
+        jobs
+    };
+    let opts = SweepOptions {
+        out,
+        jobs,
+        mcap: McapPolicy::None,
+        rank_by: "rms_norm_m".into(),
+        stop: &SWEEP_STOP,
+    };
+    let report = py
+        .allow_threads(|| run_sweep(&sweep, &opts, &|_| {}))
+        .map_err(io_err)?;
+    let rows: Vec<serde_json::Value> = report
+        .rows
+        .iter()
+        .map(|r| {
+            let params: serde_json::Map<String, serde_json::Value> = sweep.keys.iter().cloned().zip(r.values.iter().map(|v| serde_json::json!(v))).collect();
+            let metrics: serde_json::Map<String, serde_json::Value> =
+                METRIC_COLUMNS.iter().map(|c| (c.to_string(), serde_json::json!(r.metric(c).filter(|x| x.is_finite())))).collect();
+            serde_json::json!({"id": r.id, "status": r.status, "reason": r.reason, "params": params, "metrics": metrics, "wall_time_s": r.wall_time})
+        })
+        .collect();
+    let json = py.import("json")?;
+    Ok(json
+        .call_method1("loads", (serde_json::Value::Array(rows).to_string(),))?
+        .unbind())
+}
+
 /// The compiled part of the `quadsim` package.
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Model>()?;
     m.add_function(wrap_pyfunction!(write_linear_model, m)?)?;
     m.add_function(wrap_pyfunction!(run, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep, m)?)?;
     m.add("QuadsimError", m.py().get_type::<QuadsimError>())?;
     m.add("ScenarioError", m.py().get_type::<ScenarioError>())?;
     m.add("ModelError", m.py().get_type::<ModelError>())?;
