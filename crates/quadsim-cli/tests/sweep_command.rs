@@ -232,3 +232,54 @@ fn dry_run_lists_the_default_sweep() {
         .collect();
     assert_eq!(ids.len(), 108, "ids are unique");
 }
+
+#[test]
+fn ctrl_c_finishes_the_runs_in_flight_and_the_sweep_resumes() {
+    let dir = temp("sigint");
+    let f = sweep_file(&dir, 6, 2.0, "");
+    let out = dir.join("out");
+    let child = Command::new(env!("CARGO_BIN_EXE_quadsim"))
+        .args([
+            "sweep",
+            &f,
+            "--out",
+            &out.display().to_string(),
+            "--jobs",
+            "1",
+        ])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let summary = out.join("summary.csv");
+    let started = std::time::Instant::now();
+    while std::fs::read_to_string(&summary)
+        .map(|t| t.lines().count())
+        .unwrap_or(0)
+        < 3
+        && started.elapsed().as_secs() < 60
+    {
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    assert!(Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap()
+        .success());
+    let output = child.wait_with_output().unwrap();
+    let text = String::from_utf8_lossy(&output.stdout);
+    assert!(
+        output.status.success(),
+        "an interrupted sweep exits cleanly"
+    );
+    assert!(text.contains("INTERRUPTED"), "{text}");
+    let done = rows(&out).len();
+    assert!(done < 12, "stopped early ({done} rows)");
+    // Every row written is whole, and the next start finishes the rest.
+    let (ok, text, _) = quadsim(&["sweep", &f, "--out", &out.display().to_string()]);
+    assert!(
+        ok && text.contains(&format!("{done} already complete")),
+        "{text}"
+    );
+    assert_eq!(rows(&out).len(), 12);
+}
