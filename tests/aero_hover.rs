@@ -77,6 +77,12 @@ fn simple_model_hover_trim_balances_weight_and_drag_exactly() {
     for r in &out.blade_pressure_centre {
         assert!((r - r_cp0).abs() < 1e-12, "pressure centre {r}");
     }
+    for r in &out.blade_representative_radius {
+        assert!(
+            (r - representative_radius(0.05, 0.12)).abs() < 1e-12,
+            "r_rep {r}"
+        );
+    }
     assert_eq!(out.stalled_points, 0);
     assert!(trim.max_residual < 1e-9, "residual {}", trim.max_residual);
 }
@@ -192,29 +198,6 @@ fn forward_flight_lift_varies_once_per_rev_per_blade_and_twice_per_rotor() {
         k * omega * omega * (r.powi(3) - e.powi(3)) / 3.0
     );
     assert!((amplitude - k * 2.0 * omega * speed * (r * r - e * e) / 2.0).abs() < 1e-12);
-}
-
-#[test]
-fn simple_hover_representative_radius_is_r_rep0() {
-    let vehicle = VehicleParams::paper_rigid();
-    let model = vehicle.build().unwrap().compile().unwrap();
-    let params = aero(AeroModelKind::Simple);
-    let trim = hover_trim(&model, &vehicle, &params).unwrap();
-    let a = Aerodynamics::new(&model, &vehicle, &params).unwrap();
-    let mut system = System::with_aero(
-        &model,
-        &a,
-        DVector::zeros(model.nv),
-        trim.motor_torques.clone(),
-    )
-    .unwrap();
-    system.evaluate(&trim.q, &trim.v);
-    for r in &system.aero_out.blade_representative_radius {
-        assert!(
-            (r - representative_radius(0.05, 0.12)).abs() < 1e-12,
-            "r_rep {r}"
-        );
-    }
 }
 
 #[test]
