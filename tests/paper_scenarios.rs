@@ -17,7 +17,7 @@ fn scenario_files(dir: &Path, out: &mut Vec<std::path::PathBuf>) {
 }
 
 #[test]
-fn every_scenario_file_loads_and_trims() {
+fn every_scenario_and_sweep_file_loads_and_trims() {
     let mut files = Vec::new();
     scenario_files(
         &Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios"),
@@ -25,6 +25,14 @@ fn every_scenario_file_loads_and_trims() {
     );
     assert!(files.len() >= 20, "{files:?}");
     for f in files {
+        if f.parent().is_some_and(|d| d.ends_with("sweeps")) {
+            // Parsing a sweep validates every run's scenario.
+            let sweep = quadsim_io::sweep::Sweep::load(&f).unwrap_or_else(|e| panic!("{e}"));
+            assert!(!sweep.runs.is_empty());
+            Prepared::new(&sweep.runs[0].scenario)
+                .unwrap_or_else(|e| panic!("{}: {e}", f.display()));
+            continue;
+        }
         let (s, _) = scenario_file::load(Some(&f)).unwrap_or_else(|e| panic!("{e}"));
         Prepared::new(&s).unwrap_or_else(|e| panic!("{}: {e}", f.display()));
     }
