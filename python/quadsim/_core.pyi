@@ -1,9 +1,13 @@
 """Type stubs of the compiled module quadsim._core."""
 
 import os
+from typing import final
 
 import numpy as np
 import numpy.typing as npt
+from typing_extensions import Self
+
+__all__ = ["Model", "ModelError", "QuadsimError", "ScenarioError", "__version__", "run", "sweep", "write_linear_model"]
 
 __version__: str
 
@@ -11,8 +15,9 @@ class QuadsimError(ValueError): ...
 class ScenarioError(QuadsimError): ...
 class ModelError(QuadsimError): ...
 
+@final
 class Model:
-    def __init__(self, toml: str | None = None) -> None: ...
+    def __new__(cls, toml: str | None = None) -> Self: ...
     @staticmethod
     def from_file(path: str | os.PathLike[str]) -> Model: ...
     @property
