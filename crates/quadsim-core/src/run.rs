@@ -410,8 +410,8 @@ impl<'a> Run<'a> {
                         let (rq, rv) = rigid_state(model, rm, &q, &v);
                         rs.inputs.copy_from_slice(&held);
                         rs.evaluate(&rq, &rv);
-                        let rotor_rv: [usize; 4] = [0; 4];
-                        Some(Self::measure(rm, &rs.data, &rv, &rotor_rv).euler[2])
+                        // Only the Euler accelerations are used; the rotor-speed slots are unused.
+                        Some(Self::measure(rm, &rs.data, &rv, &[0; 4]).euler[2])
                     }
                     _ => None,
                 };
