@@ -298,3 +298,32 @@ fn model_matched_counter_drag_equals_eq33_for_the_simple_model() {
         assert!((ma.rms_error[k] - mb.rms_error[k]).abs() < 1e-9 + 1e-6 * mb.rms_error[k]);
     }
 }
+
+#[test]
+fn dopri5_and_rk4_fly_the_same_closed_loop() {
+    let mut rk4 = rigid_simple();
+    rk4.simulation.duration = 4.0;
+    let mut dp = rk4.clone();
+    dp.simulation.integrator = quadsim_core::run::IntegratorKind::Dopri5;
+    dp.simulation.dt = 1e-3;
+    dp.simulation.rtol = 1e-9;
+    dp.simulation.atol = 1e-9;
+    let (a, la) = run(&rk4);
+    let (b, lb) = run(&dp);
+    eprintln!(
+        "RK4 {} steps, DOPRI5 {} steps; final x {} vs {}",
+        a.steps, b.steps, la.pos[0], lb.pos[0]
+    );
+    // Both integrate the same zero-order-hold closed loop to well below the tracking error.
+    assert!(
+        (la.pos[0] - lb.pos[0]).abs() < 1e-7,
+        "{} vs {}",
+        la.pos[0],
+        lb.pos[0]
+    );
+    assert!((a.rms_error[0] - b.rms_error[0]).abs() < 1e-7);
+    assert!(
+        b.steps < a.steps,
+        "the adaptive integrator takes fewer steps"
+    );
+}
