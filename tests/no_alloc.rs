@@ -1,13 +1,14 @@
-//! The step loop does not touch the heap: a counting global allocator sees no allocation while
-//! RK4 and DOPRI5 advance the elastic quadrotor (forces, springs, blade-element aerodynamics,
-//! ABA, manifold updates).
+//! The step loop does not touch the heap: a global allocator that counts each thread's
+//! allocations sees none while RK4 and DOPRI5 advance the elastic quadrotor (forces, springs,
+//! blade-element aerodynamics, ABA, manifold updates), and a whole closed-loop run allocates the
+//! same amount whatever its length.
 
 // A global allocator is unsafe by nature; this test file is the only place the workspace
 // allows it.
 #![allow(unsafe_code)]
 
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::cell::Cell;
 
 use quadsim_core::aero::{AeroParams, Aerodynamics};
 use quadsim_core::integrate::{Integrator, IntegratorConfig};
@@ -17,11 +18,18 @@ use quadsim_suite::random_state;
 
 struct Counting;
 
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+thread_local! {
+    /// Allocations made by this thread: the test harness's own threads do not count.
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+fn allocations() -> usize {
+    ALLOCATIONS.with(|c| c.get())
+}
 
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        ALLOCATIONS.with(|c| c.set(c.get() + 1));
         unsafe { System.alloc(layout) }
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
@@ -53,11 +61,11 @@ fn integrating_the_elastic_quadrotor_allocates_nothing() {
         stepper
             .advance_to(&model, &mut system, 0.0, &mut q, &mut v, 1e-3)
             .unwrap();
-        let before = ALLOCATIONS.load(Ordering::SeqCst);
+        let before = allocations();
         stepper
             .advance_to(&model, &mut system, 1e-3, &mut q, &mut v, 2e-2)
             .unwrap();
-        let after = ALLOCATIONS.load(Ordering::SeqCst);
+        let after = allocations();
         assert_eq!(
             after - before,
             0,
@@ -66,4 +74,34 @@ fn integrating_the_elastic_quadrotor_allocates_nothing() {
         );
         assert!(stepper.stats.steps > 10);
     }
+}
+
+/// Allocations made by one closed-loop run of `duration` seconds.
+fn run_allocations(duration: f64) -> usize {
+    use quadsim_core::control::AccelerationFeedback;
+    use quadsim_core::run::{NoRecorder, Prepared};
+    let mut s = quadsim_core::scenario::Scenario::paper();
+    s.simulation.duration = duration;
+    // Every per-step path: elastic complete aero, model-matched counter-drag, adaptive
+    // correction with the rigid-simple model, sensor noise.
+    s.controller.acceleration_feedback = AccelerationFeedback::Adaptive {
+        tolerance: 0.1,
+        max_weight: 1.0,
+    };
+    s.controller.noise.attitude = 1e-5;
+    let p = Prepared::new(&s).unwrap();
+    let before = allocations();
+    let m = p.run(&mut NoRecorder, &mut |_| {});
+    assert!(m.max_torque[0] > 0.0);
+    allocations() - before
+}
+
+#[test]
+fn the_closed_loop_allocates_per_run_not_per_step() {
+    // One more simulated second is 1000 control steps and 10 000 RK4 steps: any allocation on
+    // the per-step path would add thousands. What is left is per run (setup, the FFT of the
+    // torque history, whose plan depends on its length).
+    let (short, long) = (run_allocations(0.5), run_allocations(1.5));
+    eprintln!("allocations per run: {short} (0.5 s), {long} (1.5 s)");
+    assert!(long.abs_diff(short) < 200, "{short} vs {long}");
 }

@@ -282,6 +282,10 @@ struct Run<'a> {
     system: System<'a>,
     /// Evaluates the counter-drag moments (34)-(35) at Ω0.
     counter_drag: Option<System<'a>>,
+    /// The velocity with every rotor at σΩ0, for the counter-drag.
+    v_hover: DVector<f64>,
+    /// The rigid model's state, for the adaptive correction.
+    rigid_state: Option<RigidState>,
     rigid: Option<System<'a>>,
     stepper: Integrator,
     pva: Option<Pva>,
@@ -327,6 +331,11 @@ impl<'a> Run<'a> {
         Self {
             system,
             counter_drag,
+            v_hover: DVector::zeros(p.model.nv),
+            rigid_state: p
+                .rigid
+                .as_ref()
+                .map(|(rm, _)| RigidState::new(&p.model, rm)),
             rigid,
             stepper: Integrator::new(&p.model, integrator_config(&s.simulation)),
             pva,
@@ -407,20 +416,25 @@ impl<'a> Run<'a> {
             if let Some(pva) = &mut self.pva {
                 let model_acc = match (&mut self.rigid, p.rigid.as_ref()) {
                     (Some(rs), Some((rm, _))) if pva.needs_model_acceleration() => {
-                        let (rq, rv) = rigid_state(model, rm, &q, &v);
+                        let map = self
+                            .rigid_state
+                            .as_mut()
+                            .expect("built with the rigid model");
+                        map.update(&q, &v);
                         rs.inputs.copy_from_slice(&held);
-                        rs.evaluate(&rq, &rv);
+                        rs.evaluate(&map.q, &map.v);
                         // Only the Euler accelerations are used; the rotor-speed slots are unused.
-                        Some(Self::measure(rm, &rs.data, &rv, &[0; 4]).euler[2])
+                        Some(Self::measure(rm, &rs.data, &map.v, &[0; 4]).euler[2])
                     }
                     _ => None,
                 };
+                let v0 = &mut self.v_hover;
                 let cdm = self.counter_drag.as_mut().map(|cs| {
-                    let mut v0 = v.clone();
+                    v0.copy_from(&v);
                     for (i, &iv) in rotor_v.iter().enumerate() {
                         v0[iv] = s.vehicle.spin_sign(i) * p.hover_speed;
                     }
-                    cs.evaluate(&q, &v0);
+                    cs.evaluate(&q, v0);
                     std::array::from_fn(|i| -cs.aero_out.rotor_drag_moment[i])
                 });
                 torques = pva.update(&measured, &reference, model_acc, cdm);
@@ -490,27 +504,44 @@ impl<'a> Run<'a> {
     }
 }
 
-/// The rigid model's state from the elastic one: the structure and the rotors, blades dropped.
-fn rigid_state(
-    model: &Model,
-    rigid: &Model,
-    q: &DVector<f64>,
-    v: &DVector<f64>,
-) -> (DVector<f64>, DVector<f64>) {
-    let mut rq = rigid.neutral_configuration();
-    let mut rv = DVector::zeros(rigid.nv);
-    for b in &rigid.bodies {
-        let src = &model.bodies[model
-            .body_index(&b.name)
-            .expect("rigid bodies exist in the elastic model")];
-        for k in 0..b.joint.nq() {
-            rq[b.idx_q + k] = q[src.idx_q + k];
+/// Copies the elastic model's structure and rotor coordinates into the rigid model's state
+/// (the blades are dropped): index ranges resolved once, buffers reused, so the control loop
+/// does not allocate.
+struct RigidState {
+    /// (source offset, destination offset, length) in q, then in v.
+    q_map: Vec<(usize, usize, usize)>,
+    v_map: Vec<(usize, usize, usize)>,
+    q: DVector<f64>,
+    v: DVector<f64>,
+}
+
+impl RigidState {
+    fn new(model: &Model, rigid: &Model) -> Self {
+        let mut q_map = Vec::new();
+        let mut v_map = Vec::new();
+        for b in &rigid.bodies {
+            let src = &model.bodies[model
+                .body_index(&b.name)
+                .expect("rigid bodies exist in the elastic model")];
+            q_map.push((src.idx_q, b.idx_q, b.joint.nq()));
+            v_map.push((src.idx_v, b.idx_v, b.joint.nv()));
         }
-        for k in 0..b.joint.nv() {
-            rv[b.idx_v + k] = v[src.idx_v + k];
+        Self {
+            q_map,
+            v_map,
+            q: rigid.neutral_configuration(),
+            v: DVector::zeros(rigid.nv),
         }
     }
-    (rq, rv)
+
+    fn update(&mut self, q: &DVector<f64>, v: &DVector<f64>) {
+        for &(src, dst, n) in &self.q_map {
+            self.q.rows_mut(dst, n).copy_from(&q.rows(src, n));
+        }
+        for &(src, dst, n) in &self.v_map {
+            self.v.rows_mut(dst, n).copy_from(&v.rows(src, n));
+        }
+    }
 }
 
 /// For each blade, (tip body, tip point in that body, rotor body).
