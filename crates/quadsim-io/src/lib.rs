@@ -25,7 +25,7 @@ pub enum IoError {
     /// A scenario's TOML is malformed, has an unknown key or a value of the wrong type.
     #[error("{origin}: {message}")]
     Parse {
-        /// The file (or "<string>").
+        /// The file (or `<string>`).
         origin: String,
         /// The parser's message, with line, column and key.
         message: String,
@@ -33,7 +33,7 @@ pub enum IoError {
     /// A scenario's values are out of range.
     #[error("{origin}{}: {error}", line.map(|l| format!(", line {l}")).unwrap_or_default())]
     Invalid {
-        /// The file (or "<string>").
+        /// The file (or `<string>`).
         origin: String,
         /// The line of the offending key, when it is in the file (a default is not).
         line: Option<usize>,
