@@ -460,18 +460,26 @@ impl Aerodynamics {
             let wind_b = body_w.rot.transpose() * wind;
             let omega = v[iv];
             let slot = el.rotor * self.blades_per_rotor + el.blade;
-            let mut wrench = Force::ZERO;
+            // The element is straight and rigid: a point s along it is p(s) = p₀ + x̂ s, so the
+            // relative air is affine in s, w(s) = a − b s (element axes), and the wrench of the
+            // point forces is Σ F about p₀ plus x̂ × Σ s F. Both are formed once per element.
+            let (x_hat, y_hat, z_hat) = (
+                e.rot.column(0).into_owned(),
+                e.rot.column(1).into_owned(),
+                e.rot.column(2).into_owned(),
+            );
+            let air_a = e.rot.transpose() * (wind_b - vb.lin - vb.ang.cross(&e.pos));
+            let air_b = e.rot.transpose() * vb.ang.cross(&x_hat);
+            let (mut f_sum, mut fs_sum) = (Vector3::zeros(), Vector3::zeros());
             let (mut lift, mut drag, mut lift_r, mut lift_alpha) = (0.0, 0.0, 0.0, 0.0);
             let (mut thrust, mut drag_moment, mut v2_span) = (0.0, 0.0, 0.0);
             for &(x, w) in &self.rule {
                 let s_pt = x * el.length;
                 let r = el.r_root + s_pt;
-                let point_b = e.transform_point(&Vector3::new(s_pt, 0.0, 0.0));
                 let (u_t, u_p, alpha) = match p.model {
                     AeroModelKind::Simple => (omega.abs() * r, 0.0, self.pitch),
                     _ => {
-                        let air_e =
-                            e.rot.transpose() * (wind_b - (vb.lin + vb.ang.cross(&point_b)));
+                        let air_e = air_a - air_b * s_pt;
                         let (u_t, u_p) = (-sigma * air_e.y, air_e.z);
                         (u_t, u_p, self.pitch + u_p.atan2(u_t))
                     }
@@ -486,7 +494,10 @@ impl Aerodynamics {
                 let inv_v = if v2 > 0.0 { 1.0 / v2.sqrt() } else { 0.0 };
                 let lift_b = match p.model {
                     AeroModelKind::Simple => axis_b * dl,
-                    _ => e.rot * (Vector3::new(0.0, sigma * u_p, u_t) * (dl * inv_v)),
+                    _ => {
+                        let k = dl * inv_v;
+                        y_hat * (sigma * u_p * k) + z_hat * (u_t * k)
+                    }
                 };
                 thrust += axis_b.dot(&lift_b);
                 let force_b = match p.drag_model {
@@ -500,17 +511,20 @@ impl Aerodynamics {
                             _ => Vector3::new(0.0, -sigma * u_t, u_p) * inv_v,
                         };
                         let drag_b = e.rot * dir * dd;
+                        let point_b = e.pos + x_hat * s_pt;
                         let lever_w = body_w.transform_point(&point_b) - rotor_w.pos;
                         drag_moment += axis_w.dot(&lever_w.cross(&(body_w.rot * drag_b)));
                         lift_b + drag_b
                     }
                 };
-                wrench += Force::at_point(force_b, &point_b);
+                f_sum += force_b;
+                fs_sum += force_b * s_pt;
                 lift += dl;
                 drag += dd;
                 lift_r += dl * r;
                 lift_alpha += dl * alpha;
             }
+            let wrench = Force::new(e.pos.cross(&f_sum) + x_hat.cross(&fs_sum), f_sum);
             data.f_ext[b] += wrench;
             if p.drag_model == DragModel::RotorMoment {
                 data.f_ext[rotor_body] +=
