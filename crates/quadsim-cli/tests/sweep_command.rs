@@ -231,6 +231,19 @@ fn dry_run_lists_the_default_sweep() {
         .map(|l| l.split_whitespace().next().unwrap())
         .collect();
     assert_eq!(ids.len(), 108, "ids are unique");
+    // Any scenario key is an axis: a model name, a reference parameter, the step.
+    let dir = temp("keys");
+    let f = dir.join("keys.toml");
+    std::fs::write(
+        &f,
+        "[base.vehicle]\nblade_structure = { type = \"rigid\" }\n[[axis]]\nkey = \"aero.model\"\nvalues = [\"simple\", \"complete\"]\n[[axis]]\nkey = \"reference.path.to\"\nvalues = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]\n[[axis]]\nkey = \"simulation.dt\"\nrange = { from = 1e-4, to = 5e-4, count = 2 }\n",
+    )
+    .unwrap();
+    let (ok, text, err) = quadsim(&["sweep", &f.display().to_string(), "--dry-run"]);
+    assert!(
+        ok && text.starts_with("8 runs over aero.model, reference.path.to, simulation.dt"),
+        "{text}{err}"
+    );
 }
 
 #[test]

@@ -19,9 +19,12 @@
 //! Latin-hypercube sampling draw `count` runs, ranges continuously (log-uniformly for `log`),
 //! value lists by index.
 //!
-//! **Run ids** are the first 16 hex digits of the FNV-1a hash of the run's assignments
-//! (`key=value` joined by `;`, in axis order), so they do not depend on run order, thread
-//! count or sampling mode, and a resumed sweep finds its finished runs by id.
+//! **Run ids** are the 16 hex digits of the FNV-1a hash of the base scenario and the run's
+//! assignments (`key=value` joined by `;`, in axis order), so they do not depend on run order,
+//! thread count or sampling mode, a resumed sweep finds its finished runs by id, and rows of a
+//! sweep with another base are never taken for this one's.
+//!
+//! Every scenario key can be an axis: the base is completed with the defaults first.
 //!
 //! **Resume.** Each finished run's row is appended to `summary.csv` and synced to disk at once.
 //! On start, the rows already there (and, with `--mcap all`, their complete MCAP files) mark
@@ -115,7 +118,7 @@ fn default_seed() -> u64 {
 /// A validated sweep: the base scenario (as TOML) and the list of runs.
 #[derive(Clone, Debug)]
 pub struct Sweep {
-    /// The base scenario as a TOML table.
+    /// The base scenario as a complete TOML table.
     pub base: Value,
     /// The axes' keys, in order.
     pub keys: Vec<String>,
@@ -282,27 +285,23 @@ impl Sweep {
     pub fn parse(text: &str, origin: &str, dir: &Path) -> Result<Self, IoError> {
         let file: SweepFile =
             toml::from_str(text).map_err(|e| err(origin, e.to_string().trim_end()))?;
-        let base = match file.base {
-            None => Value::try_from(Scenario::paper()).expect("scenarios serialise"),
-            Some(Value::String(p)) => {
-                let path = dir.join(&p);
-                let t = std::fs::read_to_string(&path).map_err(|error| IoError::File {
-                    path: path.display().to_string(),
-                    error,
-                })?;
-                crate::scenario_file::parse(&t, &path.display().to_string())?;
-                toml::from_str(&t).map_err(|e| err(&path.display().to_string(), e.to_string()))?
+        // The base as a complete scenario table (defaults filled in), so that every scenario key
+        // can be an axis, not only the ones the base file happens to set.
+        let base_scenario = match file.base {
+            None => Scenario::paper(),
+            Some(Value::String(p)) => crate::scenario_file::load(Some(&dir.join(&p)))?.0,
+            Some(v @ Value::Table(_)) => {
+                let text = toml::to_string(&v).map_err(|e| err(origin, e.to_string()))?;
+                crate::scenario_file::parse(&text, &format!("{origin} [base]"))?
             }
-            Some(v @ Value::Table(_)) => v,
-            Some(other) => {
-                return Err(err(
-                    origin,
-                    format!(
+            Some(other) => return Err(err(
+                origin,
+                format!(
                     "base = {other} is not allowed; give a scenario file path or a [base] table"
                 ),
-                ))
-            }
+            )),
         };
+        let base = Value::try_from(base_scenario).map_err(|e| err(origin, e.to_string()))?;
         if file.axis.is_empty() {
             return Err(err(origin, "a sweep needs at least one [[axis]]"));
         }
