@@ -294,12 +294,14 @@ impl Sweep {
                 let text = toml::to_string(&v).map_err(|e| err(origin, e.to_string()))?;
                 crate::scenario_file::parse(&text, &format!("{origin} [base]"))?
             }
-            Some(other) => return Err(err(
-                origin,
-                format!(
+            Some(other) => {
+                return Err(err(
+                    origin,
+                    format!(
                     "base = {other} is not allowed; give a scenario file path or a [base] table"
                 ),
-            )),
+                ))
+            }
         };
         let base = Value::try_from(base_scenario).map_err(|e| err(origin, e.to_string()))?;
         if file.axis.is_empty() {
@@ -688,6 +690,17 @@ fn existing_rows(path: &Path, keys: &[String]) -> Result<Vec<Row>, IoError> {
             wall_time: f[n - 1].parse().unwrap_or(0.0),
         });
     }
+    // A run redone (its MCAP was missing) has a newer row: keep the last one of each id.
+    let mut last = std::collections::HashMap::new();
+    for (i, r) in rows.iter().enumerate() {
+        last.insert(r.id.clone(), i);
+    }
+    let rows: Vec<Row> = rows
+        .into_iter()
+        .enumerate()
+        .filter(|(i, r)| last[&r.id] == *i)
+        .map(|(_, r)| r)
+        .collect();
     let mut clean = head;
     for r in &rows {
         clean.push_str(&r.csv());
