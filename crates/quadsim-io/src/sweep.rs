@@ -424,13 +424,15 @@ impl Sweep {
         };
         let mut runs = Vec::with_capacity(assignments.len());
         let mut seen = HashSet::new();
+        // The base enters the id too, so a resumed sweep never mistakes rows of another base.
+        let base_hash = fnv1a(&toml::to_string(&base).map_err(|e| err(origin, e.to_string()))?);
         for values in assignments {
             let canon: Vec<String> = keys
                 .iter()
                 .zip(&values)
                 .map(|(k, v)| format!("{k}={v}"))
                 .collect();
-            let id = fnv1a(&canon.join(";"));
+            let id = fnv1a(&format!("{base_hash};{}", canon.join(";")));
             if !seen.insert(id.clone()) {
                 continue;
             }
