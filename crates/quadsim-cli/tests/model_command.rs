@@ -1,19 +1,10 @@
 //! `quadsim model info` and `quadsim model export` end to end.
 
-use std::path::PathBuf;
-use std::process::Command;
+mod common;
 
-fn quadsim(args: &[&str]) -> (bool, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_quadsim"))
-        .args(args)
-        .output()
-        .expect("run quadsim");
-    (
-        out.status.success(),
-        String::from_utf8_lossy(&out.stdout).into(),
-        String::from_utf8_lossy(&out.stderr).into(),
-    )
-}
+use std::path::PathBuf;
+
+use common::{quadsim, temp};
 
 fn scenario(name: &str) -> String {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -76,8 +67,7 @@ fn urdf_export_has_every_link_and_joint() {
 
 #[test]
 fn bad_scenarios_are_rejected_with_file_key_and_line() {
-    let dir = std::env::temp_dir().join(format!("quadsim-cli-test-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = temp("bad");
     let write = |name: &str, text: &str| {
         let p = dir.join(name);
         std::fs::write(&p, text).unwrap();
@@ -115,8 +105,7 @@ fn bad_scenarios_are_rejected_with_file_key_and_line() {
 
 #[test]
 fn linearize_writes_json_and_mat_and_modes_prints_the_blade_comparison() {
-    let dir = std::env::temp_dir().join(format!("quadsim-lin-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = temp("lin");
     let out = dir.join("hover.mat");
     let (ok, text, err) = quadsim(&["model", "linearize", "--out", &out.display().to_string()]);
     assert!(ok, "{err}");
@@ -137,8 +126,7 @@ fn linearize_writes_json_and_mat_and_modes_prints_the_blade_comparison() {
 
 #[test]
 fn bad_aero_values_name_their_key() {
-    let dir = std::env::temp_dir().join(format!("quadsim-aero-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = temp("aero");
     for (text, key) in [
         ("[aero]\nair_density = -1.2\n", "aero.air_density = -1.2"),
         ("[aero]\nstall_angle = 0.0\n", "aero.stall_angle = 0"),

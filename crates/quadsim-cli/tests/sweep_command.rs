@@ -1,26 +1,40 @@
 //! `quadsim sweep` end to end: determinism across thread counts, kill and resume, divergence,
 //! bad axis keys.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
+mod common;
 
-fn quadsim(args: &[&str]) -> (bool, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_quadsim"))
-        .args(args)
-        .output()
-        .expect("run quadsim");
-    (
-        out.status.success(),
-        String::from_utf8_lossy(&out.stdout).into(),
-        String::from_utf8_lossy(&out.stderr).into(),
-    )
-}
+use std::path::Path;
+use std::process::{Child, Command, Stdio};
 
-fn temp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("quadsim-sweep-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+use common::{quadsim, temp};
+
+/// Starts a one-thread sweep in the background and waits until `summary.csv` has `lines` lines.
+fn start_and_wait(file: &str, out: &Path, lines: usize, piped: bool) -> Child {
+    let io = || if piped { Stdio::piped() } else { Stdio::null() };
+    let child = Command::new(env!("CARGO_BIN_EXE_quadsim"))
+        .args([
+            "sweep",
+            file,
+            "--out",
+            &out.display().to_string(),
+            "--jobs",
+            "1",
+        ])
+        .stdout(io())
+        .stderr(io())
+        .spawn()
+        .unwrap();
+    let summary = out.join("summary.csv");
+    let started = std::time::Instant::now();
+    while std::fs::read_to_string(&summary)
+        .map(|t| t.lines().count())
+        .unwrap_or(0)
+        < lines
+        && started.elapsed().as_secs() < 60
+    {
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    child
 }
 
 /// A quick sweep: rigid simple model, `duration` s, two gains × `n` values.
@@ -98,31 +112,8 @@ fn a_killed_sweep_resumes_with_only_the_unfinished_runs() {
         .0
     );
     let out = dir.join("killed");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_quadsim"))
-        .args([
-            "sweep",
-            &f,
-            "--out",
-            &out.display().to_string(),
-            "--jobs",
-            "1",
-        ])
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
-    // Wait for a few rows, then kill -9 (no chance to clean up).
-    let summary = out.join("summary.csv");
-    let started = std::time::Instant::now();
-    loop {
-        let n = std::fs::read_to_string(&summary)
-            .map(|t| t.lines().count())
-            .unwrap_or(0);
-        if n >= 4 || started.elapsed().as_secs() > 60 {
-            break;
-        }
-        std::thread::sleep(std::time::Duration::from_millis(20));
-    }
+    // A few rows, then kill -9 (no chance to clean up).
+    let mut child = start_and_wait(&f, &out, 4, false);
     child.kill().unwrap();
     child.wait().unwrap();
     let before = rows(&out).len();
@@ -251,29 +242,7 @@ fn ctrl_c_finishes_the_runs_in_flight_and_the_sweep_resumes() {
     let dir = temp("sigint");
     let f = sweep_file(&dir, 6, 2.0, "");
     let out = dir.join("out");
-    let child = Command::new(env!("CARGO_BIN_EXE_quadsim"))
-        .args([
-            "sweep",
-            &f,
-            "--out",
-            &out.display().to_string(),
-            "--jobs",
-            "1",
-        ])
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let summary = out.join("summary.csv");
-    let started = std::time::Instant::now();
-    while std::fs::read_to_string(&summary)
-        .map(|t| t.lines().count())
-        .unwrap_or(0)
-        < 3
-        && started.elapsed().as_secs() < 60
-    {
-        std::thread::sleep(std::time::Duration::from_millis(20));
-    }
+    let child = start_and_wait(&f, &out, 3, true);
     assert!(Command::new("kill")
         .args(["-INT", &child.id().to_string()])
         .status()

@@ -5,12 +5,18 @@ use std::process::Command;
 
 /// Runs `quadsim` with `args`: (success, stdout, stderr).
 pub fn quadsim(args: &[&str]) -> (bool, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_quadsim")).args(args).output().expect("run quadsim");
-    (out.status.success(), String::from_utf8_lossy(&out.stdout).into(), String::from_utf8_lossy(&out.stderr).into())
+    let out = Command::new(env!("CARGO_BIN_EXE_quadsim"))
+        .args(args)
+        .output()
+        .expect("run quadsim");
+    (
+        out.status.success(),
+        String::from_utf8_lossy(&out.stdout).into(),
+        String::from_utf8_lossy(&out.stderr).into(),
+    )
 }
 
 /// A fresh, empty temporary directory for test `name`.
-#[allow(dead_code)] // not every test file needs it
 pub fn temp(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("quadsim-cli-{name}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
