@@ -10,6 +10,7 @@ use quadsim_core::model::Model;
 use quadsim_core::sim::System;
 use quadsim_core::trim::hover_trim;
 use quadsim_core::vehicle::VehicleParams;
+use quadsim_suite::spin_rotors;
 
 fn aero(model: AeroModelKind) -> AeroParams {
     AeroParams {
@@ -220,13 +221,14 @@ fn in_plane_drag_gives_the_same_hover_moment_and_an_h_force_in_forward_flight() 
     let eval = |a: &Aerodynamics, speed: f64| {
         let mut q = model.neutral_configuration();
         let mut v = DVector::zeros(model.nv);
+        spin_rotors(&model, &mut v, 420.0);
+        // Rotors at different azimuths.
         for (i, b) in model
             .bodies
             .iter()
             .enumerate()
             .filter(|(_, b)| b.joint_name.ends_with("_spin"))
         {
-            v[b.idx_v] = vehicle.spin_sign(i - 1) * 420.0;
             q[b.idx_q] = 0.3 * i as f64;
         }
         v[3] = speed;
@@ -270,14 +272,7 @@ fn fast_descent_stalls_the_blades_and_counts_them() {
     let state = |descent: f64| {
         let q = model.neutral_configuration();
         let mut v = DVector::zeros(model.nv);
-        for (i, b) in model
-            .bodies
-            .iter()
-            .enumerate()
-            .filter(|(_, b)| b.joint_name.ends_with("_spin"))
-        {
-            v[b.idx_v] = vehicle.spin_sign(i - 1) * 420.0;
-        }
+        spin_rotors(&model, &mut v, 420.0);
         v[5] = -descent;
         let mut s = System::with_aero(&model, &a, DVector::zeros(model.nv), vec![0.0; 4]).unwrap();
         s.evaluate(&q, &v);
