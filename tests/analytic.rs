@@ -83,10 +83,15 @@ fn compound_pendulum_period_matches_the_elliptic_integral() {
     }
 }
 
-/// A free base with a rotor at its centre of mass spinning about base z, no gravity.
-fn gyroscope(base_inertia: [f64; 3], spin_inertia: f64, moment_x: f64) -> Model {
+/// A free base with a rotor at its centre of mass spinning about base z, no gravity, acted on
+/// by `force`.
+fn base_with_rotor(
+    base_inertia: [f64; 3],
+    spin_inertia: f64,
+    force: ForceElementDescription,
+) -> Model {
     ModelDescription {
-        name: "gyroscope".into(),
+        name: "base with rotor".into(),
         gravity: [0.0; 3],
         bodies: vec![
             body(
@@ -108,16 +113,25 @@ fn gyroscope(base_inertia: [f64; 3], spin_inertia: f64, moment_x: f64) -> Model 
                 [3e-5, 3e-5, spin_inertia],
             ),
         ],
-        forces: vec![ForceElementDescription::Moment {
+        forces: vec![force],
+    }
+    .compile()
+    .unwrap()
+}
+
+/// The gyroscope: a constant moment about base x, in body axes.
+fn gyroscope(base_inertia: [f64; 3], spin_inertia: f64, moment_x: f64) -> Model {
+    base_with_rotor(
+        base_inertia,
+        spin_inertia,
+        ForceElementDescription::Moment {
             name: "push".into(),
             body: "base".into(),
             direction: [1.0, 0.0, 0.0],
             axes: Axes::Body,
             magnitude: Magnitude::Constant(moment_x),
-        }],
-    }
-    .compile()
-    .unwrap()
+        },
+    )
 }
 
 #[test]
@@ -174,39 +188,17 @@ fn gyroscope_precesses_at_moment_over_spin_momentum() {
 fn motor_spin_up_reacts_on_the_structure() {
     // (a) Two bodies on one axis: the rotor gains τ/J, the base loses τ/I_b, exactly.
     let (ib, j, tau) = (2e-3, 6e-5, 0.01);
-    let model = ModelDescription {
-        name: "spin-up".into(),
-        gravity: [0.0; 3],
-        bodies: vec![
-            body(
-                "base",
-                None,
-                JointKind::Free,
-                Placement::IDENTITY,
-                1.0,
-                [0.0; 3],
-                [1e-3, 1e-3, ib],
-            ),
-            body(
-                "rotor",
-                Some("base"),
-                revolute([0.0, 0.0, 1.0]),
-                Placement::IDENTITY,
-                0.05,
-                [0.0; 3],
-                [3e-5, 3e-5, j],
-            ),
-        ],
-        forces: vec![ForceElementDescription::MomentPair {
+    let model = base_with_rotor(
+        [1e-3, 1e-3, ib],
+        j,
+        ForceElementDescription::MomentPair {
             name: "motor".into(),
             body: "rotor".into(),
             reaction_body: "base".into(),
             axis: [0.0, 0.0, 1.0],
             magnitude: Magnitude::Input("motor".into()),
-        }],
-    }
-    .compile()
-    .unwrap();
+        },
+    );
     let t_end = 0.5;
     let run = PassiveRun {
         inputs: vec![tau],
