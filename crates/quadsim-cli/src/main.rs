@@ -20,31 +20,7 @@ struct Cli {
 enum Command {
     /// Run a parameter sweep in parallel: summary.csv as runs finish, resumable, MCAP per run
     /// on request.
-    Sweep {
-        /// Sweep file (TOML); the built-in default sweep (pitch gains × blade material) if omitted.
-        file: Option<PathBuf>,
-        /// Output directory.
-        #[arg(long, short, default_value = "quadsim-out/sweep")]
-        out: PathBuf,
-        /// Worker threads; 0 uses every core.
-        #[arg(long, short, default_value_t = 0)]
-        jobs: usize,
-        /// Which runs write an MCAP log: all, none, failed, or best:K.
-        #[arg(long, default_value = "none", value_parser = commands::sweep::parse_mcap)]
-        mcap: quadsim_io::sweep::McapPolicy,
-        /// Metric to rank by (a summary.csv column; lower is better).
-        #[arg(long, default_value = "rms_norm_m")]
-        rank_by: String,
-        /// Rows in the final table.
-        #[arg(long, default_value_t = 10)]
-        top: usize,
-        /// Exit with an error if any run diverged or failed.
-        #[arg(long)]
-        fail_on_diverged: bool,
-        /// List the runs without running them.
-        #[arg(long)]
-        dry_run: bool,
-    },
+    Sweep(commands::sweep::Args),
     /// Run one scenario: MCAP log (Foxglove), CSV, metrics JSON and a summary.
     Run {
         /// Scenario file (TOML); the built-in default (the paper's 1 m X displacement with the
@@ -128,25 +104,7 @@ fn main() -> std::process::ExitCode {
 
 fn run(cli: Cli) -> Result<()> {
     match cli.command {
-        Command::Sweep {
-            file,
-            out,
-            jobs,
-            mcap,
-            rank_by,
-            top,
-            fail_on_diverged,
-            dry_run,
-        } => commands::sweep::sweep(commands::sweep::Args {
-            file,
-            out,
-            jobs,
-            mcap,
-            rank_by,
-            top,
-            fail_on_diverged,
-            dry_run,
-        }),
+        Command::Sweep(args) => commands::sweep::sweep(args),
         Command::Run { scenario, out } => commands::run::run(scenario.as_deref(), &out),
         Command::Model { action } => match action {
             ModelAction::Info { scenario } => commands::model::info(scenario.as_deref()),

@@ -27,23 +27,31 @@ pub fn parse_mcap(s: &str) -> Result<McapPolicy, String> {
     }
 }
 
-/// Options of the command.
+/// Options of `quadsim sweep`.
+#[derive(clap::Args)]
 pub struct Args {
-    /// Sweep file; the built-in default if None.
+    /// Sweep file (TOML); the built-in default sweep (pitch gains × blade material) if omitted.
     pub file: Option<PathBuf>,
     /// Output directory.
+    #[arg(long, short, default_value = "quadsim-out/sweep")]
     pub out: PathBuf,
-    /// Threads (0: all cores).
+    /// Worker threads; 0 uses every core.
+    #[arg(long, short, default_value_t = 0)]
     pub jobs: usize,
-    /// MCAP policy.
+    /// Which runs write an MCAP log: all, none, failed, or best:K.
+    #[arg(long, default_value = "none", value_parser = parse_mcap)]
     pub mcap: McapPolicy,
-    /// Ranking metric.
+    /// Metric to rank by (a summary.csv column; lower is better).
+    #[arg(long, default_value = "rms_norm_m")]
     pub rank_by: String,
     /// Rows in the final table.
+    #[arg(long, default_value_t = 10)]
     pub top: usize,
-    /// Exit non-zero if a run diverged or failed.
+    /// Exit with an error if any run diverged or failed.
+    #[arg(long)]
     pub fail_on_diverged: bool,
-    /// List the runs only.
+    /// List the runs without running them.
+    #[arg(long)]
     pub dry_run: bool,
 }
 
