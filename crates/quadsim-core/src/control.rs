@@ -49,6 +49,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{check_min, Error, Result};
 use crate::reference::RefSample;
+use crate::rng::SplitMix64;
 
 /// Table 1's gains, named `k1_theta` etc. Every one is settable.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -406,35 +407,27 @@ pub struct TorqueBreakdown {
     pub adaptive_weight: f64,
 }
 
-/// A small deterministic normal generator (SplitMix64 + Box-Muller), so noisy runs repeat.
+/// Normal deviates by Box-Muller from [`SplitMix64`], so noisy runs repeat.
 #[derive(Clone, Debug)]
 struct Gaussian {
-    state: u64,
+    rng: SplitMix64,
     spare: Option<f64>,
 }
 
 impl Gaussian {
     fn new(seed: u64) -> Self {
         Self {
-            state: seed,
+            rng: SplitMix64::new(seed),
             spare: None,
         }
-    }
-
-    fn uniform(&mut self) -> f64 {
-        self.state = self.state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.state;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^= z >> 31;
-        ((z >> 11) as f64 + 0.5) / (1u64 << 53) as f64
     }
 
     fn sample(&mut self) -> f64 {
         if let Some(s) = self.spare.take() {
             return s;
         }
-        let (u1, u2) = (self.uniform(), self.uniform());
+        // 1 − u lies in (0, 1], so its logarithm is finite.
+        let (u1, u2) = (1.0 - self.rng.next_f64(), self.rng.next_f64());
         let r = (-2.0 * u1.ln()).sqrt();
         let (s, c) = (std::f64::consts::TAU * u2).sin_cos();
         self.spare = Some(r * s);

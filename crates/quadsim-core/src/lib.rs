@@ -22,6 +22,7 @@ pub mod linearize;
 pub mod materials;
 pub mod model;
 pub mod reference;
+pub mod rng;
 pub mod run;
 pub mod scenario;
 pub mod sim;

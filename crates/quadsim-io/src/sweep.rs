@@ -38,6 +38,7 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::Mutex;
 
+use quadsim_core::rng::SplitMix64;
 use quadsim_core::run::{Metrics, NoRecorder, Prepared, Status};
 use quadsim_core::scenario::Scenario;
 use rayon::prelude::*;
@@ -248,20 +249,6 @@ fn value_text(v: &Value) -> String {
     }
 }
 
-/// SplitMix64 in [0, 1).
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^= z >> 31;
-        (z >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
-
 fn range_point(r: &Range, u: f64) -> f64 {
     match r.scale {
         Scale::Linear => r.from + (r.to - r.from) * u,
@@ -386,22 +373,22 @@ impl Sweep {
                 if n == 0 {
                     return Err(err(origin, "count = 0 is not allowed; it must be >= 1"));
                 }
-                let mut rng = Rng(file.seed);
+                let mut rng = SplitMix64::new(file.seed);
                 let mut columns: Vec<Vec<Value>> = Vec::new();
                 for a in &file.axis {
                     let mut u: Vec<f64> = (0..n)
                         .map(|i| {
                             if file.mode == Mode::Random {
-                                rng.next()
+                                rng.next_f64()
                             } else {
-                                (i as f64 + rng.next()) / n as f64
+                                (i as f64 + rng.next_f64()) / n as f64
                             }
                         })
                         .collect();
                     if file.mode == Mode::LatinHypercube {
                         // Shuffle the strata (Fisher-Yates).
                         for i in (1..n).rev() {
-                            let j = (rng.next() * (i + 1) as f64) as usize;
+                            let j = (rng.next_f64() * (i + 1) as f64) as usize;
                             u.swap(i, j.min(i));
                         }
                     }
