@@ -344,9 +344,15 @@ impl<'a> Run<'a> {
     }
 
     /// Measurement of the structure from the last evaluation.
-    fn measure(model: &Model, data: &Data, v: &DVector<f64>, rotor_v: &[usize; 4]) -> Measurement {
-        let s = model.frame_index("str").expect("vehicle has a structure");
-        let b = model.body_index("str").expect("vehicle has a structure");
+    /// `structure` is the structure's (frame, body) index pair, looked up once per run.
+    fn measure(
+        model: &Model,
+        structure: (usize, usize),
+        data: &Data,
+        v: &DVector<f64>,
+        rotor_v: &[usize; 4],
+    ) -> Measurement {
+        let (s, b) = structure;
         let k = frame_kinematics(model, data, s);
         let rot = nalgebra::Rotation3::from_matrix_unchecked(k.world_from_frame.rot);
         let (roll, pitch, yaw) = rot.euler_angles();
@@ -375,6 +381,17 @@ impl<'a> Run<'a> {
                 .map(|b| model.bodies[b].idx_v)
                 .unwrap_or(0)
         });
+        let structure_of = |m: &Model| {
+            (
+                m.frame_index("str").expect("vehicle has a structure"),
+                m.body_index("str").expect("vehicle has a structure"),
+            )
+        };
+        let structure = structure_of(model);
+        let rigid_structure = p
+            .rigid
+            .as_ref()
+            .map_or(structure, |(rm, _)| structure_of(rm));
         let flap_bodies: Vec<usize> = model
             .bodies
             .iter()
@@ -407,7 +424,7 @@ impl<'a> Run<'a> {
         for k in 0..=n_ctrl {
             t = k as f64 * dt_c;
             self.system.evaluate(&q, &v);
-            let truth = Self::measure(model, &self.system.data, &v, &rotor_v);
+            let truth = Self::measure(model, structure, &self.system.data, &v, &rotor_v);
             let reference = s.reference.sample(t);
             let measured = match &mut self.pva {
                 Some(pva) => pva.corrupt(&truth),
@@ -424,7 +441,7 @@ impl<'a> Run<'a> {
                         rs.inputs.copy_from_slice(&held);
                         rs.evaluate(&map.q, &map.v);
                         // Only the Euler accelerations are used; the rotor-speed slots are unused.
-                        Some(Self::measure(rm, &rs.data, &map.v, &[0; 4]).euler[2])
+                        Some(Self::measure(rm, rigid_structure, &rs.data, &map.v, &[0; 4]).euler[2])
                     }
                     _ => None,
                 };
