@@ -7,10 +7,10 @@
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use nalgebra::DVector;
-use quadsim_core::dynamics::{crba, forward_dynamics, forward_kinematics};
 use quadsim_core::integrate::{Integrator, IntegratorConfig};
-use quadsim_core::sim::System;
-use quadsim_core::vehicle::VehicleParams;
+use quadsim_core::multibody::dynamics::{crba, forward_dynamics, forward_kinematics};
+use quadsim_core::multibody::system::System;
+use quadsim_core::rotorcraft::vehicle::VehicleParams;
 use quadsim_core::Data;
 use quadsim_suite::random_state;
 
@@ -20,13 +20,14 @@ fn bench_forward_dynamics(c: &mut Criterion) {
         ("rigid_10dof", VehicleParams::paper_rigid()),
         ("elastic_26dof", VehicleParams::paper()),
     ] {
-        let model = params.build().unwrap().compile().unwrap();
-        let mut data = Data::new(&model);
-        let (q, v, tau, inputs) = random_state(&model, 1, 5.0);
+        let built = params.build().unwrap();
+        let model = &built.model;
+        let mut data = Data::new(model);
+        let (q, v, tau, inputs) = random_state(model, 1, 5.0);
         group.bench_function(name, |b| {
             b.iter(|| {
                 forward_dynamics(
-                    &model,
+                    model,
                     &mut data,
                     black_box(&q),
                     black_box(&v),
@@ -41,7 +42,7 @@ fn bench_forward_dynamics(c: &mut Criterion) {
 }
 
 fn bench_crba_and_step(c: &mut Criterion) {
-    let model = VehicleParams::paper().build().unwrap().compile().unwrap();
+    let model = VehicleParams::paper().build().unwrap().model;
     let (q, v, tau, inputs) = random_state(&model, 1, 5.0);
     let mut data = Data::new(&model);
     c.bench_function("crba_elastic_26dof", |b| {

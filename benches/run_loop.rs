@@ -6,10 +6,10 @@
 #![allow(missing_docs)]
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use quadsim_core::aero::AeroModelKind;
-use quadsim_core::run::{NoRecorder, Prepared, Recorder};
+use quadsim_core::rotorcraft::aero::AeroModelKind;
+use quadsim_core::rotorcraft::vehicle::BladeStructure;
 use quadsim_core::scenario::Scenario;
-use quadsim_core::vehicle::BladeStructure;
+use quadsim_core::scenario::{NoRecorder, Prepared, Recorder};
 use quadsim_io::recorders::{CsvRecorder, McapRecorder, Tee};
 
 fn scenario(rigid: bool, model: AeroModelKind) -> Scenario {

@@ -1,9 +1,9 @@
 //! Helpers shared by quadsim's end-to-end tests and benchmarks: reproducible random states.
 
 use nalgebra::{DVector, UnitQuaternion, Vector3};
-use quadsim_core::model::{JointType, Model};
+use quadsim_core::multibody::model::{JointType, Model};
 
-pub use quadsim_core::rng::SplitMix64;
+pub use quadsim_core::math::rng::SplitMix64;
 
 /// A random state of `model`: angles in ±π, positions in ±1 m, unit quaternions, velocities in
 /// ±`speed` (rotor spins in ±500 rad/s when `speed` ≥ 1), plus random joint torques and inputs.
@@ -42,7 +42,8 @@ pub fn random_state(
     (q, v, tau, inputs)
 }
 
-use quadsim_core::model::{BodyDescription, InertiaDescription, JointKind, Placement};
+use quadsim_core::multibody::model::{BodyDescription, InertiaDescription, JointKind, Placement};
+use quadsim_core::rotorcraft::VehicleLayout;
 
 /// A body description with diagonal inertia about its centre of mass, for small test trees.
 pub fn body(
@@ -75,22 +76,17 @@ pub fn revolute(axis: [f64; 3]) -> JointKind {
     JointKind::Revolute { axis, spring: None }
 }
 
-/// Sets every rotor spin joint of a vehicle model to `omega` × the rotor's spin sign
-/// (rotor 1 counter-clockwise), i.e. the hover-like spin pattern of PHYSICS.md §1.
-pub fn spin_rotors(model: &Model, v: &mut DVector<f64>, omega: f64) {
-    for b in &model.bodies {
-        if let Some(n) = b.name.strip_prefix("rotor") {
-            let i: usize = n.parse().expect("rotor index");
-            v[b.idx_v] = if i % 2 == 1 { omega } else { -omega };
-        }
+/// Sets every rotor spin of a vehicle to `omega` × the rotor's spin sign (rotor 1
+/// counter-clockwise), i.e. the hover-like spin pattern of docs/physics.md §1.
+pub fn spin_rotors(layout: &VehicleLayout, v: &mut DVector<f64>, omega: f64) {
+    for r in &layout.rotors {
+        v[r.idx_v] = r.spin_sign * omega;
     }
 }
 
-/// Sets every flap hinge angle of a vehicle model to `angle` (rad).
-pub fn deflect_flaps(model: &Model, q: &mut DVector<f64>, angle: f64) {
-    for b in &model.bodies {
-        if b.joint_name.contains("_flap") {
-            q[b.idx_q] = angle;
-        }
+/// Sets every flap hinge angle of a vehicle to `angle` (rad).
+pub fn deflect_flaps(layout: &VehicleLayout, q: &mut DVector<f64>, angle: f64) {
+    for h in layout.hinges() {
+        q[h.idx_q] = angle;
     }
 }

@@ -1,15 +1,16 @@
-//! Blade-element aerodynamics and hover trim against the closed forms of PHYSICS.md §2 and the
+//! Blade-element aerodynamics and hover trim against the closed forms of docs/physics.md §2 and the
 //! forward-flight lift of (10).
 
 use nalgebra::DVector;
-use quadsim_core::aero::{
+
+use quadsim_core::multibody::system::System;
+use quadsim_core::rotorcraft::aero::{
     hover_drag_moment, hover_speed, pressure_centre_radius, representative_radius, AeroModelKind,
     AeroParams, Aerodynamics,
 };
-use quadsim_core::model::Model;
-use quadsim_core::sim::System;
-use quadsim_core::trim::hover_trim;
-use quadsim_core::vehicle::VehicleParams;
+use quadsim_core::rotorcraft::trim::hover_trim;
+use quadsim_core::rotorcraft::vehicle::VehicleParams;
+use quadsim_core::rotorcraft::Vehicle;
 use quadsim_suite::spin_rotors;
 
 fn aero(model: AeroModelKind) -> AeroParams {
@@ -41,25 +42,26 @@ fn closed_forms_match_physics_md() {
 #[test]
 fn simple_model_hover_trim_balances_weight_and_drag_exactly() {
     let vehicle = VehicleParams::paper_rigid();
-    let model = vehicle.build().unwrap().compile().unwrap();
+    let built = vehicle.build().unwrap();
+    let model = &built.model;
     let params = aero(AeroModelKind::Simple);
-    let trim = hover_trim(&model, &vehicle, &params).unwrap();
+    let trim = hover_trim(&built, &vehicle, &params).unwrap();
     let omega0 = hover_speed(&params, &vehicle);
     assert!(
         (trim.rotor_speed - omega0).abs() < 1e-9 * omega0,
         "trim {} vs closed form {omega0}",
         trim.rotor_speed
     );
-    let aero = Aerodynamics::new(&model, &vehicle, &params).unwrap();
-    let mut system = System::with_aero(
-        &model,
+    let aero = Aerodynamics::new(&built.layout, &vehicle, &params).unwrap();
+    let mut system = System::with_loads(
+        model,
         &aero,
         DVector::zeros(model.nv),
         trim.motor_torques.clone(),
     )
     .unwrap();
     system.evaluate(&trim.q, &trim.v);
-    let out = &system.aero_out;
+    let out = &system.loads_out;
     let weight = vehicle.total_mass() * vehicle.gravity;
     let lift: f64 = out.rotor_thrust.iter().sum();
     assert!(
@@ -91,8 +93,8 @@ fn simple_model_hover_trim_balances_weight_and_drag_exactly() {
 #[test]
 fn elastic_complete_hover_trims_with_coned_blades() {
     let vehicle = VehicleParams::paper();
-    let model = vehicle.build().unwrap().compile().unwrap();
-    let trim = hover_trim(&model, &vehicle, &aero(AeroModelKind::ElasticComplete)).unwrap();
+    let built = vehicle.build().unwrap();
+    let trim = hover_trim(&built, &vehicle, &aero(AeroModelKind::ElasticComplete)).unwrap();
     let omega0 = hover_speed(&AeroParams::default(), &vehicle);
     eprintln!(
         "elastic complete hover: |Omega| = {:.4} rad/s (simple-model Omega0 {omega0:.4}), flap angles {:?} rad, torque {:.6} N m, {} iterations",
@@ -110,8 +112,8 @@ fn odd_rotor_count_cannot_hover_and_says_so() {
         rotor_count: 3,
         ..VehicleParams::paper_rigid()
     };
-    let model = vehicle.build().unwrap().compile().unwrap();
-    let e = hover_trim(&model, &vehicle, &aero(AeroModelKind::Simple))
+    let built = vehicle.build().unwrap();
+    let e = hover_trim(&built, &vehicle, &aero(AeroModelKind::Simple))
         .unwrap_err()
         .to_string();
     assert!(e.contains("yaw"), "{e}");
@@ -119,36 +121,37 @@ fn odd_rotor_count_cannot_hover_and_says_so() {
 
 /// Lift on blade 11 and on rotor 1 in level flight at `speed` along +X, rotor angle `psi`.
 fn forward_flight_lift(
-    model: &Model,
+    vehicle: &Vehicle,
     aero: &Aerodynamics,
     psi: f64,
     speed: f64,
     omega: f64,
 ) -> (f64, f64) {
+    let model = &vehicle.model;
     let mut q = model.neutral_configuration();
     let mut v = DVector::zeros(model.nv);
-    let rotor1 = &model.bodies[model.body_index("rotor1").unwrap()];
+    let rotor1 = &vehicle.layout.rotors[0];
     q[rotor1.idx_q] = psi;
     v[rotor1.idx_v] = omega;
     v[3] = speed; // structure body-axes velocity, level attitude
     let mut system =
-        System::with_aero(model, aero, DVector::zeros(model.nv), vec![0.0; 4]).unwrap();
+        System::with_loads(model, aero, DVector::zeros(model.nv), vec![0.0; 4]).unwrap();
     system.evaluate(&q, &v);
-    let out = &system.aero_out;
+    let out = &system.loads_out;
     (out.blade_lift[0], out.blade_lift[0] + out.blade_lift[1])
 }
 
 #[test]
 fn forward_flight_lift_varies_once_per_rev_per_blade_and_twice_per_rotor() {
     let vehicle = VehicleParams::paper_rigid();
-    let model = vehicle.build().unwrap().compile().unwrap();
+    let built = vehicle.build().unwrap();
     let params = AeroParams {
         structure_drag: 0.0,
         ..aero(AeroModelKind::Complete)
     };
-    let complete = Aerodynamics::new(&model, &vehicle, &params).unwrap();
+    let complete = Aerodynamics::new(&built.layout, &vehicle, &params).unwrap();
     let simple = Aerodynamics::new(
-        &model,
+        &built.layout,
         &vehicle,
         &AeroParams {
             model: AeroModelKind::Simple,
@@ -169,7 +172,7 @@ fn forward_flight_lift_varies_once_per_rev_per_blade_and_twice_per_rotor() {
     let mut peak = (0.0, f64::NEG_INFINITY);
     for n in 0..72 {
         let psi = n as f64 * 5f64.to_radians();
-        let (blade, rotor) = forward_flight_lift(&model, &complete, psi, speed, omega);
+        let (blade, rotor) = forward_flight_lift(&built, &complete, psi, speed, omega);
         assert!(
             (blade - exact(psi)).abs() < 1e-10 * exact(psi),
             "psi {psi}: {blade} vs {}",
@@ -181,8 +184,8 @@ fn forward_flight_lift_varies_once_per_rev_per_blade_and_twice_per_rotor() {
         if blade > peak.1 {
             peak = (psi, blade);
         }
-        let (b_simple, _) = forward_flight_lift(&model, &simple, psi, speed, omega);
-        let hover = forward_flight_lift(&model, &simple, 0.0, 0.0, omega).0;
+        let (b_simple, _) = forward_flight_lift(&built, &simple, psi, speed, omega);
+        let hover = forward_flight_lift(&built, &simple, 0.0, 0.0, omega).0;
         assert!(
             (b_simple - hover).abs() < 1e-12 * hover,
             "the simple model ignores V and azimuth"
@@ -203,9 +206,10 @@ fn forward_flight_lift_varies_once_per_rev_per_blade_and_twice_per_rotor() {
 
 #[test]
 fn in_plane_drag_gives_the_same_hover_moment_and_an_h_force_in_forward_flight() {
-    use quadsim_core::aero::DragModel;
+    use quadsim_core::rotorcraft::aero::DragModel;
     let vehicle = VehicleParams::paper_rigid();
-    let model = vehicle.build().unwrap().compile().unwrap();
+    let built = vehicle.build().unwrap();
+    let model = &built.model;
     let moment = AeroParams {
         structure_drag: 0.0,
         ..aero(AeroModelKind::Complete)
@@ -215,30 +219,25 @@ fn in_plane_drag_gives_the_same_hover_moment_and_an_h_force_in_forward_flight() 
         ..moment.clone()
     };
     let (am, ai) = (
-        Aerodynamics::new(&model, &vehicle, &moment).unwrap(),
-        Aerodynamics::new(&model, &vehicle, &in_plane).unwrap(),
+        Aerodynamics::new(&built.layout, &vehicle, &moment).unwrap(),
+        Aerodynamics::new(&built.layout, &vehicle, &in_plane).unwrap(),
     );
     let eval = |a: &Aerodynamics, speed: f64| {
         let mut q = model.neutral_configuration();
         let mut v = DVector::zeros(model.nv);
-        spin_rotors(&model, &mut v, 420.0);
+        spin_rotors(&built.layout, &mut v, 420.0);
         // Rotors at different azimuths.
-        for (i, b) in model
-            .bodies
-            .iter()
-            .enumerate()
-            .filter(|(_, b)| b.joint_name.ends_with("_spin"))
-        {
-            q[b.idx_q] = 0.3 * i as f64;
+        for (i, r) in built.layout.rotors.iter().enumerate() {
+            q[r.idx_q] = 0.3 * (i + 1) as f64;
         }
         v[3] = speed;
-        let mut s = System::with_aero(&model, a, DVector::zeros(model.nv), vec![0.0; 4]).unwrap();
+        let mut s = System::with_loads(model, a, DVector::zeros(model.nv), vec![0.0; 4]).unwrap();
         s.evaluate(&q, &v);
         // Net aerodynamic force on the vehicle in world axes.
         let f: nalgebra::Vector3<f64> = (0..model.bodies.len())
             .map(|b| s.data.world_from_body[b].rot * s.data.f_ext[b].lin)
             .sum();
-        (s.aero_out.rotor_drag_moment.clone(), f)
+        (s.loads_out.rotor_drag_moment.clone(), f)
     };
     let (m_moment, _) = eval(&am, 0.0);
     let (m_plane, f_hover) = eval(&ai, 0.0);
@@ -267,19 +266,20 @@ fn in_plane_drag_gives_the_same_hover_moment_and_an_h_force_in_forward_flight() 
 #[test]
 fn fast_descent_stalls_the_blades_and_counts_them() {
     let vehicle = VehicleParams::paper_rigid();
-    let model = vehicle.build().unwrap().compile().unwrap();
-    let a = Aerodynamics::new(&model, &vehicle, &aero(AeroModelKind::Complete)).unwrap();
+    let built = vehicle.build().unwrap();
+    let model = &built.model;
+    let a = Aerodynamics::new(&built.layout, &vehicle, &aero(AeroModelKind::Complete)).unwrap();
     let state = |descent: f64| {
         let q = model.neutral_configuration();
         let mut v = DVector::zeros(model.nv);
-        spin_rotors(&model, &mut v, 420.0);
+        spin_rotors(&built.layout, &mut v, 420.0);
         v[5] = -descent;
-        let mut s = System::with_aero(&model, &a, DVector::zeros(model.nv), vec![0.0; 4]).unwrap();
+        let mut s = System::with_loads(model, &a, DVector::zeros(model.nv), vec![0.0; 4]).unwrap();
         s.evaluate(&q, &v);
         (
-            s.aero_out.stalled_points,
-            s.aero_out.total_points,
-            s.aero_out.blade_lift[0],
+            s.loads_out.stalled_points,
+            s.loads_out.total_points,
+            s.loads_out.blade_lift[0],
         )
     };
     let (stalled, total, _) = state(0.0);
@@ -306,8 +306,8 @@ fn hexacopter_trims_too() {
         rotor_count: 6,
         ..VehicleParams::paper()
     };
-    let model = vehicle.build().unwrap().compile().unwrap();
-    let trim = hover_trim(&model, &vehicle, &AeroParams::default()).unwrap();
+    let built = vehicle.build().unwrap();
+    let trim = hover_trim(&built, &vehicle, &AeroParams::default()).unwrap();
     assert!(trim.max_residual < 1e-6);
     assert_eq!(trim.motor_torques.len(), 6);
 }

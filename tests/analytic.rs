@@ -1,13 +1,14 @@
 //! Analytic cases: a compound pendulum, a gyroscope, motor spin-up, and integrator orders.
 
 use nalgebra::{DVector, UnitQuaternion, Vector3};
-use quadsim_core::dynamics::{forward_dynamics, frame_kinematics};
+use quadsim_core::integrate::passive::{PassiveRun, Trajectory};
 use quadsim_core::integrate::IntegratorConfig;
-use quadsim_core::model::{
+use quadsim_core::multibody::dynamics::{forward_dynamics, frame_kinematics};
+use quadsim_core::multibody::model::{
     Axes, ForceElementDescription, JointKind, Magnitude, ModelDescription, Placement,
 };
-use quadsim_core::sim::{PassiveRun, Trajectory};
-use quadsim_core::vehicle::VehicleParams;
+use quadsim_core::rotorcraft::vehicle::VehicleParams;
+use quadsim_core::rotorcraft::Vehicle;
 use quadsim_core::{Data, Model};
 use quadsim_suite::{body, revolute, spin_rotors, SplitMix64};
 
@@ -222,19 +223,17 @@ fn motor_spin_up_reacts_on_the_structure() {
     //     structure yaws the other way at τ/(I_zz + 4 M_S d²) (the idle rotors' bearings let
     //     their spin inertia stay behind; only their mass moves with the arms).
     let p = VehicleParams::paper_rigid();
-    let model = p.build().unwrap().compile().unwrap();
-    let mut data = Data::new(&model);
+    let built = p.build().unwrap();
+    let model = &built.model;
+    let mut data = Data::new(model);
     let q = model.neutral_configuration();
     let zero = DVector::zeros(model.nv);
-    forward_dynamics(&model, &mut data, &q, &zero, &zero, &[tau, 0.0, 0.0, 0.0]);
-    let str_frame = model.frame_index("str").unwrap();
-    let rotor1 = model.frame_index("rotor1").unwrap();
-    let yaw_acc = frame_kinematics(&model, &data, str_frame)
+    forward_dynamics(model, &mut data, &q, &zero, &zero, &[tau, 0.0, 0.0, 0.0]);
+    let str_frame = built.layout.structure.frame;
+    let yaw_acc = frame_kinematics(model, &data, str_frame)
         .angular_acceleration
         .z;
-    let rotor_acc = frame_kinematics(&model, &data, rotor1)
-        .angular_acceleration
-        .z;
+    let rotor_acc = data.acc[built.layout.rotors[0].body].ang.z;
     let i_yaw = p.structure_inertia[2] + p.rotor_count as f64 * p.rotor_mass * p.arm_length.powi(2);
     assert!(
         (yaw_acc + tau / i_yaw).abs() < 1e-12 * tau / i_yaw,
@@ -242,7 +241,7 @@ fn motor_spin_up_reacts_on_the_structure() {
     );
     assert!((rotor_acc - tau / p.rotor_spin_inertia).abs() < 1e-12 * tau / p.rotor_spin_inertia);
     // Free fall: the structure accelerates at −g, the accelerations carry no fictitious gravity.
-    let lin = frame_kinematics(&model, &data, str_frame).linear_acceleration;
+    let lin = frame_kinematics(model, &data, str_frame).linear_acceleration;
     assert!((lin - Vector3::new(0.0, 0.0, -G)).norm() < 1e-12);
 }
 
@@ -252,10 +251,11 @@ fn motor_spin_up_reacts_on_the_structure() {
 /// 2Ω, and the order test needs 2Ω·dt ≪ 1 to be in RK4's asymptotic regime: at hover speed
 /// (420 rad/s) the ratio only reaches 14 by dt = 2.5e-4 s, at 50 rad/s it is 16.0-16.5 from
 /// dt = 4e-3 s down, while the roundoff floor (~1e-11) is still far below the errors.
-fn tumble(model: &Model, integrator: IntegratorConfig) -> DVector<f64> {
+fn tumble(vehicle: &Vehicle, integrator: IntegratorConfig) -> DVector<f64> {
+    let model = &vehicle.model;
     let mut rng = SplitMix64::new(3);
     let mut v0 = DVector::from_fn(model.nv, |_, _| rng.uniform(-3.0, 3.0));
-    spin_rotors(model, &mut v0, 50.0);
+    spin_rotors(&vehicle.layout, &mut v0, 50.0);
     let run = PassiveRun {
         v0,
         inputs: vec![0.02, -0.01, 0.0, 0.01],
@@ -269,11 +269,7 @@ fn tumble(model: &Model, integrator: IntegratorConfig) -> DVector<f64> {
 
 #[test]
 fn rk4_error_falls_sixteen_fold_when_dt_halves() {
-    let model = VehicleParams::paper_rigid()
-        .build()
-        .unwrap()
-        .compile()
-        .unwrap();
+    let model = VehicleParams::paper_rigid().build().unwrap();
     let reference = tumble(&model, IntegratorConfig::Rk4 { dt: 1e-5 });
     let errors: Vec<f64> = [4e-3, 2e-3, 1e-3]
         .iter()
@@ -289,11 +285,7 @@ fn rk4_error_falls_sixteen_fold_when_dt_halves() {
 
 #[test]
 fn dopri5_meets_its_tolerance_and_agrees_with_rk4() {
-    let model = VehicleParams::paper_rigid()
-        .build()
-        .unwrap()
-        .compile()
-        .unwrap();
+    let model = VehicleParams::paper_rigid().build().unwrap();
     let reference = tumble(&model, IntegratorConfig::Rk4 { dt: 1e-5 });
     let mut last = f64::INFINITY;
     for rtol in [1e-6, 1e-8, 1e-10] {

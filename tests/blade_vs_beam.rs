@@ -1,8 +1,8 @@
-//! The paper's discretised blade against an Euler-Bernoulli cantilever (PHYSICS.md §4).
+//! The paper's discretised blade against an Euler-Bernoulli cantilever (docs/physics.md §4).
 //! The tests assert what the model gives; the docs and the issue note report the ratios.
 
-use quadsim_core::blade::{compare_with_cantilever, flap_modes, southwell_fit};
-use quadsim_core::vehicle::{FlapSpringRule, VehicleParams};
+use quadsim_core::rotorcraft::blade::{compare_with_cantilever, flap_modes, southwell_fit};
+use quadsim_core::rotorcraft::vehicle::{FlapSpringRule, VehicleParams};
 
 #[test]
 fn eq5_blade_is_softer_and_slower_than_the_continuous_cantilever() {
@@ -37,7 +37,7 @@ fn matched_springs_reproduce_the_beam() {
     assert!((tip.tip_load_ratio - 1.0).abs() < 1e-6);
     let freq = VehicleParams {
         flap_spring_rule: FlapSpringRule::FirstFrequency,
-        flap_damper_rule: quadsim_core::vehicle::FlapDamperRule::Eq6,
+        flap_damper_rule: quadsim_core::rotorcraft::vehicle::FlapDamperRule::Eq6,
         ..VehicleParams::paper()
     };
     let f = compare_with_cantilever(&freq).unwrap();
@@ -58,7 +58,7 @@ fn matched_springs_reproduce_the_beam() {
 fn paper_damper_gives_an_equivalent_damping_ratio() {
     let paper = compare_with_cantilever(&VehicleParams::paper()).unwrap();
     let eq6 = compare_with_cantilever(&VehicleParams {
-        flap_damper_rule: quadsim_core::vehicle::FlapDamperRule::Eq6,
+        flap_damper_rule: quadsim_core::rotorcraft::vehicle::FlapDamperRule::Eq6,
         ..VehicleParams::paper()
     })
     .unwrap();
@@ -66,7 +66,7 @@ fn paper_damper_gives_an_equivalent_damping_ratio() {
         "damping ratios: paper c_n = 0.0009: {:?}; eq. (6) c_n = {:.3e}: {:?}",
         paper.discrete_damping_ratios,
         VehicleParams {
-            flap_damper_rule: quadsim_core::vehicle::FlapDamperRule::Eq6,
+            flap_damper_rule: quadsim_core::rotorcraft::vehicle::FlapDamperRule::Eq6,
             ..VehicleParams::paper()
         }
         .hinge_damper(),

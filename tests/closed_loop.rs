@@ -1,11 +1,11 @@
 //! The PVA controller closed around the multibody model: signs, hover, the paper's cases.
 
-use quadsim_core::aero::AeroModelKind;
+use quadsim_core::control::reference::{PathSpec, ReferenceSpec, Timing, YawSpec};
 use quadsim_core::control::AccelerationFeedback;
-use quadsim_core::reference::{PathSpec, ReferenceSpec, Timing, YawSpec};
-use quadsim_core::run::{Metrics, Prepared, Recorder, Sample, Status};
+use quadsim_core::rotorcraft::aero::AeroModelKind;
+use quadsim_core::rotorcraft::vehicle::BladeStructure;
 use quadsim_core::scenario::Scenario;
-use quadsim_core::vehicle::BladeStructure;
+use quadsim_core::scenario::{Metrics, Prepared, Recorder, Sample, Status};
 
 fn rigid_simple() -> Scenario {
     let mut s = Scenario::paper();
@@ -304,7 +304,7 @@ fn dopri5_and_rk4_fly_the_same_closed_loop() {
     let mut rk4 = rigid_simple();
     rk4.simulation.duration = 4.0;
     let mut dp = rk4.clone();
-    dp.simulation.integrator = quadsim_core::run::IntegratorKind::Dopri5;
+    dp.simulation.integrator = quadsim_core::scenario::IntegratorKind::Dopri5;
     dp.simulation.dt = 1e-3;
     dp.simulation.rtol = 1e-9;
     dp.simulation.atol = 1e-9;

@@ -1,18 +1,19 @@
 //! Conservation laws of the unforced, undamped tree integrated by RK4.
 
 use nalgebra::DVector;
-use quadsim_core::dynamics::forward_kinematics;
-use quadsim_core::energy::{energy, momentum};
+use quadsim_core::integrate::passive::PassiveRun;
 use quadsim_core::integrate::IntegratorConfig;
-use quadsim_core::sim::PassiveRun;
-use quadsim_core::vehicle::VehicleParams;
-use quadsim_core::{Data, Model};
+use quadsim_core::multibody::dynamics::forward_kinematics;
+use quadsim_core::multibody::energy::{energy, momentum};
+use quadsim_core::rotorcraft::vehicle::VehicleParams;
+use quadsim_core::rotorcraft::Vehicle;
+use quadsim_core::Data;
 use quadsim_suite::{deflect_flaps, spin_rotors, SplitMix64};
 
-/// Hover speed of the paper preset, Ω0 ≈ 420 rad/s (PHYSICS.md §2).
+/// Hover speed of the paper preset, Ω0 ≈ 420 rad/s (docs/physics.md §2).
 const HOVER_SPEED: f64 = 420.0;
 
-fn undamped_elastic(gravity: f64) -> Model {
+fn undamped_elastic(gravity: f64) -> Vehicle {
     VehicleParams {
         hinge_damping: Some(0.0),
         gravity,
@@ -20,17 +21,16 @@ fn undamped_elastic(gravity: f64) -> Model {
     }
     .build()
     .unwrap()
-    .compile()
-    .unwrap()
 }
 
 /// Largest |E(t) − E(0)| / |E(0)| over a 1 s free flight with rotors at hover speed and every
 /// blade hinge released from 0.05 rad.
-fn energy_drift(model: &Model, dt: f64) -> f64 {
+fn energy_drift(vehicle: &Vehicle, dt: f64) -> f64 {
+    let model = &vehicle.model;
     let mut q = model.neutral_configuration();
     let mut v = DVector::zeros(model.nv);
-    spin_rotors(model, &mut v, HOVER_SPEED);
-    deflect_flaps(model, &mut q, 0.05);
+    spin_rotors(&vehicle.layout, &mut v, HOVER_SPEED);
+    deflect_flaps(&vehicle.layout, &mut q, 0.05);
     let run = PassiveRun {
         q0: q,
         v0: v,
@@ -84,12 +84,13 @@ fn rk4_conserves_energy_of_the_spinning_flapping_elastic_quadrotor() {
 /// torques (action-reaction pairs, which cannot change the total either). Changes are measured
 /// against the sum of the bodies' own momentum magnitudes, since the alternating rotor spins
 /// nearly cancel in the total.
-fn momentum_drift(model: &Model, dt: f64) -> (f64, f64) {
+fn momentum_drift(vehicle: &Vehicle, dt: f64) -> (f64, f64) {
     let mut rng = SplitMix64::new(7);
+    let model = &vehicle.model;
     let mut q = model.neutral_configuration();
     let mut v = DVector::from_fn(model.nv, |_, _| rng.uniform(-2.0, 2.0));
-    spin_rotors(model, &mut v, HOVER_SPEED);
-    deflect_flaps(model, &mut q, 0.03);
+    spin_rotors(&vehicle.layout, &mut v, HOVER_SPEED);
+    deflect_flaps(&vehicle.layout, &mut q, 0.03);
     let run = PassiveRun {
         q0: q,
         v0: v,

@@ -1,8 +1,8 @@
 //! ABA against CRBA + RNEA: two independent solutions of H(q) q̈ + C(q, q̇) = τ + Jᵀ f_ext.
 
 use nalgebra::DVector;
-use quadsim_core::dynamics::{crba, forward_dynamics, rnea};
-use quadsim_core::vehicle::VehicleParams;
+use quadsim_core::multibody::dynamics::{crba, forward_dynamics, rnea};
+use quadsim_core::rotorcraft::vehicle::VehicleParams;
 use quadsim_core::{Data, Model};
 use quadsim_suite::random_state;
 
@@ -49,18 +49,14 @@ fn check_tree(model: &Model, seeds: std::ops::Range<u64>, speed: f64) {
 
 #[test]
 fn aba_matches_crba_rnea_on_the_rigid_paper_quadrotor() {
-    let model = VehicleParams::paper_rigid()
-        .build()
-        .unwrap()
-        .compile()
-        .unwrap();
+    let model = VehicleParams::paper_rigid().build().unwrap().model;
     assert_eq!(model.nv, 10);
     check_tree(&model, 0..20, 5.0);
 }
 
 #[test]
 fn aba_matches_crba_rnea_on_the_elastic_paper_quadrotor() {
-    let model = VehicleParams::paper().build().unwrap().compile().unwrap();
+    let model = VehicleParams::paper().build().unwrap().model;
     assert_eq!(model.nv, 26);
     check_tree(&model, 100..120, 5.0);
 }
@@ -68,6 +64,6 @@ fn aba_matches_crba_rnea_on_the_elastic_paper_quadrotor() {
 #[test]
 fn aba_matches_crba_rnea_at_flight_speeds() {
     // Rotor spin ~ ±500 rad/s and fast flapping: the velocity-product terms dominate.
-    let model = VehicleParams::paper().build().unwrap().compile().unwrap();
+    let model = VehicleParams::paper().build().unwrap().model;
     check_tree(&model, 200..210, 500.0);
 }

@@ -1,14 +1,15 @@
 //! Linearisation about hover and rest: agreement with the nonlinear model and the blade modes.
 
 use nalgebra::{DVector, Quaternion, UnitQuaternion};
-use quadsim_core::aero::{AeroModelKind, AeroParams, Aerodynamics};
-use quadsim_core::blade::flap_modes;
+use quadsim_core::analysis::linearize::{linearize, modes, LinearModel};
 use quadsim_core::integrate::IntegratorConfig;
-use quadsim_core::linearize::{linearize, modes, LinearModel};
-use quadsim_core::model::{JointType, Model};
-use quadsim_core::sim::System;
-use quadsim_core::trim::hover_trim;
-use quadsim_core::vehicle::VehicleParams;
+use quadsim_core::multibody::model::{JointType, Model};
+use quadsim_core::multibody::system::System;
+use quadsim_core::rotorcraft::aero::{AeroModelKind, AeroParams, Aerodynamics};
+use quadsim_core::rotorcraft::blade::flap_modes;
+use quadsim_core::rotorcraft::observation::VehicleObservation;
+use quadsim_core::rotorcraft::trim::hover_trim;
+use quadsim_core::rotorcraft::vehicle::VehicleParams;
 
 /// Tangent-space difference `x − x_ref` in the linear model's coordinates.
 fn state_difference(
@@ -56,7 +57,7 @@ fn step_response_error(
     let dt = 1e-4;
     let n = (t_end / dt).round() as usize;
     let run = |inputs: Vec<f64>| {
-        let mut system = System::with_aero(model, aero, DVector::zeros(model.nv), inputs).unwrap();
+        let mut system = System::with_loads(model, aero, DVector::zeros(model.nv), inputs).unwrap();
         let mut stepper =
             quadsim_core::integrate::Integrator::new(model, IntegratorConfig::Rk4 { dt });
         let (mut q, mut v) = (lin.q0.clone(), lin.v0.clone());
@@ -108,21 +109,32 @@ fn linear_step_response_matches_the_nonlinear_model_to_second_order() {
         rotor_spin_inertia: 8e-5,
         ..VehicleParams::paper_rigid()
     };
-    let model = vehicle.build().unwrap().compile().unwrap();
+    let built = vehicle.build().unwrap();
+    let model = &built.model;
     let params = AeroParams {
         model: AeroModelKind::Simple,
         ..AeroParams::default()
     };
-    let trim = hover_trim(&model, &vehicle, &params).unwrap();
-    let aero = Aerodynamics::new(&model, &vehicle, &params).unwrap();
-    let mut system = System::with_aero(
-        &model,
+    let trim = hover_trim(&built, &vehicle, &params).unwrap();
+    let aero = Aerodynamics::new(&built.layout, &vehicle, &params).unwrap();
+    let mut system = System::with_loads(
+        model,
         &aero,
         DVector::zeros(model.nv),
         trim.motor_torques.clone(),
     )
     .unwrap();
-    let lin = linearize(&mut system, &model, &trim.q, &trim.v, &trim.motor_torques);
+    let observation = VehicleObservation {
+        model,
+        layout: &built.layout,
+    };
+    let lin = linearize(
+        &mut system,
+        &observation,
+        &trim.q,
+        &trim.v,
+        &trim.motor_torques,
+    );
     eprintln!(
         "finite-difference error estimate {:.2e}",
         lin.error_estimate
@@ -137,7 +149,7 @@ fn linear_step_response_matches_the_nonlinear_model_to_second_order() {
             .enumerate()
             .map(|(i, d)| eps * d * vehicle.spin_sign(i))
             .collect();
-        let (err, size) = step_response_error(&model, &aero, &lin, &du, 0.05);
+        let (err, size) = step_response_error(model, &aero, &lin, &du, 0.05);
         eprintln!("step {eps:e} N m: response {size:.3e}, linear-model error {err:.3e}");
         assert!(err < 0.05 * size);
         errors.push(err);
@@ -151,24 +163,35 @@ fn linear_step_response_matches_the_nonlinear_model_to_second_order() {
 
 /// Flap-labelled and zero-frequency modes of the vehicle at rest (no gravity, no air, no
 /// hinge damping), and the clamped blade's frequencies.
-fn modes_at_rest(vehicle: &VehicleParams) -> (Vec<quadsim_core::linearize::Mode>, usize, Vec<f64>) {
-    let model = vehicle.build().unwrap().compile().unwrap();
+fn modes_at_rest(
+    vehicle: &VehicleParams,
+) -> (
+    Vec<quadsim_core::analysis::linearize::Mode>,
+    usize,
+    Vec<f64>,
+) {
+    let built = vehicle.build().unwrap();
+    let model = &built.model;
     let params = AeroParams {
         model: AeroModelKind::None,
         structure_drag: 0.0,
         ..AeroParams::default()
     };
-    let aero = Aerodynamics::new(&model, vehicle, &params).unwrap();
+    let aero = Aerodynamics::new(&built.layout, vehicle, &params).unwrap();
     let mut system =
-        System::with_aero(&model, &aero, DVector::zeros(model.nv), vec![0.0; 4]).unwrap();
+        System::with_loads(model, &aero, DVector::zeros(model.nv), vec![0.0; 4]).unwrap();
+    let observation = VehicleObservation {
+        model,
+        layout: &built.layout,
+    };
     let lin = linearize(
         &mut system,
-        &model,
+        &observation,
         &model.neutral_configuration(),
         &DVector::zeros(model.nv),
         &[0.0; 4],
     );
-    let all = modes(&lin);
+    let all = modes(&lin, &built.layout);
     // Zero eigenvalues of A come in Jordan pairs, which rounding splits into ±√ε ≈ 1e-5;
     // 1e-3 rad/s is far below any physical frequency here (the lowest flap mode is 233 rad/s).
     let rigid = lin

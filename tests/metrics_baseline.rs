@@ -12,7 +12,7 @@
 
 use std::path::{Path, PathBuf};
 
-use quadsim_core::run::{NoRecorder, Prepared};
+use quadsim_core::scenario::{NoRecorder, Prepared};
 use quadsim_io::{scenario_file, sweep::Sweep};
 use rayon::prelude::*;
 use serde_json::{Map, Value};

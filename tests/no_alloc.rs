@@ -10,10 +10,10 @@
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
-use quadsim_core::aero::{AeroParams, Aerodynamics};
 use quadsim_core::integrate::{Integrator, IntegratorConfig};
-use quadsim_core::sim;
-use quadsim_core::vehicle::VehicleParams;
+use quadsim_core::multibody::system as sim;
+use quadsim_core::rotorcraft::aero::{AeroParams, Aerodynamics};
+use quadsim_core::rotorcraft::vehicle::VehicleParams;
 use quadsim_suite::random_state;
 
 struct Counting;
@@ -43,10 +43,11 @@ static GLOBAL: Counting = Counting;
 #[test]
 fn integrating_the_elastic_quadrotor_allocates_nothing() {
     let vehicle = VehicleParams::paper();
-    let model = vehicle.build().unwrap().compile().unwrap();
-    let aero = Aerodynamics::new(&model, &vehicle, &AeroParams::default()).unwrap();
-    let (mut q, mut v, tau, inputs) = random_state(&model, 5, 2.0);
-    let mut system = sim::System::with_aero(&model, &aero, tau, inputs).unwrap();
+    let built = vehicle.build().unwrap();
+    let model = &built.model;
+    let aero = Aerodynamics::new(&built.layout, &vehicle, &AeroParams::default()).unwrap();
+    let (mut q, mut v, tau, inputs) = random_state(model, 5, 2.0);
+    let mut system = sim::System::with_loads(model, &aero, tau, inputs).unwrap();
     for config in [
         IntegratorConfig::Rk4 { dt: 1e-4 },
         IntegratorConfig::Dopri5 {
@@ -56,14 +57,14 @@ fn integrating_the_elastic_quadrotor_allocates_nothing() {
             dt_min: 1e-10,
         },
     ] {
-        let mut stepper = Integrator::new(&model, config);
+        let mut stepper = Integrator::new(model, config);
         // Warm up, then count.
         stepper
-            .advance_to(&model, &mut system, 0.0, &mut q, &mut v, 1e-3)
+            .advance_to(model, &mut system, 0.0, &mut q, &mut v, 1e-3)
             .unwrap();
         let before = allocations();
         stepper
-            .advance_to(&model, &mut system, 1e-3, &mut q, &mut v, 2e-2)
+            .advance_to(model, &mut system, 1e-3, &mut q, &mut v, 2e-2)
             .unwrap();
         let after = allocations();
         assert_eq!(
@@ -79,7 +80,7 @@ fn integrating_the_elastic_quadrotor_allocates_nothing() {
 /// Allocations made by one closed-loop run of `duration` seconds.
 fn run_allocations(duration: f64) -> usize {
     use quadsim_core::control::AccelerationFeedback;
-    use quadsim_core::run::{NoRecorder, Prepared};
+    use quadsim_core::scenario::{NoRecorder, Prepared};
     let mut s = quadsim_core::scenario::Scenario::paper();
     s.simulation.duration = duration;
     // Every per-step path: elastic complete aero, model-matched counter-drag, adaptive

@@ -2,7 +2,7 @@
 
 use std::path::Path;
 
-use quadsim_core::run::{NoRecorder, Prepared, Status};
+use quadsim_core::scenario::{NoRecorder, Prepared, Status};
 use quadsim_io::scenario_file;
 
 fn scenario_files(dir: &Path, out: &mut Vec<std::path::PathBuf>) {
@@ -38,7 +38,7 @@ fn every_scenario_and_sweep_file_loads_and_trims() {
     }
 }
 
-fn track(file: &str) -> quadsim_core::run::Metrics {
+fn track(file: &str) -> quadsim_core::scenario::Metrics {
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("scenarios/paper")
         .join(file);

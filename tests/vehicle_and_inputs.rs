@@ -1,16 +1,16 @@
 //! The paper's vehicle as built, eq. (5), and the rejection of bad model input.
 
 use nalgebra::{DVector, Vector3};
-use quadsim_core::dynamics::{crba, forward_kinematics};
-use quadsim_core::materials::{flap_spring, section_second_moment, Material};
-use quadsim_core::model::{JointKind, ModelDescription, Placement};
-use quadsim_core::vehicle::{BladeStructure, VehicleParams};
+use quadsim_core::multibody::dynamics::{crba, forward_kinematics};
+use quadsim_core::multibody::model::{JointKind, ModelDescription, Placement};
+use quadsim_core::rotorcraft::materials::{flap_spring, section_second_moment, Material};
+use quadsim_core::rotorcraft::vehicle::{BladeStructure, VehicleParams};
 use quadsim_core::{Data, Error};
 use quadsim_suite::{body, revolute};
 
 #[test]
 fn eq5_gives_the_papers_abs_flap_spring() {
-    // PHYSICS.md §2: a 20 mm chord and 1.19 mm thickness, ABS E = 1.5 GPa, l_b = 70 mm, root 1/5.
+    // docs/physics.md §2: a 20 mm chord and 1.19 mm thickness, ABS E = 1.5 GPa, l_b = 70 mm, root 1/5.
     let abs = Material::builtin("abs").unwrap();
     let b_n = flap_spring(
         abs.youngs_modulus,
@@ -29,7 +29,8 @@ fn paper_vehicle_has_the_papers_structure_and_mass_properties() {
         (VehicleParams::paper_rigid(), 10, 5),
         (VehicleParams::paper(), 26, 21),
     ] {
-        let model = params.build().unwrap().compile().unwrap();
+        let built = params.build().unwrap();
+        let model = &built.model;
         assert_eq!(model.nv, nv);
         assert_eq!(model.bodies.len(), bodies);
         // Every described body keeps a frame: STR, 4 hubs, 8 blades or 8 × 3 segments.
@@ -40,10 +41,10 @@ fn paper_vehicle_has_the_papers_structure_and_mass_properties() {
         );
         // Each rotor's spin inertia, blades included, is J_r; the mass matrix's diagonal entry
         // for a spin joint shows it directly.
-        let mut data = Data::new(&model);
+        let mut data = Data::new(model);
         let q = model.neutral_configuration();
-        forward_kinematics(&model, &mut data, &q, &DVector::zeros(model.nv));
-        crba(&model, &mut data);
+        forward_kinematics(model, &mut data, &q, &DVector::zeros(model.nv));
+        crba(model, &mut data);
         for i in 1..=4 {
             let b = model.joint_body(&format!("rotor{i}_spin")).unwrap();
             let j = data.mass_matrix[(model.bodies[b].idx_v, model.bodies[b].idx_v)];
@@ -62,21 +63,22 @@ fn paper_vehicle_has_the_papers_structure_and_mass_properties() {
 
 #[test]
 fn rotor_one_is_on_plus_x_and_rotor_two_on_plus_y() {
-    let model = VehicleParams::paper().build().unwrap().compile().unwrap();
-    let mut data = Data::new(&model);
+    let vehicle = VehicleParams::paper().build().unwrap();
+    let (model, layout) = (&vehicle.model, &vehicle.layout);
+    let mut data = Data::new(model);
     let q = model.neutral_configuration();
-    forward_kinematics(&model, &mut data, &q, &DVector::zeros(model.nv));
-    for (name, dir) in [
-        ("rotor1", Vector3::x()),
-        ("rotor2", Vector3::y()),
-        ("rotor3", -Vector3::x()),
-        ("rotor4", -Vector3::y()),
-    ] {
-        let p = data.world_from_body[model.body_index(name).unwrap()].pos;
-        assert!((p - dir * 0.3).norm() < 1e-15, "{name} at {p}");
+    forward_kinematics(model, &mut data, &q, &DVector::zeros(model.nv));
+    for (i, dir) in [Vector3::x(), Vector3::y(), -Vector3::x(), -Vector3::y()]
+        .into_iter()
+        .enumerate()
+    {
+        let p = data.world_from_body[layout.rotors[i].body].pos;
+        assert!((p - dir * 0.3).norm() < 1e-15, "rotor {} at {p}", i + 1);
+        assert!((layout.rotors[i].position - dir * 0.3).norm() < 1e-15);
     }
     // Blade 11's tip segment starts at r = 0.05 + 0.014 + 0.028 along +X.
-    let tip = data.world_from_body[model.body_index("blade11_seg3").unwrap()].pos;
+    let tip_segment = layout.blades[0].hinges.last().unwrap().body;
+    let tip = data.world_from_body[tip_segment].pos;
     assert!(
         (tip - Vector3::new(0.392, 0.0, 0.0)).norm() < 1e-15,
         "blade11 tip segment at {tip}"
@@ -93,7 +95,8 @@ fn hexacopter_and_three_bladed_rotor_are_a_parameter_change() {
         },
         ..VehicleParams::paper()
     };
-    let model = p.build().unwrap().compile().unwrap();
+    let built = p.build().unwrap();
+    let model = &built.model;
     // 6 + 6 spins + 6 × 3 blades × 3 hinges.
     assert_eq!(model.nv, 6 + 6 + 54);
     assert_eq!(model.inputs.len(), 6);

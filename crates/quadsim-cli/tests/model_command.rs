@@ -47,7 +47,7 @@ fn json_export_round_trips_to_the_same_model() {
     assert!(ok, "{err}");
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     assert_eq!(v["nv"], 6 + 6 + 6 * 3 * 3);
-    let desc: quadsim_core::model::ModelDescription =
+    let desc: quadsim_core::multibody::model::ModelDescription =
         serde_json::from_value(v["description"].clone()).unwrap();
     let model = desc.compile().unwrap();
     assert_eq!(model.nv, 66);

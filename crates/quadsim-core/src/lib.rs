@@ -1,35 +1,46 @@
 //! quadsim-core: the physics of quadsim.
 //!
-//! A multibody engine for trees of rigid bodies ([`model`], [`dynamics`], [`integrate`]), the
-//! builder of the paper's elastic-bladed quadrotor ([`vehicle`]) and the blade materials
-//! ([`materials`]). Reference: Estelles & Tomas-Rodriguez, "Quadrotor multibody modelling by
-//! VehicleSim: adaptive technique for oscillations in a PVA control system", J. Vibration and
-//! Control 23(16), 2015; equation numbers such as (5) refer to it. `PHYSICS.md` in the project's
-//! shared notes fixes what the paper leaves open.
+//! Reference: Estelles & Tomas-Rodriguez, "Quadrotor multibody modelling by VehicleSim: adaptive
+//! technique for oscillations in a PVA control system", J. Vibration and Control 23(16), 2015;
+//! equation numbers such as (5) refer to it. `docs/physics.md` in the repository states the
+//! frames, sign conventions, assumed parameters and every departure from the paper.
 //!
-//! The core has no command line, no Python and no file formats; those live in the other crates.
+//! The crate is layered; each layer imports only from the layers above it in this list
+//! (`ARCHITECTURE.md` in the repository draws the data flow of one step):
+//!
+//! 0. [`math`]: spatial algebra, the random generator.
+//! 1. [`multibody`]: the body tree as data, its algorithms (ABA, RNEA, CRBA), force elements, and
+//!    the equations of motion with external loads behind the [`multibody::Loads`] trait.
+//! 2. [`integrate`]: RK4 and DOPRI5 on the configuration manifold, passive runs.
+//! 3. [`analysis`]: linear models and modes of any system.
+//! 4. [`rotorcraft`]: the vehicle builder and its layout, materials, blades, aerodynamics, trim.
+//! 5. [`control`]: references, the PVA controller, sensor noise.
+//! 6. [`scenario`]: a scenario, the closed-loop run, its metrics and the recorder trait.
+//!
+//! [`error`] is shared by every layer. The core has no command line, no Python and no file
+//! formats; those live in the other crates.
+//!
+//! ```
+//! use quadsim_core::scenario::{run::NoRecorder, Scenario};
+//! use quadsim_core::scenario::Prepared;
+//!
+//! // The paper's rigid quadrotor hovering for 0.2 s with the simple aerodynamics.
+//! let mut s = Scenario::paper();
+//! s.vehicle.blade_structure = quadsim_core::rotorcraft::vehicle::BladeStructure::Rigid;
+//! s.aero.model = quadsim_core::rotorcraft::aero::AeroModelKind::Simple;
+//! s.simulation.duration = 0.2;
+//! let metrics = Prepared::new(&s).unwrap().run(&mut NoRecorder, &mut |_| {});
+//! assert!(metrics.rms_error.iter().all(|e| *e < 1e-6));
+//! ```
 
-pub mod aero;
-pub mod blade;
+pub mod analysis;
 pub mod control;
-pub mod data;
-pub mod dynamics;
-pub mod energy;
 pub mod error;
-pub mod forces;
 pub mod integrate;
-pub mod linearize;
-pub mod materials;
-pub mod model;
-pub mod reference;
-pub mod rng;
-pub mod run;
+pub mod math;
+pub mod multibody;
+pub mod rotorcraft;
 pub mod scenario;
-pub mod sim;
-pub mod spatial;
-pub mod trim;
-pub mod vehicle;
 
-pub use data::Data;
 pub use error::{Error, Result};
-pub use model::Model;
+pub use multibody::{Data, Model};

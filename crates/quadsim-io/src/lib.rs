@@ -1,8 +1,10 @@
 //! quadsim's file formats, shared by the command line and the Python module: scenario files
 //! (TOML), model export (URDF, JSON), linear models (JSON, MATLAB .mat).
 
+pub mod app;
 pub mod linear_export;
 pub mod mat5;
+pub mod metric_table;
 pub mod recorders;
 pub mod run_files;
 pub mod scenario_file;
@@ -28,6 +30,22 @@ pub enum IoError {
         /// The file (or `<string>`).
         origin: String,
         /// The parser's message, with line, column and key.
+        message: String,
+    },
+    /// An MCAP log could not be written.
+    #[error("{path}: MCAP log: {message}")]
+    Log {
+        /// The log file.
+        path: String,
+        /// The MCAP writer's message.
+        message: String,
+    },
+    /// A scenario could not be turned into TOML (a value TOML cannot hold, such as NaN).
+    #[error("{what}: cannot be written as TOML: {message}")]
+    Serialize {
+        /// What was being written.
+        what: String,
+        /// The serialiser's message.
         message: String,
     },
     /// A scenario's values are out of range.

@@ -1,7 +1,7 @@
 //! Writing a [`LinearModel`] as JSON and as a MATLAB .mat file.
 
 use nalgebra::DMatrix;
-use quadsim_core::linearize::LinearModel;
+use quadsim_core::analysis::linearize::LinearModel;
 
 use crate::mat5::{mat_file, MatValue};
 

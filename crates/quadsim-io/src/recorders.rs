@@ -21,16 +21,26 @@ use std::io::{BufWriter, Write};
 use std::path::Path;
 
 use nalgebra::{Quaternion, Rotation3, UnitQuaternion};
-use quadsim_core::model::{Model, Shape};
-use quadsim_core::run::{Metrics, Recorder, Sample};
+use quadsim_core::multibody::model::{Model, Shape};
+use quadsim_core::rotorcraft::VehicleLayout;
+use quadsim_core::scenario::{Metrics, Recorder, Sample};
 use serde_json::{json, Value};
 
 use crate::IoError;
 
-fn io_error(path: &Path, e: impl std::fmt::Display) -> IoError {
+/// An MCAP writer's error, naming the log.
+fn log_error(path: &Path, e: mcap::McapError) -> IoError {
+    IoError::Log {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    }
+}
+
+/// An OS error writing `path`.
+fn file_error(path: &Path, error: std::io::Error) -> IoError {
     IoError::File {
         path: path.display().to_string(),
-        error: std::io::Error::other(e.to_string()),
+        error,
     }
 }
 
@@ -125,7 +135,7 @@ impl McapRecorder {
             path: path.display().to_string(),
             error,
         })?;
-        let mut w = mcap::Writer::new(BufWriter::new(file)).map_err(|e| io_error(path, e))?;
+        let mut w = mcap::Writer::new(BufWriter::new(file)).map_err(|e| log_error(path, e))?;
         let meta = BTreeMap::new();
         let channel = |w: &mut mcap::Writer<BufWriter<File>>,
                        topic: &str,
@@ -134,9 +144,9 @@ impl McapRecorder {
          -> Result<u16, IoError> {
             let id = w
                 .add_schema(name, "jsonschema", schema.as_bytes())
-                .map_err(|e| io_error(path, e))?;
+                .map_err(|e| log_error(path, e))?;
             w.add_channel(id, topic, "json", &meta)
-                .map_err(|e| io_error(path, e))
+                .map_err(|e| log_error(path, e))
         };
         let channels = Channels {
             tf: channel(&mut w, "/tf", "foxglove.FrameTransform", frame_transform_schema())?,
@@ -153,7 +163,7 @@ impl McapRecorder {
             media_type: "application/toml".into(),
             data: std::borrow::Cow::Borrowed(scenario_toml.as_bytes()),
         })
-        .map_err(|e| io_error(path, e))?;
+        .map_err(|e| log_error(path, e))?;
         Ok(Self {
             path: path.to_path_buf(),
             writer: w,
@@ -180,11 +190,11 @@ impl McapRecorder {
             publish_time: ns,
         };
         if let Err(e) = self.writer.write_to_known_channel(&header, &self.buf) {
-            self.error = Some(io_error(&self.path, e));
+            self.error = Some(log_error(&self.path, e));
         }
     }
 
-    fn scene(&mut self, model: &Model, t: f64) {
+    fn scene(&mut self, model: &Model, layout: &VehicleLayout, t: f64) {
         let mut entities = Vec::new();
         for (i, f) in model.frames.iter().enumerate() {
             let Some(shape) = model.description.bodies[i].shape else {
@@ -195,13 +205,14 @@ impl McapRecorder {
             match shape {
                 Shape::Box { size, center } => {
                     let pos = json!({"x": center[0], "y": center[1], "z": center[2]});
-                    let color = if f.name == "str" {
+                    let is_structure = i == layout.structure.frame;
+                    let color = if is_structure {
                         json!({"r": 0.2, "g": 0.2, "b": 0.25, "a": 1.0})
                     } else {
                         json!({"r": 0.9, "g": 0.5, "b": 0.1, "a": 1.0})
                     };
                     cubes.push(json!({"pose": {"position": pos, "orientation": identity}, "size": {"x": size[0], "y": size[1], "z": size[2]}, "color": color}));
-                    if f.name == "str" {
+                    if is_structure {
                         // The structure is drawn as a "+": a second arm along Y.
                         cubes.push(json!({"pose": {"position": pos, "orientation": identity}, "size": {"x": size[1], "y": size[0], "z": size[2]}, "color": color}));
                     }
@@ -244,9 +255,9 @@ impl McapRecorder {
                     name: name.into(),
                     metadata,
                 })
-                .map_err(|e| io_error(&self.path, e))?;
+                .map_err(|e| log_error(&self.path, e))?;
         }
-        self.writer.finish().map_err(|e| io_error(&self.path, e))?;
+        self.writer.finish().map_err(|e| log_error(&self.path, e))?;
         match self.error.take() {
             Some(e) => Err(e),
             None => Ok(()),
@@ -257,7 +268,7 @@ impl McapRecorder {
 impl Recorder for McapRecorder {
     fn record(&mut self, s: &Sample) {
         if !self.scene_written {
-            self.scene(s.model, s.t);
+            self.scene(s.model, s.layout, s.t);
             self.scene_written = true;
         }
         for f in &s.model.frames {
@@ -283,14 +294,8 @@ impl Recorder for McapRecorder {
         let c = self.channels.reference;
         self.write(c, s.t, &msg);
         let m = s.measurement;
-        let flaps: Vec<f64> = s
-            .model
-            .bodies
-            .iter()
-            .filter(|b| b.joint_name.contains("_flap"))
-            .map(|b| s.q[b.idx_q])
-            .collect();
-        let b_str = s.model.body_index("str").expect("vehicle has a structure");
+        let flaps: Vec<f64> = s.layout.hinges().map(|h| s.q[h.idx_q]).collect();
+        let b_str = s.layout.structure.body;
         let msg = json!({
             "t": s.t, "position": v3(&m.pos), "velocity": v3(&m.vel), "acceleration": v3(&m.acc),
             "euler": v3(&m.euler[0]), "euler_rates": v3(&m.euler[1]), "euler_accelerations": v3(&m.euler[2]),
@@ -344,7 +349,7 @@ impl CsvRecorder {
     /// Flushes the file and reports the first write error, if any.
     pub fn finish(mut self) -> Result<(), IoError> {
         if let Err(e) = self.out.flush() {
-            self.error.get_or_insert(io_error(&self.path, e));
+            self.error.get_or_insert(file_error(&self.path, e));
         }
         match self.error {
             Some(e) => Err(e),
@@ -352,7 +357,7 @@ impl CsvRecorder {
         }
     }
 
-    fn header(model: &Model) -> String {
+    fn header(model: &Model, layout: &VehicleLayout) -> String {
         let mut h: Vec<String> = [
             "t_s",
             "x_m",
@@ -381,23 +386,20 @@ impl CsvRecorder {
         .iter()
         .map(|s| s.to_string())
         .collect();
-        for i in 1..=4 {
+        let n = layout.rotors.len();
+        for i in 1..=n {
             h.push(format!("omega{i}_radps"));
         }
-        for i in 1..=4 {
+        for i in 1..=n {
             h.push(format!("cm{i}_Nm"));
         }
         for part in ["height", "roll", "pitch", "yaw"] {
-            for i in 1..=4 {
+            for i in 1..=n {
                 h.push(format!("cm{i}_{part}_Nm"));
             }
         }
-        for b in model
-            .bodies
-            .iter()
-            .filter(|b| b.joint_name.contains("_flap"))
-        {
-            h.push(format!("{}_rad", b.joint_name));
+        for hinge in layout.hinges() {
+            h.push(format!("{}_rad", model.bodies[hinge.body].joint_name));
         }
         h.join(",")
     }
@@ -410,7 +412,7 @@ impl Recorder for CsvRecorder {
         }
         let mut line = String::with_capacity(1024);
         if !self.header_written {
-            line.push_str(&Self::header(s.model));
+            line.push_str(&Self::header(s.model, s.layout));
             line.push('\n');
             self.header_written = true;
         }
@@ -440,18 +442,13 @@ impl Recorder for CsvRecorder {
         {
             push(*x);
         }
-        for b in s
-            .model
-            .bodies
-            .iter()
-            .filter(|b| b.joint_name.contains("_flap"))
-        {
-            push(s.q[b.idx_q]);
+        for h in s.layout.hinges() {
+            push(s.q[h.idx_q]);
         }
         line.pop();
         line.push('\n');
         if let Err(e) = self.out.write_all(line.as_bytes()) {
-            self.error = Some(io_error(&self.path, e));
+            self.error = Some(file_error(&self.path, e));
         }
     }
 }

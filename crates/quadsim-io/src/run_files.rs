@@ -4,8 +4,8 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use quadsim_core::run::{Metrics, NoRecorder, Prepared, Recorder};
 use quadsim_core::scenario::Scenario;
+use quadsim_core::scenario::{Metrics, NoRecorder, Prepared, Recorder};
 
 use crate::recorders::{CsvRecorder, McapRecorder, Tee};
 use crate::IoError;
@@ -69,8 +69,10 @@ pub fn run_to_dir(
     let scenario = &prepared.scenario;
     std::fs::create_dir_all(out).map_err(|e| file_error(out, e))?;
     let name = &scenario.output.name;
-    let resolved = toml::to_string(scenario)
-        .map_err(|e| file_error(out, std::io::Error::other(e.to_string())))?;
+    let resolved = toml::to_string(scenario).map_err(|e| IoError::Serialize {
+        what: format!("the scenario of {source}"),
+        message: e.to_string(),
+    })?;
     let mut files = Vec::new();
     let mut mcap = if scenario.output.mcap {
         let p = out.join(format!("{name}.mcap"));

@@ -36,11 +36,12 @@ use std::fs::OpenOptions;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
-use std::sync::Mutex;
+use std::sync::{Arc, Mutex};
 
-use quadsim_core::rng::SplitMix64;
-use quadsim_core::run::{Metrics, NoRecorder, Prepared, Status};
+use crate::metric_table::{metric_columns, metric_values, METRICS_WITHOUT_ROTORS};
+use quadsim_core::math::rng::SplitMix64;
 use quadsim_core::scenario::Scenario;
+use quadsim_core::scenario::{Metrics, NoRecorder, Prepared, Status};
 use rayon::prelude::*;
 use serde::Deserialize;
 use toml::Value;
@@ -125,6 +126,9 @@ pub struct Sweep {
     pub keys: Vec<String>,
     /// The runs.
     pub runs: Vec<RunSpec>,
+    /// The summary's metric columns ([`crate::metric_table`], sized for the largest rotor
+    /// count among the runs).
+    pub metrics: Arc<[String]>,
 }
 
 /// One run of a sweep.
@@ -435,59 +439,65 @@ impl Sweep {
                 scenario,
             });
         }
-        Ok(Self { base, keys, runs })
+        let rotors = runs
+            .iter()
+            .map(|r| r.scenario.vehicle.rotor_count)
+            .max()
+            .unwrap_or(0);
+        let metrics = metric_columns(rotors).into_iter().map(|c| c.name).collect();
+        Ok(Self {
+            base,
+            keys,
+            runs,
+            metrics,
+        })
     }
 }
 
-/// The metric columns of the summary, lower is better for every one.
-pub const METRIC_COLUMNS: [&str; 20] = [
-    "rms_x_m",
-    "rms_y_m",
-    "rms_z_m",
-    "rms_norm_m",
-    "max_x_m",
-    "max_y_m",
-    "max_z_m",
-    "final_norm_m",
-    "settling_time_s",
-    "max_torque_Nm",
-    "saturation_time_s",
-    "torque_osc_1_Nm",
-    "torque_osc_2_Nm",
-    "torque_osc_3_Nm",
-    "torque_osc_4_Nm",
-    "torque_osc_max_Nm",
-    "max_tip_deflection_m",
-    "max_flap_angle_rad",
-    "stall_fraction",
-    "simulated_time_s",
-];
+/// How a sweep run ended, as the summary's `status` column says.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum RowStatus {
+    /// Ran to the end.
+    Completed,
+    /// Stopped early: non-finite state, error or tilt beyond its limit, or the integrator failed.
+    Diverged,
+    /// Never ran: the scenario could not be prepared, or its files not written.
+    Failed,
+}
 
-fn metric_values(m: &Metrics) -> [f64; 20] {
-    let norm = |v: [f64; 3]| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
-    let osc = m.torque_oscillation_rms;
-    [
-        m.rms_error[0],
-        m.rms_error[1],
-        m.rms_error[2],
-        norm(m.rms_error),
-        m.max_error[0],
-        m.max_error[1],
-        m.max_error[2],
-        norm(m.final_error),
-        m.settling_time.unwrap_or(f64::INFINITY),
-        m.max_torque.iter().cloned().fold(0.0, f64::max),
-        m.saturation_time.iter().sum(),
-        osc[0],
-        osc[1],
-        osc[2],
-        osc[3],
-        osc.iter().cloned().fold(0.0, f64::max),
-        m.max_tip_deflection,
-        m.max_flap_angle,
-        m.stall_fraction,
-        m.simulated_time,
-    ]
+impl RowStatus {
+    /// The word in the summary.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::Completed => "completed",
+            Self::Diverged => "diverged",
+            Self::Failed => "failed",
+        }
+    }
+
+    /// The status written as `word`, if it is one.
+    pub fn parse(word: &str) -> Option<Self> {
+        [Self::Completed, Self::Diverged, Self::Failed]
+            .into_iter()
+            .find(|s| s.as_str() == word)
+    }
+}
+
+impl std::fmt::Display for RowStatus {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+/// Why a sweep run could not run or keep its log.
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    /// The scenario was rejected when preparing the run.
+    #[error(transparent)]
+    Scenario(#[from] quadsim_core::Error),
+    /// Its MCAP log could not be written.
+    #[error(transparent)]
+    Files(#[from] IoError),
 }
 
 /// One finished run's summary row.
@@ -495,8 +505,8 @@ fn metric_values(m: &Metrics) -> [f64; 20] {
 pub struct Row {
     /// Run id.
     pub id: String,
-    /// "completed", "diverged" or "failed".
-    pub status: String,
+    /// How it ended.
+    pub status: RowStatus,
     /// Divergence or failure reason.
     pub reason: String,
     /// Axis values, as text.
@@ -505,6 +515,8 @@ pub struct Row {
     pub metrics: Vec<String>,
     /// Wall time (s).
     pub wall_time: f64,
+    /// Names of `metrics`, shared by every row of the sweep.
+    pub metric_names: Arc<[String]>,
 }
 
 impl Row {
@@ -516,7 +528,11 @@ impl Row {
                 s.to_string()
             }
         };
-        let mut f = vec![quote(&self.id), quote(&self.status), quote(&self.reason)];
+        let mut f = vec![
+            quote(&self.id),
+            quote(self.status.as_str()),
+            quote(&self.reason),
+        ];
         f.extend(self.values.iter().map(|v| quote(v)));
         f.extend(self.metrics.iter().cloned());
         f.push(format!("{}", self.wall_time));
@@ -525,17 +541,17 @@ impl Row {
 
     /// The value of metric column `name`.
     pub fn metric(&self, name: &str) -> Option<f64> {
-        METRIC_COLUMNS
+        self.metric_names
             .iter()
-            .position(|c| *c == name)
+            .position(|c| c == name)
             .and_then(|i| self.metrics[i].parse().ok())
     }
 }
 
-fn header(keys: &[String]) -> String {
+fn header(keys: &[String], metrics: &[String]) -> String {
     let mut h = vec!["run_id".to_string(), "status".into(), "reason".into()];
     h.extend(keys.iter().cloned());
-    h.extend(METRIC_COLUMNS.iter().map(|s| s.to_string()));
+    h.extend(metrics.iter().cloned());
     h.push("wall_time_s".into());
     h.join(",") + "\n"
 }
@@ -580,7 +596,7 @@ pub struct SweepOptions {
     pub jobs: usize,
     /// MCAP policy.
     pub mcap: McapPolicy,
-    /// Ranking metric (a [`METRIC_COLUMNS`] name).
+    /// Ranking metric (one of [`Sweep::metrics`]).
     pub rank_by: String,
     /// Set to stop starting new runs (Ctrl-C); runs in flight finish and are recorded.
     pub stop: &'static AtomicBool,
@@ -598,11 +614,11 @@ pub struct SweepReport {
     pub interrupted: bool,
 }
 
-fn metrics_row(id: &str, values: &[Value], m: &Metrics, wall: f64) -> Row {
+fn metrics_row(id: &str, values: &[Value], m: &Metrics, wall: f64, names: &Arc<[String]>) -> Row {
     let (status, reason) = match &m.status {
-        Status::Completed => ("completed".to_string(), String::new()),
+        Status::Completed => (RowStatus::Completed, String::new()),
         Status::Diverged { time, reason } => {
-            ("diverged".to_string(), format!("at t = {time} s: {reason}"))
+            (RowStatus::Diverged, format!("at t = {time} s: {reason}"))
         }
     };
     Row {
@@ -610,8 +626,12 @@ fn metrics_row(id: &str, values: &[Value], m: &Metrics, wall: f64) -> Row {
         status,
         reason,
         values: values.iter().map(value_text).collect(),
-        metrics: metric_values(m).iter().map(|x| format!("{x}")).collect(),
+        metrics: metric_values(m, names.len() - METRICS_WITHOUT_ROTORS)
+            .iter()
+            .map(|x| format!("{x}"))
+            .collect(),
         wall_time: wall,
+        metric_names: names.clone(),
     }
 }
 
@@ -620,18 +640,23 @@ fn mcap_path(out: &Path, id: &str) -> PathBuf {
 }
 
 /// Runs one sweep run, writing its MCAP when `with_mcap`.
-fn run_one(spec: &RunSpec, out: &Path, with_mcap: bool) -> Result<(Metrics, f64), String> {
+fn run_one(spec: &RunSpec, out: &Path, with_mcap: bool) -> Result<(Metrics, f64), RunError> {
     let started = std::time::Instant::now();
-    let prepared = Prepared::new(&spec.scenario).map_err(|e| e.to_string())?;
+    let prepared = Prepared::new(&spec.scenario)?;
     let metrics = if with_mcap {
         let final_path = mcap_path(out, &spec.id);
         let partial = final_path.with_extension("mcap.partial");
-        let text = toml::to_string(&spec.scenario).map_err(|e| e.to_string())?;
-        let mut rec = McapRecorder::create(&partial, &text).map_err(|e| e.to_string())?;
+        let text = toml::to_string(&spec.scenario).map_err(|e| IoError::Serialize {
+            what: format!("the scenario of run {}", spec.id),
+            message: e.to_string(),
+        })?;
+        let mut rec = McapRecorder::create(&partial, &text)?;
         let m = prepared.run(&mut rec, &mut |_| {});
-        rec.finish(crate::run_files::parameters(&spec.scenario), &m)
-            .map_err(|e| e.to_string())?;
-        std::fs::rename(&partial, &final_path).map_err(|e| e.to_string())?;
+        rec.finish(crate::run_files::parameters(&spec.scenario), &m)?;
+        std::fs::rename(&partial, &final_path).map_err(|error| IoError::File {
+            path: final_path.display().to_string(),
+            error,
+        })?;
         m
     } else {
         prepared.run(&mut NoRecorder, &mut |_| {})
@@ -641,8 +666,8 @@ fn run_one(spec: &RunSpec, out: &Path, with_mcap: bool) -> Result<(Metrics, f64)
 
 /// Reads the rows already in `summary.csv` (dropping a torn last line) and rewrites the file
 /// with exactly those, so appends continue from a clean line.
-fn existing_rows(path: &Path, keys: &[String]) -> Result<Vec<Row>, IoError> {
-    let head = header(keys);
+fn existing_rows(path: &Path, keys: &[String], names: &Arc<[String]>) -> Result<Vec<Row>, IoError> {
+    let head = header(keys, names);
     let text = match std::fs::read_to_string(path) {
         Ok(t) => t,
         Err(_) => {
@@ -660,7 +685,7 @@ fn existing_rows(path: &Path, keys: &[String]) -> Result<Vec<Row>, IoError> {
             "summary.csv has another sweep's columns; use another --out directory",
         ));
     }
-    let n = 3 + keys.len() + METRIC_COLUMNS.len() + 1;
+    let n = 3 + keys.len() + names.len() + 1;
     let mut rows = Vec::new();
     for line in lines {
         if !line.ends_with('\n') {
@@ -672,11 +697,12 @@ fn existing_rows(path: &Path, keys: &[String]) -> Result<Vec<Row>, IoError> {
         }
         rows.push(Row {
             id: f[0].clone(),
-            status: f[1].clone(),
+            status: RowStatus::parse(&f[1]).unwrap_or(RowStatus::Failed),
             reason: f[2].clone(),
             values: f[3..3 + keys.len()].to_vec(),
             metrics: f[3 + keys.len()..n - 1].to_vec(),
             wall_time: f[n - 1].parse().unwrap_or(0.0),
+            metric_names: names.clone(),
         });
     }
     // A run redone (its MCAP was missing) has a newer row: keep the last one of each id.
@@ -710,13 +736,13 @@ pub fn run_sweep(
     opts: &SweepOptions,
     on_row: &(dyn Fn(&Row) + Sync),
 ) -> Result<SweepReport, IoError> {
-    if !METRIC_COLUMNS.contains(&opts.rank_by.as_str()) {
+    if !sweep.metrics.contains(&opts.rank_by) {
         return Err(err(
             "--rank-by",
             format!(
                 "'{}' is not a metric; metrics: {}",
                 opts.rank_by,
-                METRIC_COLUMNS.join(", ")
+                sweep.metrics.join(", ")
             ),
         ));
     }
@@ -725,7 +751,7 @@ pub fn run_sweep(
         error,
     })?;
     let summary_path = opts.out.join("summary.csv");
-    let previous = existing_rows(&summary_path, &sweep.keys)?;
+    let previous = existing_rows(&summary_path, &sweep.keys, &sweep.metrics)?;
     let done: HashSet<String> = previous
         .iter()
         .filter(|r| opts.mcap != McapPolicy::All || mcap_path(&opts.out, &r.id).exists())
@@ -762,17 +788,18 @@ pub fn run_sweep(
             }
             let with_mcap = opts.mcap == McapPolicy::All;
             let mut row = match run_one(spec, &opts.out, with_mcap) {
-                Ok((m, wall)) => metrics_row(&spec.id, &spec.values, &m, wall),
-                Err(reason) => Row {
+                Ok((m, wall)) => metrics_row(&spec.id, &spec.values, &m, wall, &sweep.metrics),
+                Err(error) => Row {
                     id: spec.id.clone(),
-                    status: "failed".into(),
-                    reason,
+                    status: RowStatus::Failed,
+                    reason: error.to_string(),
                     values: spec.values.iter().map(value_text).collect(),
-                    metrics: vec!["NaN".into(); METRIC_COLUMNS.len()],
+                    metrics: vec!["NaN".into(); sweep.metrics.len()],
                     wall_time: 0.0,
+                    metric_names: sweep.metrics.clone(),
                 },
             };
-            if opts.mcap == McapPolicy::Failed && row.status != "completed" {
+            if opts.mcap == McapPolicy::Failed && row.status != RowStatus::Completed {
                 if let Err(e) = run_one(spec, &opts.out, true) {
                     row.reason.push_str(&format!(" (MCAP not written: {e})"));
                 }
@@ -807,7 +834,7 @@ pub fn run_sweep(
         for row in ranked(&rows, &opts.rank_by).into_iter().take(k) {
             if let Some(spec) = sweep.runs.iter().find(|s| s.id == row.id) {
                 if !mcap_path(&opts.out, &spec.id).exists() {
-                    run_one(spec, &opts.out, true).map_err(|e| err(&spec.id, e))?;
+                    run_one(spec, &opts.out, true).map_err(|e| err(&spec.id, e.to_string()))?;
                 }
             }
         }
@@ -825,7 +852,7 @@ pub fn ranked<'a>(rows: &'a [Row], metric: &str) -> Vec<&'a Row> {
     let mut v: Vec<&Row> = rows.iter().collect();
     let key = |r: &Row| {
         (
-            r.status != "completed",
+            r.status != RowStatus::Completed,
             r.metric(metric)
                 .filter(|x| x.is_finite())
                 .unwrap_or(f64::INFINITY),

@@ -15,7 +15,7 @@
 use std::fmt::Write;
 
 use nalgebra::{Quaternion, Rotation3, UnitQuaternion};
-use quadsim_core::model::{BodyDescription, JointKind, Model, Placement, Shape};
+use quadsim_core::multibody::model::{BodyDescription, JointKind, Model, Placement, Shape};
 
 /// The model's description as a URDF document.
 pub fn to_urdf(model: &Model) -> String {

@@ -1,47 +1,117 @@
 //! The Python module `quadsim._core`: a thin layer that converts arguments and delegates to
 //! quadsim-core. No physics lives here.
 //!
-//! Errors map to Python exceptions: `quadsim.ScenarioError` for bad scenario files or text,
-//! `quadsim.ModelError` for values the core rejects (both subclass `quadsim.QuadsimError`, a
-//! `ValueError`).
+//! Every error variant maps to its own Python exception under `quadsim.QuadsimError` (a
+//! `ValueError`): `ScenarioError` (malformed file or text) and its `InvalidValueError` (a value
+//! out of range), `ModelError` (a bad body tree) and its `DimensionError`, `LogError`. OS
+//! errors are `OSError`. Results cross as Python objects built directly, never as JSON text.
 
 use nalgebra::DVector;
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1};
 use pyo3::create_exception;
-use pyo3::exceptions::PyValueError;
+use pyo3::exceptions::{PyOSError, PyValueError};
 use pyo3::prelude::*;
-use quadsim_core::dynamics::{crba, forward_dynamics, forward_kinematics};
-use quadsim_core::linearize::{linearize_scenario, OperatingPoint};
-use quadsim_core::model::JointType;
+use pyo3::types::{PyDict, PyList};
+use quadsim_core::multibody::dynamics::{crba, forward_dynamics, forward_kinematics};
+use quadsim_core::multibody::model::JointType;
 use quadsim_core::{Data, Model as CoreModel};
-use quadsim_io::linear_export::{linear_json, linear_mat};
+use quadsim_io::app::{
+    self as app, operating_point, resolve_jobs, scenario_or_default, sweep_text_or_default,
+};
 use quadsim_io::{model_json, scenario_file, urdf, IoError};
 
 create_exception!(
     _core,
     QuadsimError,
     PyValueError,
-    "Base class of quadsim's errors."
+    "Base class of quadsim's errors about its inputs."
 );
 create_exception!(
     _core,
     ScenarioError,
     QuadsimError,
-    "A scenario file or text is malformed or out of range."
+    "A scenario or sweep file or text is malformed: bad TOML, an unknown key, a wrong type."
+);
+create_exception!(
+    _core,
+    InvalidValueError,
+    ScenarioError,
+    "A value is out of its allowed range (the message names the key, the value and the range)."
 );
 create_exception!(
     _core,
     ModelError,
     QuadsimError,
-    "A model, state or input is invalid."
+    "A body tree is invalid, or a name looked up in it does not exist."
+);
+create_exception!(
+    _core,
+    DimensionError,
+    ModelError,
+    "A state or input vector has the wrong length for the model."
+);
+create_exception!(
+    _core,
+    LogError,
+    QuadsimError,
+    "A log (MCAP) could not be written, or a scenario could not be written as TOML."
 );
 
+/// The Python exception of an I/O-layer error: OS errors become `OSError` (with errno and file
+/// name, so Python picks `FileNotFoundError` and the like); each other variant its own class.
 fn io_err(e: IoError) -> PyErr {
-    ScenarioError::new_err(e.to_string())
+    match e {
+        IoError::File { path, error } => match error.raw_os_error() {
+            Some(errno) => PyOSError::new_err((errno, error.to_string(), path)),
+            None => PyOSError::new_err(format!("{path}: {error}")),
+        },
+        IoError::Parse { .. } => ScenarioError::new_err(e.to_string()),
+        IoError::Invalid { .. } => InvalidValueError::new_err(e.to_string()),
+        IoError::Log { .. } | IoError::Serialize { .. } => LogError::new_err(e.to_string()),
+    }
 }
 
+/// The Python exception of a core error.
 fn core_err(e: quadsim_core::Error) -> PyErr {
-    ModelError::new_err(e.to_string())
+    use quadsim_core::Error as E;
+    match e {
+        E::OutOfRange { .. } => InvalidValueError::new_err(e.to_string()),
+        E::DimensionMismatch { .. } => DimensionError::new_err(e.to_string()),
+        _ => ModelError::new_err(e.to_string()),
+    }
+}
+
+/// A JSON value as the Python object it describes (dict, list, float, ...), built directly.
+fn to_py(py: Python<'_>, v: &serde_json::Value) -> PyResult<PyObject> {
+    use serde_json::Value;
+    Ok(match v {
+        Value::Null => py.None(),
+        Value::Bool(b) => b.into_pyobject(py)?.to_owned().into_any().unbind(),
+        Value::Number(n) => match n.as_i64() {
+            Some(i) if !n.is_f64() => i.into_pyobject(py)?.into_any().unbind(),
+            _ => n
+                .as_f64()
+                .unwrap_or(f64::NAN)
+                .into_pyobject(py)?
+                .into_any()
+                .unbind(),
+        },
+        Value::String(s) => s.into_pyobject(py)?.into_any().unbind(),
+        Value::Array(a) => {
+            let items = a
+                .iter()
+                .map(|x| to_py(py, x))
+                .collect::<PyResult<Vec<_>>>()?;
+            PyList::new(py, items)?.into_any().unbind()
+        }
+        Value::Object(o) => {
+            let d = PyDict::new(py);
+            for (k, x) in o {
+                d.set_item(k, to_py(py, x)?)?;
+            }
+            d.into_any().unbind()
+        }
+    })
 }
 
 /// Two 1-D arrays returned together.
@@ -63,7 +133,7 @@ fn vector(
         Some(a) => {
             let s = a.as_slice()?;
             if s.len() != len {
-                return Err(ModelError::new_err(format!(
+                return Err(DimensionError::new_err(format!(
                     "{name} has length {}; the model needs {len}",
                     s.len()
                 )));
@@ -79,12 +149,9 @@ impl Model {
     #[new]
     #[pyo3(signature = (toml=None))]
     fn new(toml: Option<&str>) -> PyResult<Self> {
-        let scenario = match toml {
-            Some(t) => scenario_file::parse(t, "<string>").map_err(io_err)?,
-            None => quadsim_core::scenario::Scenario::paper(),
-        };
+        let scenario = scenario_or_default(toml, "<string>").map_err(io_err)?;
         Ok(Self {
-            model: scenario.model().map_err(core_err)?,
+            model: scenario.vehicle.build().map_err(core_err)?.model,
         })
     }
 
@@ -93,7 +160,7 @@ impl Model {
     fn from_file(path: std::path::PathBuf) -> PyResult<Self> {
         let (scenario, _) = scenario_file::load(Some(&path)).map_err(io_err)?;
         Ok(Self {
-            model: scenario.model().map_err(core_err)?,
+            model: scenario.vehicle.build().map_err(core_err)?.model,
         })
     }
 
@@ -159,7 +226,7 @@ impl Model {
     ) -> PyResult<ArrayPair<'py>> {
         let m = &self.model;
         let (q, v) = (vector("q", Some(q), m.nq)?, vector("v", Some(v), m.nv)?);
-        quadsim_core::sim::check_state(m, &q, &v).map_err(core_err)?;
+        quadsim_core::multibody::system::check_state(m, &q, &v).map_err(core_err)?;
         let tau = vector("tau", tau, m.nv)?;
         let inputs = vector("inputs", inputs, m.inputs.len())?;
         let mut data = Data::new(m);
@@ -179,7 +246,7 @@ impl Model {
         let m = &self.model;
         let q = vector("q", Some(q), m.nq)?;
         let v = DVector::zeros(m.nv);
-        quadsim_core::sim::check_state(m, &q, &v).map_err(core_err)?;
+        quadsim_core::multibody::system::check_state(m, &q, &v).map_err(core_err)?;
         let mut data = Data::new(m);
         forward_kinematics(m, &mut data, &q, &v);
         crba(m, &mut data);
@@ -221,34 +288,15 @@ fn write_linear_model(
     toml: Option<&str>,
     at: &str,
 ) -> PyResult<(String, String)> {
-    let scenario = match toml {
-        Some(t) => scenario_file::parse(t, "<string>").map_err(io_err)?,
-        None => quadsim_core::scenario::Scenario::paper(),
-    };
-    let (point, name) = match at {
-        "hover" => (OperatingPoint::Hover, "hover trim"),
-        "rest" => (
-            OperatingPoint::Rest,
-            "rest: not rotating, vacuum, no gravity",
-        ),
-        other => {
-            return Err(ModelError::new_err(format!(
-                "at = '{other}' is not allowed; use 'hover' or 'rest'"
-            )))
-        }
-    };
-    let lin = py
-        .allow_threads(|| linearize_scenario(&scenario, point))
-        .map_err(core_err)?;
-    let base = path.with_extension("");
-    let (json, mat) = (base.with_extension("json"), base.with_extension("mat"));
-    let write = |p: &std::path::Path, bytes: &[u8]| {
-        std::fs::write(p, bytes)
-            .map_err(|e| ScenarioError::new_err(format!("{}: {e}", p.display())))
-    };
-    write(&json, linear_json(&lin, name).as_bytes())?;
-    write(&mat, &linear_mat(&lin))?;
-    Ok((json.display().to_string(), mat.display().to_string()))
+    let scenario = scenario_or_default(toml, "<string>").map_err(io_err)?;
+    let point = operating_point(at).map_err(io_err)?;
+    let files = py
+        .allow_threads(|| app::write_linear_model(&scenario, point, &path))
+        .map_err(io_err)?;
+    Ok((
+        files.json.display().to_string(),
+        files.mat.display().to_string(),
+    ))
 }
 
 /// Runs the scenario given as TOML text (the built-in default if None), writing NAME.mcap,
@@ -257,11 +305,8 @@ fn write_linear_model(
 #[pyfunction]
 #[pyo3(signature = (out, toml=None))]
 fn run(py: Python<'_>, out: std::path::PathBuf, toml: Option<&str>) -> PyResult<PyObject> {
-    let scenario = match toml {
-        Some(t) => scenario_file::parse(t, "<string>").map_err(io_err)?,
-        None => quadsim_core::scenario::Scenario::paper(),
-    };
-    let prepared = quadsim_core::run::Prepared::new(&scenario).map_err(core_err)?;
+    let scenario = scenario_or_default(toml, "<string>").map_err(io_err)?;
+    let prepared = quadsim_core::scenario::Prepared::new(&scenario).map_err(core_err)?;
     let written = py
         .allow_threads(|| {
             quadsim_io::run_files::run_to_dir(&prepared, "<python>", &out, &mut |_| {})
@@ -275,8 +320,7 @@ fn run(py: Python<'_>, out: std::path::PathBuf, toml: Option<&str>) -> PyResult<
         .map(|f| f.display().to_string())
         .collect::<Vec<_>>());
     value["wall_time_s"] = serde_json::json!(written.wall_time);
-    let json = py.import("json")?;
-    Ok(json.call_method1("loads", (value.to_string(),))?.unbind())
+    to_py(py, &value)
 }
 
 static SWEEP_STOP: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
@@ -292,19 +336,11 @@ fn sweep(
     toml: Option<&str>,
     jobs: usize,
 ) -> PyResult<PyObject> {
-    use quadsim_io::sweep::{run_sweep, McapPolicy, Sweep, SweepOptions, METRIC_COLUMNS};
-    let text = toml.unwrap_or(include_str!("../../../scenarios/sweeps/default.toml"));
-    let sweep = Sweep::parse(text, "<string>", std::path::Path::new(".")).map_err(io_err)?;
-    let jobs = if jobs == 0 {
-        std::thread::available_parallelism()
-            .map(|n| n.get())
-            .unwrap_or(1)
-    } else {
-        jobs
-    };
+    use quadsim_io::sweep::{run_sweep, McapPolicy, SweepOptions};
+    let sweep = sweep_text_or_default(toml, "<string>").map_err(io_err)?;
     let opts = SweepOptions {
         out,
-        jobs,
+        jobs: resolve_jobs(jobs),
         mcap: McapPolicy::None,
         rank_by: "rms_norm_m".into(),
         stop: &SWEEP_STOP,
@@ -312,20 +348,26 @@ fn sweep(
     let report = py
         .allow_threads(|| run_sweep(&sweep, &opts, &|_| {}))
         .map_err(io_err)?;
-    let rows: Vec<serde_json::Value> = report
-        .rows
-        .iter()
-        .map(|r| {
-            let params: serde_json::Map<String, serde_json::Value> = sweep.keys.iter().cloned().zip(r.values.iter().map(|v| serde_json::json!(v))).collect();
-            let metrics: serde_json::Map<String, serde_json::Value> =
-                METRIC_COLUMNS.iter().map(|c| (c.to_string(), serde_json::json!(r.metric(c).filter(|x| x.is_finite())))).collect();
-            serde_json::json!({"id": r.id, "status": r.status, "reason": r.reason, "params": params, "metrics": metrics, "wall_time_s": r.wall_time})
-        })
-        .collect();
-    let json = py.import("json")?;
-    Ok(json
-        .call_method1("loads", (serde_json::Value::Array(rows).to_string(),))?
-        .unbind())
+    let rows = PyList::empty(py);
+    for r in &report.rows {
+        let params = PyDict::new(py);
+        for (k, v) in sweep.keys.iter().zip(&r.values) {
+            params.set_item(k, v)?;
+        }
+        let metrics = PyDict::new(py);
+        for c in sweep.metrics.iter() {
+            metrics.set_item(c, r.metric(c).filter(|x| x.is_finite()))?;
+        }
+        let row = PyDict::new(py);
+        row.set_item("id", &r.id)?;
+        row.set_item("status", r.status.as_str())?;
+        row.set_item("reason", &r.reason)?;
+        row.set_item("params", params)?;
+        row.set_item("metrics", metrics)?;
+        row.set_item("wall_time_s", r.wall_time)?;
+        rows.append(row)?;
+    }
+    Ok(rows.into_any().unbind())
 }
 
 /// The compiled part of the `quadsim` package.
@@ -338,6 +380,9 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("QuadsimError", m.py().get_type::<QuadsimError>())?;
     m.add("ScenarioError", m.py().get_type::<ScenarioError>())?;
     m.add("ModelError", m.py().get_type::<ModelError>())?;
+    m.add("InvalidValueError", m.py().get_type::<InvalidValueError>())?;
+    m.add("DimensionError", m.py().get_type::<DimensionError>())?;
+    m.add("LogError", m.py().get_type::<LogError>())?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

@@ -5,18 +5,18 @@ use std::path::Path;
 
 use anyhow::{Context, Result};
 use nalgebra::DVector;
-use quadsim_core::aero::{
+use quadsim_core::math::spatial::RigidInertia;
+use quadsim_core::multibody::dynamics::forward_kinematics;
+use quadsim_core::multibody::model::{JointKind, Model};
+use quadsim_core::rotorcraft::aero::{
     hover_drag_moment, hover_speed, pressure_centre_radius, representative_radius,
 };
-use quadsim_core::dynamics::forward_kinematics;
-use quadsim_core::model::{JointKind, Model};
-use quadsim_core::spatial::RigidInertia;
 use quadsim_core::Data;
 
-use quadsim_core::blade::{compare_with_cantilever, southwell_fit};
-use quadsim_core::linearize::{linearize_scenario, modes as linear_modes, OperatingPoint};
-use quadsim_core::vehicle::{BladeStructure, FlapDamperRule};
-use quadsim_io::linear_export::{linear_json, linear_mat};
+use quadsim_core::rotorcraft::blade::{compare_with_cantilever, southwell_fit};
+use quadsim_core::rotorcraft::vehicle::{BladeStructure, FlapDamperRule};
+use quadsim_core::scenario::linear::{linearize_scenario, OperatingPoint};
+use quadsim_io::app::{operating_point_label, write_linear_model};
 use quadsim_io::{model_json, scenario_file, urdf};
 
 use crate::{Format, Point};
@@ -25,8 +25,10 @@ use crate::{Format, Point};
 pub fn info(scenario: Option<&Path>) -> Result<()> {
     let (scenario, source) = scenario_file::load(scenario)?;
     let model = scenario
-        .model()
-        .with_context(|| format!("building the vehicle of {source}"))?;
+        .vehicle
+        .build()
+        .with_context(|| format!("building the vehicle of {source}"))?
+        .model;
     let p = &scenario.vehicle;
     let mut out = String::new();
     out += &format!("model: {}\nfrom:  {source}\n\n", model.name);
@@ -89,7 +91,7 @@ pub fn info(scenario: Option<&Path>) -> Result<()> {
     );
     let a = &scenario.aero;
     out += &format!(
-        "hover (simple model, PHYSICS.md §2): Omega0 = {:.3} rad/s, CDM_0 = {:.6} N m, k = {:.5}, r_rep0 = {:.5} m, r_cp0 = {:.5} m\n",
+        "hover (simple model, docs/physics.md §2): Omega0 = {:.3} rad/s, CDM_0 = {:.6} N m, k = {:.5}, r_rep0 = {:.5} m, r_cp0 = {:.5} m\n",
         hover_speed(a, p),
         hover_drag_moment(a, p),
         a.induced_drag_factor(p),
@@ -163,8 +165,10 @@ fn fmt3(v: &[f64; 3]) -> String {
 pub fn export(scenario: Option<&Path>, format: Format, out: Option<&Path>) -> Result<()> {
     let (scenario, source) = scenario_file::load(scenario)?;
     let model = scenario
-        .model()
-        .with_context(|| format!("building the vehicle of {source}"))?;
+        .vehicle
+        .build()
+        .with_context(|| format!("building the vehicle of {source}"))?
+        .model;
     let text = match format {
         Format::Urdf => urdf::to_urdf(&model),
         Format::Json => model_json(&model),
@@ -178,35 +182,28 @@ pub fn export(scenario: Option<&Path>, format: Format, out: Option<&Path>) -> Re
 }
 
 fn operating_point(at: Point) -> (OperatingPoint, &'static str) {
-    match at {
-        Point::Hover => (OperatingPoint::Hover, "hover trim"),
-        Point::Rest => (
-            OperatingPoint::Rest,
-            "rest: not rotating, vacuum, no gravity",
-        ),
-    }
+    let point = match at {
+        Point::Hover => OperatingPoint::Hover,
+        Point::Rest => OperatingPoint::Rest,
+    };
+    (point, operating_point_label(point))
 }
 
 /// Writes the linear model about `at` as `out.json` and `out.mat`.
 pub fn linearize(scenario: Option<&Path>, at: Point, out: &Path) -> Result<()> {
     let (scenario, source) = scenario_file::load(scenario)?;
     let (point, name) = operating_point(at);
-    let lin = linearize_scenario(&scenario, point)
+    let files = write_linear_model(&scenario, point, out)
         .with_context(|| format!("linearising {source} about {name}"))?;
-    let base = out.with_extension("");
-    let (json_path, mat_path) = (base.with_extension("json"), base.with_extension("mat"));
-    std::fs::write(&json_path, linear_json(&lin, name))
-        .with_context(|| format!("cannot write {}", json_path.display()))?;
-    std::fs::write(&mat_path, linear_mat(&lin))
-        .with_context(|| format!("cannot write {}", mat_path.display()))?;
+    let lin = &files.model.linear;
     println!(
         "linear model about {name}: {} states, {} inputs, {} outputs; finite-difference error estimate {:.1e}\nwrote {} and {}",
         lin.a.nrows(),
         lin.b.ncols(),
         lin.c.nrows(),
         lin.error_estimate,
-        json_path.display(),
-        mat_path.display()
+        files.json.display(),
+        files.mat.display()
     );
     Ok(())
 }
@@ -217,9 +214,9 @@ pub fn modes(scenario: Option<&Path>) -> Result<()> {
     let mut out = format!("modes of {source}\n");
     for at in [Point::Rest, Point::Hover] {
         let (point, name) = operating_point(at);
-        let lin = linearize_scenario(&scenario, point)
-            .with_context(|| format!("linearising about {name}"))?;
-        let all = linear_modes(&lin);
+        let all = linearize_scenario(&scenario, point)
+            .with_context(|| format!("linearising about {name}"))?
+            .modes();
         // Free degrees of freedom give zero eigenvalues, split by rounding into ±1e-5.
         let (zero, rest): (Vec<_>, Vec<_>) = all.iter().partition(|m| m.natural_frequency < 1e-3);
         out += &format!(

@@ -4,8 +4,8 @@ use std::io::IsTerminal;
 use std::path::Path;
 
 use anyhow::{Context, Result};
-use quadsim_core::run::{Metrics, Prepared, Status};
 use quadsim_core::scenario::Scenario;
+use quadsim_core::scenario::{Metrics, Prepared, Status};
 use quadsim_io::run_files::run_to_dir;
 use quadsim_io::scenario_file;
 
@@ -64,8 +64,8 @@ pub fn summary(source: &str, s: &Scenario, m: &Metrics, wall: f64, hover_speed: 
         "quadsim run: {source}\n  model: {:?} aerodynamics, {} blades of {}, controller {:?} ({:?})\n  status: {status}, {:.2} s simulated in {wall:.2} s wall ({} steps)\n  tracking error x y z: rms [{}] m, max [{}] m, final [{}] m; settling {}\n  torques: max |CM| [{}] N m (CM_max {}), saturated [{}] s\n  torque oscillation above {:.1} Hz (half the hover rotor frequency, Omega0 = {hover_speed:.1} rad/s): rms [{}] N m\n  blades: max tip deflection {:.3e} m, max flap angle {:.4} rad, stall fraction {:.4}\n",
         s.aero.model,
         match s.vehicle.blade_structure {
-            quadsim_core::vehicle::BladeStructure::Rigid => "rigid",
-            quadsim_core::vehicle::BladeStructure::Elastic { .. } => "elastic",
+            quadsim_core::rotorcraft::vehicle::BladeStructure::Rigid => "rigid",
+            quadsim_core::rotorcraft::vehicle::BladeStructure::Elastic { .. } => "elastic",
         },
         s.vehicle.material.name,
         s.controller.kind,

@@ -1,13 +1,11 @@
 //! `quadsim sweep`: parallel, resumable parameter sweeps.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 use anyhow::{bail, Context, Result};
-use quadsim_io::sweep::{describe, ranked, run_sweep, McapPolicy, Row, Sweep, SweepOptions};
-
-/// The built-in default sweep (`scenarios/sweeps/default.toml`).
-const DEFAULT_SWEEP: &str = include_str!("../../../../scenarios/sweeps/default.toml");
+use quadsim_io::app::{resolve_jobs, sweep_or_default};
+use quadsim_io::sweep::{describe, ranked, run_sweep, McapPolicy, Row, RowStatus, SweepOptions};
 
 static STOP: AtomicBool = AtomicBool::new(false);
 
@@ -57,14 +55,7 @@ pub struct Args {
 
 /// Runs the command.
 pub fn sweep(a: Args) -> Result<()> {
-    let sweep = match &a.file {
-        Some(f) => Sweep::load(f)?,
-        None => Sweep::parse(
-            DEFAULT_SWEEP,
-            "built-in default sweep (scenarios/sweeps/default.toml)",
-            Path::new("."),
-        )?,
-    };
+    let sweep = sweep_or_default(a.file.as_deref())?;
     if a.dry_run {
         let mut text = format!(
             "{} runs over {}:\n",
@@ -93,13 +84,7 @@ pub fn sweep(a: Args) -> Result<()> {
         eprintln!("\ninterrupted: finishing the runs in flight (Ctrl-C again to quit now)");
     })
     .context("installing the Ctrl-C handler")?;
-    let jobs = if a.jobs == 0 {
-        std::thread::available_parallelism()
-            .map(|n| n.get())
-            .unwrap_or(1)
-    } else {
-        a.jobs
-    };
+    let jobs = resolve_jobs(a.jobs);
     let total = sweep.runs.len();
     let bar = std::io::IsTerminal::is_terminal(&std::io::stderr()).then(|| {
         let b = indicatif::ProgressBar::new(total as u64);
@@ -121,7 +106,7 @@ pub fn sweep(a: Args) -> Result<()> {
     };
     let started = std::time::Instant::now();
     let on_row = |r: &Row| {
-        if r.status != "completed" {
+        if r.status != RowStatus::Completed {
             failed.fetch_add(1, Ordering::SeqCst);
         }
         if let Some(b) = &bar {
@@ -140,7 +125,7 @@ pub fn sweep(a: Args) -> Result<()> {
     let bad = report
         .rows
         .iter()
-        .filter(|r| r.status != "completed")
+        .filter(|r| r.status != RowStatus::Completed)
         .count();
     println!(
         "sweep: {} runs ({} done now in {wall:.1} s on {jobs} threads, {} already complete), {bad} diverged or failed{}",

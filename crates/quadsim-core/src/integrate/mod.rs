@@ -1,0 +1,464 @@
+//! Time integration on the configuration manifold.
+//!
+//! The configuration space is a product of R (revolute angles), R³ (free-joint positions) and
+//! SO(3) (free-joint attitudes, stored as unit quaternions). Every explicit Runge-Kutta method
+//! here is applied in its Runge-Kutta–Munthe-Kaas form (Munthe-Kaas 1998; Iserles et al., Acta
+//! Numerica 2000, §5): each stage is taken in the tangent space at the step's initial
+//! configuration, `q = q₀ ⊕ Θ`, and the attitude increment's derivative is
+//! `Θ̇ = dexp⁻¹(Θ) ω_body` ([`crate::math::spatial::dexp_inv`], exact, not truncated). The method then
+//! keeps its classical order on SO(3), the quaternion stays unit to rounding (it is renormalised
+//! after each `⊕`), and no constraint drift needs correcting.
+//!
+//! Two methods share this machinery, chosen per scenario by [`IntegratorConfig`]:
+//! - classical fixed-step RK4 (order 4);
+//! - Dormand-Prince 5(4) with embedded error estimate, FSAL, and step-size control
+//!   (Hairer, Nørsett & Wanner, *Solving ODEs I*, §II.4-5).
+
+use nalgebra::{DVector, Quaternion, UnitQuaternion, Vector3};
+
+pub mod passive;
+
+use crate::math::spatial::{dexp_inv, quat_exp};
+use crate::multibody::dynamics::joint_pose;
+use crate::multibody::model::{JointType, Model};
+use crate::multibody::system::{Loads, System};
+
+/// Which integrator a run uses, and its settings.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum IntegratorConfig {
+    /// Classical fixed-step RK4.
+    Rk4 {
+        /// Step (s).
+        dt: f64,
+    },
+    /// Adaptive Dormand-Prince 5(4).
+    Dopri5 {
+        /// Relative tolerance.
+        rtol: f64,
+        /// Absolute tolerance (units of each coordinate: m, rad, m/s, rad/s).
+        atol: f64,
+        /// Largest step allowed (s).
+        dt_max: f64,
+        /// Smallest step allowed before the run is declared failed (s).
+        dt_min: f64,
+    },
+}
+
+/// The accelerations of a system: `q̈ = f(t, q, q̇)`.
+pub trait Dynamics {
+    /// Writes the generalised accelerations at `(t, q, v)` into `qdd`.
+    fn acceleration(&mut self, t: f64, q: &DVector<f64>, v: &DVector<f64>, qdd: &mut DVector<f64>);
+}
+
+/// Why integration stopped early.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum IntegrationError {
+    /// The state became NaN or infinite.
+    #[error("state became non-finite at t = {t} s")]
+    NonFinite {
+        /// Time of the failing step (s).
+        t: f64,
+    },
+    /// The adaptive step shrank below its minimum.
+    #[error("adaptive step fell below dt_min = {dt_min} s at t = {t} s (stiff or diverging)")]
+    StepTooSmall {
+        /// Time (s).
+        t: f64,
+        /// The configured minimum (s).
+        dt_min: f64,
+    },
+}
+
+/// Counters of one integrator's work.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct IntegratorStats {
+    /// Accepted steps.
+    pub steps: u64,
+    /// Rejected steps (adaptive only).
+    pub rejected: u64,
+    /// Dynamics evaluations.
+    pub evaluations: u64,
+}
+
+/// A Butcher tableau of an explicit method.
+struct Tableau {
+    c: &'static [f64],
+    a: &'static [&'static [f64]],
+    b: &'static [f64],
+    /// Weights of the error estimate, `b − b̂`; empty for fixed-step methods.
+    e: &'static [f64],
+    /// Order of the embedded (lower-order) solution, for step-size control.
+    error_order: f64,
+    /// First-same-as-last: the last stage is evaluated at the new state.
+    fsal: bool,
+}
+
+const RK4: Tableau = Tableau {
+    c: &[0.0, 0.5, 0.5, 1.0],
+    a: &[&[], &[0.5], &[0.0, 0.5], &[0.0, 0.0, 1.0]],
+    b: &[1.0 / 6.0, 1.0 / 3.0, 1.0 / 3.0, 1.0 / 6.0],
+    e: &[],
+    error_order: 4.0,
+    fsal: false,
+};
+
+const DOPRI5: Tableau = Tableau {
+    c: &[0.0, 1.0 / 5.0, 3.0 / 10.0, 4.0 / 5.0, 8.0 / 9.0, 1.0, 1.0],
+    a: &[
+        &[],
+        &[1.0 / 5.0],
+        &[3.0 / 40.0, 9.0 / 40.0],
+        &[44.0 / 45.0, -56.0 / 15.0, 32.0 / 9.0],
+        &[
+            19372.0 / 6561.0,
+            -25360.0 / 2187.0,
+            64448.0 / 6561.0,
+            -212.0 / 729.0,
+        ],
+        &[
+            9017.0 / 3168.0,
+            -355.0 / 33.0,
+            46732.0 / 5247.0,
+            49.0 / 176.0,
+            -5103.0 / 18656.0,
+        ],
+        &[
+            35.0 / 384.0,
+            0.0,
+            500.0 / 1113.0,
+            125.0 / 192.0,
+            -2187.0 / 6784.0,
+            11.0 / 84.0,
+        ],
+    ],
+    b: &[
+        35.0 / 384.0,
+        0.0,
+        500.0 / 1113.0,
+        125.0 / 192.0,
+        -2187.0 / 6784.0,
+        11.0 / 84.0,
+        0.0,
+    ],
+    e: &[
+        71.0 / 57600.0,
+        0.0,
+        -71.0 / 16695.0,
+        71.0 / 1920.0,
+        -17253.0 / 339200.0,
+        22.0 / 525.0,
+        -1.0 / 40.0,
+    ],
+    error_order: 4.0,
+    fsal: true,
+};
+
+/// `q = q₀ ⊕ Θ`: moves a configuration along a tangent vector (length `nv`).
+pub fn integrate_configuration(
+    model: &Model,
+    q0: &DVector<f64>,
+    theta: &DVector<f64>,
+    q: &mut DVector<f64>,
+) {
+    for b in &model.bodies {
+        let (iq, iv) = (b.idx_q, b.idx_v);
+        match b.joint {
+            JointType::Revolute { .. } => q[iq] = q0[iq] + theta[iv],
+            JointType::Free => {
+                for k in 0..3 {
+                    q[iq + k] = q0[iq + k] + theta[iv + 3 + k];
+                }
+                let quat0 = UnitQuaternion::from_quaternion(Quaternion::new(
+                    q0[iq + 3],
+                    q0[iq + 4],
+                    q0[iq + 5],
+                    q0[iq + 6],
+                ));
+                let rot = Vector3::new(theta[iv], theta[iv + 1], theta[iv + 2]);
+                let quat = quat0 * quat_exp(&rot);
+                q[iq + 3] = quat.w;
+                q[iq + 4] = quat.i;
+                q[iq + 5] = quat.j;
+                q[iq + 6] = quat.k;
+            }
+        }
+    }
+}
+
+/// The derivative of the tangent coordinates `Θ` at `q = q₀ ⊕ Θ` for velocity `v` (into `out`,
+/// length nv): identity for
+/// angles, `R v_lin` for free-joint positions, `dexp⁻¹(Θ) ω` for attitudes.
+pub fn tangent_rate(
+    model: &Model,
+    q: &DVector<f64>,
+    theta: &DVector<f64>,
+    v: &DVector<f64>,
+    out: &mut DVector<f64>,
+) {
+    for b in &model.bodies {
+        let iv = b.idx_v;
+        match b.joint {
+            JointType::Revolute { .. } => out[iv] = v[iv],
+            JointType::Free => {
+                let rot = joint_pose(&b.joint, &q.as_slice()[b.idx_q..]).rot;
+                let w = Vector3::new(v[iv], v[iv + 1], v[iv + 2]);
+                let th = Vector3::new(theta[iv], theta[iv + 1], theta[iv + 2]);
+                let dth = dexp_inv(&th, &w);
+                let dp = rot * Vector3::new(v[iv + 3], v[iv + 4], v[iv + 5]);
+                for k in 0..3 {
+                    out[iv + k] = dth[k];
+                    out[iv + 3 + k] = dp[k];
+                }
+            }
+        }
+    }
+}
+
+/// An integrator with its preallocated stage storage. One per run; reused for every step.
+pub struct Integrator {
+    config: IntegratorConfig,
+    tableau: &'static Tableau,
+    k_q: Vec<DVector<f64>>,
+    k_v: Vec<DVector<f64>>,
+    theta: DVector<f64>,
+    q_stage: DVector<f64>,
+    v_stage: DVector<f64>,
+    q_new: DVector<f64>,
+    v_new: DVector<f64>,
+    /// Next adaptive step proposal (s).
+    h_next: f64,
+    /// Whether `k_v[0]` already holds the acceleration at the current state: after an accepted
+    /// FSAL step (copied from the last stage) or after a rejected step (unchanged).
+    k0_valid: bool,
+    /// Work counters.
+    pub stats: IntegratorStats,
+}
+
+impl Integrator {
+    /// Allocates an integrator for `model`.
+    pub fn new(model: &Model, config: IntegratorConfig) -> Self {
+        let tableau = match config {
+            IntegratorConfig::Rk4 { .. } => &RK4,
+            IntegratorConfig::Dopri5 { .. } => &DOPRI5,
+        };
+        let s = tableau.c.len();
+        let (nq, nv) = (model.nq, model.nv);
+        let h_next = match config {
+            IntegratorConfig::Rk4 { dt } => dt,
+            IntegratorConfig::Dopri5 { dt_max, .. } => (1e-4f64).min(dt_max),
+        };
+        Self {
+            config,
+            tableau,
+            k_q: vec![DVector::zeros(nv); s],
+            k_v: vec![DVector::zeros(nv); s],
+            theta: DVector::zeros(nv),
+            q_stage: DVector::zeros(nq),
+            v_stage: DVector::zeros(nv),
+            q_new: DVector::zeros(nq),
+            v_new: DVector::zeros(nv),
+            h_next,
+            k0_valid: false,
+            stats: IntegratorStats::default(),
+        }
+    }
+
+    /// The configuration this integrator was built with.
+    pub fn config(&self) -> IntegratorConfig {
+        self.config
+    }
+
+    /// Advances `(q, v)` from `t` to `t_end`, returning `t_end`.
+    ///
+    /// RK4 takes steps of `dt`, the last one shortened to land on `t_end`. DOPRI5 adapts its step
+    /// and never steps past `t_end`. Callers that hold inputs constant over an interval (a
+    /// zero-order-hold controller) call this once per interval; the FSAL cache is dropped at each
+    /// call because the dynamics may have changed.
+    pub fn advance_to(
+        &mut self,
+        model: &Model,
+        dynamics: &mut impl Dynamics,
+        t: f64,
+        q: &mut DVector<f64>,
+        v: &mut DVector<f64>,
+        t_end: f64,
+    ) -> Result<f64, IntegrationError> {
+        self.k0_valid = false;
+        let mut t = t;
+        // Steps shorter than this fraction of the nominal are rounding remainders: absorb them.
+        let eps = 1e-9;
+        match self.config {
+            IntegratorConfig::Rk4 { dt } => {
+                while t < t_end - eps * dt {
+                    let h = if t + dt > t_end - eps * dt {
+                        t_end - t
+                    } else {
+                        dt
+                    };
+                    self.attempt(model, dynamics, t, q, v, h);
+                    self.accept(q, v, t + h)?;
+                    t += h;
+                }
+            }
+            IntegratorConfig::Dopri5 {
+                rtol,
+                atol,
+                dt_max,
+                dt_min,
+            } => {
+                while t < t_end - eps * dt_min {
+                    let mut h = self.h_next.min(dt_max);
+                    let last = t + h >= t_end - eps * dt_min;
+                    if last {
+                        h = t_end - t;
+                    }
+                    self.attempt(model, dynamics, t, q, v, h);
+                    let err = self.error_norm(v, rtol, atol);
+                    let factor = if err.is_finite() {
+                        (0.9 * err.powf(-1.0 / (self.tableau.error_order + 1.0))).clamp(0.2, 5.0)
+                    } else {
+                        0.2
+                    };
+                    if err <= 1.0 {
+                        self.accept(q, v, t + h)?;
+                        t = if last { t_end } else { t + h };
+                        if self.tableau.fsal {
+                            let (first, rest) = self.k_v.split_at_mut(1);
+                            first[0].copy_from(rest.last().expect("FSAL tableau has stages"));
+                        }
+                        self.k0_valid = self.tableau.fsal;
+                        // Keep the proposal from a shortened final step from shrinking the next.
+                        self.h_next = if last {
+                            self.h_next.max(h * factor)
+                        } else {
+                            h * factor
+                        };
+                    } else {
+                        // Stage 0 is unchanged by a rejected trial: keep it.
+                        self.k0_valid = true;
+                        self.stats.rejected += 1;
+                        self.h_next = h * factor;
+                        if self.h_next < dt_min {
+                            return Err(IntegrationError::StepTooSmall { t, dt_min });
+                        }
+                    }
+                }
+            }
+        }
+        Ok(t_end)
+    }
+
+    /// Computes one trial step of size `h` into `q_new`, `v_new`; for embedded methods leaves
+    /// the error estimate in `theta` (configuration part) and `v_stage` (velocity part).
+    fn attempt(
+        &mut self,
+        model: &Model,
+        dynamics: &mut impl Dynamics,
+        t: f64,
+        q: &DVector<f64>,
+        v: &DVector<f64>,
+        h: f64,
+    ) {
+        let tab = self.tableau;
+        let stages = tab.c.len();
+        for s in 0..stages {
+            if s == 0 && self.k0_valid {
+                self.theta.fill(0.0);
+                tangent_rate(model, q, &self.theta, v, &mut self.k_q[0]);
+                continue;
+            }
+            self.theta.fill(0.0);
+            self.v_stage.copy_from(v);
+            for (j, &a) in tab.a[s].iter().enumerate() {
+                if a != 0.0 {
+                    self.theta.axpy(h * a, &self.k_q[j], 1.0);
+                    self.v_stage.axpy(h * a, &self.k_v[j], 1.0);
+                }
+            }
+            integrate_configuration(model, q, &self.theta, &mut self.q_stage);
+            dynamics.acceleration(
+                t + tab.c[s] * h,
+                &self.q_stage,
+                &self.v_stage,
+                &mut self.k_v[s],
+            );
+            self.stats.evaluations += 1;
+            tangent_rate(
+                model,
+                &self.q_stage,
+                &self.theta,
+                &self.v_stage,
+                &mut self.k_q[s],
+            );
+        }
+        self.theta.fill(0.0);
+        self.v_new.copy_from(v);
+        for (j, &b) in tab.b.iter().enumerate() {
+            if b != 0.0 {
+                self.theta.axpy(h * b, &self.k_q[j], 1.0);
+                self.v_new.axpy(h * b, &self.k_v[j], 1.0);
+            }
+        }
+        integrate_configuration(model, q, &self.theta, &mut self.q_new);
+        if tab.e.is_empty() {
+            return;
+        }
+        // Reuse theta / v_stage as the error estimate.
+        self.theta.fill(0.0);
+        self.v_stage.fill(0.0);
+        for (j, &e) in tab.e.iter().enumerate() {
+            if e != 0.0 {
+                self.theta.axpy(h * e, &self.k_q[j], 1.0);
+                self.v_stage.axpy(h * e, &self.k_v[j], 1.0);
+            }
+        }
+    }
+
+    /// RMS of the error estimate scaled by `atol + rtol·|y|` (Hairer et al. II.4.11). Angles and
+    /// attitudes are scaled as if |y| = 1 rad: a spinning rotor's angle grows without bound, and
+    /// its phase error should stay bounded in absolute terms.
+    /// Free-joint positions are scaled the same way (|y| = 1 m), which keeps the estimate
+    /// independent of where the world origin is.
+    fn error_norm(&self, v: &DVector<f64>, rtol: f64, atol: f64) -> f64 {
+        let mut sum = 0.0;
+        let n = (self.theta.len() + v.len()) as f64;
+        let sq = atol + rtol;
+        for e in self.theta.iter() {
+            sum += (e / sq).powi(2);
+        }
+        for i in 0..v.len() {
+            let s = atol + rtol * v[i].abs().max(self.v_new[i].abs());
+            sum += (self.v_stage[i] / s).powi(2);
+        }
+        (sum / n).sqrt()
+    }
+
+    fn accept(
+        &mut self,
+        q: &mut DVector<f64>,
+        v: &mut DVector<f64>,
+        t: f64,
+    ) -> Result<(), IntegrationError> {
+        if !(self.q_new.iter().all(|x| x.is_finite()) && self.v_new.iter().all(|x| x.is_finite())) {
+            return Err(IntegrationError::NonFinite { t });
+        }
+        q.copy_from(&self.q_new);
+        v.copy_from(&self.v_new);
+        self.stats.steps += 1;
+        Ok(())
+    }
+}
+
+/// The multibody equations of motion are the integrators' right-hand side.
+impl<L: Loads> Dynamics for System<'_, L> {
+    fn acceleration(
+        &mut self,
+        _t: f64,
+        q: &DVector<f64>,
+        v: &DVector<f64>,
+        qdd: &mut DVector<f64>,
+    ) {
+        self.evaluate(q, v);
+        qdd.copy_from(&self.data.qdd);
+    }
+}

@@ -1,0 +1,78 @@
+//! Per-run scratch (Pinocchio's `Data`): everything the algorithms write, preallocated once from a
+//! [`Model`] so that the step loop never touches the heap.
+
+use nalgebra::{DMatrix, DVector, Matrix6, Vector6};
+
+use crate::math::spatial::{Force, Motion, Pose};
+use crate::multibody::model::Model;
+
+/// Scratch and results of the dynamics algorithms for one model.
+///
+/// Fields marked *result* are valid after the algorithm that fills them; the rest are internal.
+#[derive(Clone, Debug)]
+pub struct Data {
+    /// *Result of kinematics*: each movable body's pose in its parent's frame.
+    pub parent_from_body: Vec<Pose>,
+    /// *Result of kinematics*: each movable body's pose in the world frame.
+    pub world_from_body: Vec<Pose>,
+    /// *Result of kinematics*: spatial velocity of each body, body axes.
+    pub vel: Vec<Motion>,
+    /// *Result of ABA / RNEA*: true spatial acceleration of each body (gravity not included),
+    /// body axes.
+    pub acc: Vec<Motion>,
+    /// External wrench on each body, body axes, about the body origin. Filled by
+    /// [`crate::multibody::forces::apply_force_elements`]; other force models (aerodynamics) add to it.
+    pub f_ext: Vec<Force>,
+    /// Generalised forces used by ABA: the caller's joint torques plus joint springs/dampers.
+    pub tau: DVector<f64>,
+    /// *Result of ABA*: generalised accelerations.
+    pub qdd: DVector<f64>,
+    /// *Result of CRBA*: the joint-space mass matrix H(q) (upper and lower triangle).
+    pub mass_matrix: DMatrix<f64>,
+    /// *Result of RNEA*: generalised forces.
+    pub rnea_tau: DVector<f64>,
+    pub(crate) bias: Vec<Motion>,
+    pub(crate) root_from_body: Vec<Pose>,
+    pub(crate) vel_root: Vec<Motion>,
+    pub(crate) bias_root: Vec<Motion>,
+    pub(crate) acc_root: Vec<Motion>,
+    pub(crate) s_root: Vec<Motion>,
+    pub(crate) ia: Vec<Matrix6<f64>>,
+    pub(crate) pa: Vec<Force>,
+    pub(crate) u_col: Vec<Vector6<f64>>,
+    pub(crate) d_inv: Vec<f64>,
+    pub(crate) u_scalar: Vec<f64>,
+    pub(crate) free_acc: Vec<Vector6<f64>>,
+    pub(crate) f_body: Vec<Force>,
+}
+
+impl Data {
+    /// Allocates scratch for `model`.
+    pub fn new(model: &Model) -> Self {
+        let n = model.bodies.len();
+        Self {
+            parent_from_body: vec![Pose::IDENTITY; n],
+            world_from_body: vec![Pose::IDENTITY; n],
+            vel: vec![Motion::ZERO; n],
+            acc: vec![Motion::ZERO; n],
+            f_ext: vec![Force::ZERO; n],
+            tau: DVector::zeros(model.nv),
+            qdd: DVector::zeros(model.nv),
+            mass_matrix: DMatrix::zeros(model.nv, model.nv),
+            rnea_tau: DVector::zeros(model.nv),
+            bias: vec![Motion::ZERO; n],
+            root_from_body: vec![Pose::IDENTITY; n],
+            vel_root: vec![Motion::ZERO; n],
+            bias_root: vec![Motion::ZERO; n],
+            acc_root: vec![Motion::ZERO; n],
+            s_root: vec![Motion::ZERO; n],
+            ia: vec![Matrix6::zeros(); n],
+            pa: vec![Force::ZERO; n],
+            u_col: vec![Vector6::zeros(); n],
+            d_inv: vec![0.0; n],
+            u_scalar: vec![0.0; n],
+            free_acc: vec![Vector6::zeros(); n],
+            f_body: vec![Force::ZERO; n],
+        }
+    }
+}

@@ -1,0 +1,175 @@
+//! Rigid-body tree algorithms on a [`Model`] with scratch in [`Data`] (Featherstone 2008):
+//!
+//! - [`forward_kinematics`]: poses and velocities of every body (pass 1 of ABA and RNEA);
+//! - [`aba`]: forward dynamics in O(n), the articulated-body algorithm (Featherstone Table 7.1);
+//! - [`rnea`]: inverse dynamics, the recursive Newton-Euler algorithm (Table 5.1);
+//! - [`crba`]: the joint-space mass matrix, the composite-rigid-body algorithm (Table 6.2).
+//!
+//! ABA is what the simulator integrates; CRBA + RNEA solve the same equations
+//! `H(q) q̈ + C(q, q̇) = τ + J(q)ᵀ f_ext` a second, independent way, and the test suite holds the
+//! two to agree to 1e-10.
+//!
+//! Gravity enters as a fictitious upward acceleration of the world, `a₀ = −g` (Featherstone
+//! §5.3), which is exact and costs nothing per body; the body accelerations stored in
+//! [`Data::acc`] have it removed again, so they are the true accelerations an accelerometer-free
+//! observer would see (what the PVA controller feeds back).
+
+mod aba;
+mod crba;
+mod rnea;
+
+pub use aba::aba;
+pub use crba::crba;
+pub use rnea::rnea;
+
+use nalgebra::{DVector, Quaternion, UnitQuaternion, Vector3, Vector6};
+
+use crate::math::spatial::{rotation_about, Force, Motion, Pose};
+use crate::multibody::data::Data;
+use crate::multibody::model::{JointType, Model};
+
+/// The joint transform `joint_from_body` for the coordinates `q` of one joint.
+#[inline]
+pub(crate) fn joint_pose(joint: &JointType, q: &[f64]) -> Pose {
+    match joint {
+        JointType::Revolute { axis } => Pose::new(rotation_about(axis, q[0]), Vector3::zeros()),
+        JointType::Free => {
+            let quat = UnitQuaternion::from_quaternion(Quaternion::new(q[3], q[4], q[5], q[6]));
+            Pose::new(
+                quat.to_rotation_matrix().into_inner(),
+                Vector3::new(q[0], q[1], q[2]),
+            )
+        }
+    }
+}
+
+/// The joint's spatial velocity `S q̇` in body axes.
+#[inline]
+pub(crate) fn joint_motion(joint: &JointType, v: &[f64]) -> Motion {
+    match joint {
+        JointType::Revolute { axis } => Motion::new(axis.into_inner() * v[0], Vector3::zeros()),
+        JointType::Free => Motion::new(
+            Vector3::new(v[0], v[1], v[2]),
+            Vector3::new(v[3], v[4], v[5]),
+        ),
+    }
+}
+
+/// Writes `Sᵀ f` (the joint-space projection of a body-axes wrench) into `out`.
+#[inline]
+pub(crate) fn project_force(joint: &JointType, f: &Force, out: &mut [f64]) {
+    match joint {
+        JointType::Revolute { axis } => out[0] = axis.dot(&f.ang),
+        JointType::Free => {
+            out[..3].copy_from_slice(f.ang.as_slice());
+            out[3..6].copy_from_slice(f.lin.as_slice());
+        }
+    }
+}
+
+/// The fictitious world acceleration `a₀ = [0; −g]` that stands in for gravity.
+#[inline]
+pub(crate) fn world_acceleration(model: &Model) -> Motion {
+    Motion::new(Vector3::zeros(), -model.gravity)
+}
+
+/// Removes the fictitious gravity acceleration from each body's acceleration.
+#[inline]
+pub(crate) fn remove_gravity(model: &Model, data: &mut Data) {
+    for (acc, pose) in data.acc.iter_mut().zip(&data.world_from_body) {
+        acc.lin += pose.rot.transpose() * model.gravity;
+    }
+}
+
+/// Pass 1: computes every body's pose ([`Data::parent_from_body`], [`Data::world_from_body`]),
+/// spatial velocity ([`Data::vel`]) and velocity-product acceleration `cᵢ = vᵢ × S q̇ᵢ`.
+///
+/// `q` and `v` must have the model's `nq` and `nv` entries (checked by the callers that take user
+/// input, see [`crate::sim`]).
+pub fn forward_kinematics(model: &Model, data: &mut Data, q: &DVector<f64>, v: &DVector<f64>) {
+    let (q, v) = (q.as_slice(), v.as_slice());
+    for (i, b) in model.bodies.iter().enumerate() {
+        let pfb = b
+            .parent_from_joint
+            .compose(&joint_pose(&b.joint, &q[b.idx_q..]));
+        let vj = joint_motion(&b.joint, &v[b.idx_v..]);
+        let (world, vel) = match b.parent {
+            Some(p) => (
+                data.world_from_body[p].compose(&pfb),
+                pfb.inv_act_motion(&data.vel[p]) + vj,
+            ),
+            None => (pfb, vj),
+        };
+        data.parent_from_body[i] = pfb;
+        data.world_from_body[i] = world;
+        data.vel[i] = vel;
+        data.bias[i] = vel.cross_motion(&vj);
+    }
+}
+
+/// World-frame kinematics of one point-frame, for logs and controllers.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FrameKinematics {
+    /// Pose of the frame in the world.
+    pub world_from_frame: Pose,
+    /// Velocity of the frame origin, world axes (m/s).
+    pub linear_velocity: Vector3<f64>,
+    /// Angular velocity, world axes (rad/s).
+    pub angular_velocity: Vector3<f64>,
+    /// Classical acceleration of the frame origin, world axes (m/s²), gravity not included.
+    pub linear_acceleration: Vector3<f64>,
+    /// Angular acceleration, world axes (rad/s²).
+    pub angular_acceleration: Vector3<f64>,
+}
+
+/// Pose, velocity and acceleration of frame `frame` (an index into [`Model::frames`]).
+///
+/// Requires [`forward_kinematics`] and then [`aba`] or [`rnea`] on the same state.
+pub fn frame_kinematics(model: &Model, data: &Data, frame: usize) -> FrameKinematics {
+    let f = &model.frames[frame];
+    let Some(b) = f.body else {
+        return FrameKinematics {
+            world_from_frame: f.body_from_frame,
+            linear_velocity: Vector3::zeros(),
+            angular_velocity: Vector3::zeros(),
+            linear_acceleration: Vector3::zeros(),
+            angular_acceleration: Vector3::zeros(),
+        };
+    };
+    let wb = &data.world_from_body[b];
+    let r = f.body_from_frame.pos;
+    let v = &data.vel[b];
+    let a = &data.acc[b];
+    // Shift the spatial vectors to the frame origin, then form the classical acceleration
+    // a_P = a_spatial(P) + ω × v(P).
+    let v_p = v.lin + v.ang.cross(&r);
+    let a_p = a.lin + a.ang.cross(&r) + v.ang.cross(&v_p);
+    FrameKinematics {
+        world_from_frame: wb.compose(&f.body_from_frame),
+        linear_velocity: wb.rot * v_p,
+        angular_velocity: wb.rot * v.ang,
+        linear_acceleration: wb.rot * a_p,
+        angular_acceleration: wb.rot * a.ang,
+    }
+}
+
+/// Writes the 6-vector `v` into `out` (a free joint's slice of `q̈` or `τ`).
+#[inline]
+pub(crate) fn write6(out: &mut [f64], v: &Vector6<f64>) {
+    out[..6].copy_from_slice(v.as_slice());
+}
+
+/// One full forward-dynamics evaluation: kinematics, force elements and springs, then ABA.
+/// Leaves q̈ in [`Data::qdd`]. This is what the integrators call at every stage.
+pub fn forward_dynamics(
+    model: &Model,
+    data: &mut Data,
+    q: &DVector<f64>,
+    v: &DVector<f64>,
+    tau: &DVector<f64>,
+    inputs: &[f64],
+) {
+    forward_kinematics(model, data, q, v);
+    crate::multibody::forces::apply_force_elements(model, data, q, v, tau, inputs);
+    aba(model, data);
+}

@@ -1,0 +1,164 @@
+//! A tree's equations of motion: the bodies, their force elements and joint springs, and any
+//! state-dependent external loads, under generalised forces and inputs that the caller holds.
+//!
+//! The engine knows nothing of rotors: the loads reach it through the [`Loads`] trait, which the
+//! rotorcraft layer's aerodynamics implement, so this layer imports nothing above it.
+
+use nalgebra::DVector;
+
+use crate::error::{Error, Result};
+use crate::multibody::data::Data;
+use crate::multibody::dynamics::{aba, forward_kinematics};
+use crate::multibody::forces::apply_force_elements;
+use crate::multibody::model::{JointType, Model};
+
+/// State-dependent external loads on the tree (aerodynamics, contact, ...).
+///
+/// [`Loads::apply`] runs after the kinematics and the force elements of the state are in
+/// [`Data`], and adds its wrenches to [`Data::f_ext`]. It must not allocate: it runs at every
+/// integrator stage.
+pub trait Loads {
+    /// What one evaluation reports besides the wrenches (for logs and metrics), preallocated by
+    /// [`Loads::output`] and overwritten by every [`Loads::apply`].
+    type Output;
+
+    /// An output buffer sized for this model.
+    fn output(&self) -> Self::Output;
+
+    /// Adds the loads for the state whose kinematics are in `data` to [`Data::f_ext`].
+    fn apply(&self, data: &mut Data, v: &DVector<f64>, out: &mut Self::Output);
+}
+
+/// No external loads: the bare tree.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct NoLoads;
+
+impl Loads for NoLoads {
+    type Output = ();
+
+    fn output(&self) {}
+
+    fn apply(&self, _: &mut Data, _: &DVector<f64>, _: &mut ()) {}
+}
+
+/// A tree's equations of motion for the integrators: the tree, its force elements and springs,
+/// and the loads `L`, under generalised forces `tau` and force-element `inputs` that the caller
+/// holds (constant for a passive run; a controller's zero-order hold otherwise).
+pub struct System<'a, L: Loads = NoLoads> {
+    model: &'a Model,
+    loads: &'a L,
+    /// Scratch, holding the kinematics and loads of the last evaluated stage.
+    pub data: Data,
+    /// What the loads reported at the last evaluated stage.
+    pub loads_out: L::Output,
+    /// Generalised forces (length nv).
+    pub tau: DVector<f64>,
+    /// Force-element inputs (length of [`Model::inputs`]).
+    pub inputs: Vec<f64>,
+}
+
+impl<'a> System<'a, NoLoads> {
+    /// The bare tree with joint torques `tau` (length nv) and inputs (length of
+    /// [`Model::inputs`]); no external loads.
+    pub fn passive(model: &'a Model, tau: DVector<f64>, inputs: Vec<f64>) -> Result<Self> {
+        Self::with_loads(model, &NoLoads, tau, inputs)
+    }
+}
+
+impl<'a, L: Loads> System<'a, L> {
+    /// The tree with the external loads `loads`.
+    pub fn with_loads(
+        model: &'a Model,
+        loads: &'a L,
+        tau: DVector<f64>,
+        inputs: Vec<f64>,
+    ) -> Result<Self> {
+        check_len("tau", tau.len(), model.nv)?;
+        check_len("inputs", inputs.len(), model.inputs.len())?;
+        for (i, x) in tau.iter().chain(inputs.iter()).enumerate() {
+            if !x.is_finite() {
+                return Err(Error::OutOfRange {
+                    key: format!("tau/inputs[{i}]"),
+                    value: *x,
+                    allowed: "joint torques and inputs must be finite".into(),
+                });
+            }
+        }
+        Ok(Self {
+            model,
+            loads,
+            data: Data::new(model),
+            loads_out: loads.output(),
+            tau,
+            inputs,
+        })
+    }
+
+    /// The model.
+    pub fn model(&self) -> &'a Model {
+        self.model
+    }
+
+    /// Evaluates the accelerations at `(q, v)` into [`Data::qdd`] (and every body's kinematics
+    /// and loads into `data`, `loads_out`).
+    pub fn evaluate(&mut self, q: &DVector<f64>, v: &DVector<f64>) {
+        forward_kinematics(self.model, &mut self.data, q, v);
+        apply_force_elements(self.model, &mut self.data, q, v, &self.tau, &self.inputs);
+        self.loads.apply(&mut self.data, v, &mut self.loads_out);
+        aba(self.model, &mut self.data);
+    }
+}
+
+/// Checks that `(q, v)` is a valid state of `model`: right lengths, finite, unit quaternions.
+pub fn check_state(model: &Model, q: &DVector<f64>, v: &DVector<f64>) -> Result<()> {
+    check_len("q", q.len(), model.nq)?;
+    check_len("v", v.len(), model.nv)?;
+    for (i, x) in q.iter().enumerate() {
+        if !x.is_finite() {
+            return Err(Error::OutOfRange {
+                key: format!("q[{i}]"),
+                value: *x,
+                allowed: "it must be finite".into(),
+            });
+        }
+    }
+    for (i, x) in v.iter().enumerate() {
+        if !x.is_finite() {
+            return Err(Error::OutOfRange {
+                key: format!("v[{i}]"),
+                value: *x,
+                allowed: "it must be finite".into(),
+            });
+        }
+    }
+    for b in &model.bodies {
+        if b.joint == JointType::Free {
+            let n = q.rows(b.idx_q + 3, 4).norm();
+            if (n - 1.0).abs() > 1e-6 {
+                return Err(Error::OutOfRange {
+                    key: format!(
+                        "q[{}..{}] (quaternion of joint '{}')",
+                        b.idx_q + 3,
+                        b.idx_q + 7,
+                        b.joint_name
+                    ),
+                    value: n,
+                    allowed: "the attitude quaternion must have norm 1 (within 1e-6)".into(),
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
+fn check_len(what: &'static str, got: usize, expected: usize) -> Result<()> {
+    if got == expected {
+        Ok(())
+    } else {
+        Err(Error::DimensionMismatch {
+            what,
+            got,
+            expected,
+        })
+    }
+}

@@ -1,0 +1,530 @@
+//! Blade-element aerodynamics (paper Section V, docs/physics.md §3), one formulation with the paper's
+//! three models as settings.
+//!
+//! **Elements.** Every blade body is an aerodynamic element: a rigid blade is one element from
+//! the root radius e to the tip R = e + l_b; an elastic blade has one element per segment (the
+//! fixed root segment included), each in its own, flapped, frame. Along each element the loads
+//! are integrated with an n-point Gauss-Legendre rule (settable, default 4).
+//!
+//! **Section velocities.** At each Gauss point the air velocity relative to the blade, `w`,
+//! comes from the multibody kinematics (vehicle translation and rotation, rotor spin, flap rate)
+//! and a constant wind. In the element frame (x along the span, y in the rotor plane, z normal
+//! to the segment) the tangential and normal parts are `U_T = −σ w_y` and `U_P = w_z`, with σ = +1
+//! for a counter-clockwise rotor (blade moving +y) and −1 for a clockwise one. The spanwise part
+//! is dropped (the usual blade-element assumption). Then
+//! `α = α_s + α_i`, `α_i = atan2(U_P, U_T)` (12): air arriving from below raises α.
+//!
+//! **Coefficients**, (3)-(4): `C_L = C_L0 + C_Lα α`, `C_D = c_d + k C_L²`. Beyond the stall angle
+//! (default 12°) a point is counted as stalled and its C_L is held at its value at the stall
+//! angle (with the sign of α): a continuous "clipped-linear" lift, chosen because a drop in lift
+//! would make the right-hand side discontinuous for the integrators, and because the paper's
+//! cases should never reach it (a stall count above zero is a warning sign).
+//!
+//! **Loads per point**, (1)-(2) per unit span: `dL = ½ρ c C_L V² dr`, `dD = ½ρ c C_D V² dr`, with
+//! `V² = U_T² + U_P²`. Lift is perpendicular to the relative air in the section plane:
+//! `(0, σU_P, U_T)/V` in the element frame. The lift forces are applied at their Gauss points,
+//! so their resultant acts at the element's pressure centre.
+//!
+//! **Drag** is either the paper's moment about the rotor axis (7): `MD = −sgn(Ω) Σ dD · r`, r the
+//! radius along the undeflected blade, a pure moment on the rotor; or, beyond the paper, an
+//! in-plane force `dD (0, −σU_T, U_P)/V` at each point, which also gives the rotor's H-force.
+//!
+//! **The models.**
+//! - `simple`, (8)-(9): only the rotor's own spin Ω (relative to the structure) and α = α_s;
+//!   `V = Ω r` along the undeflected radius; lift along the rotor axis. For one element from e
+//!   to R this is exactly (8)-(9) with r_rep0 and r_cp0 of [`representative_radius`] and
+//!   [`pressure_centre_radius`], since the quadrature integrates r² and r³ exactly.
+//! - `complete`, (10)-(12): the full kinematic velocity and α_i, lift normal to the relative air;
+//!   pressure centre and representative point move.
+//! - `elastic_complete`, (13)-(14): the complete model on an elastic blade, per segment. It is the
+//!   same code as `complete` (which on elastic blades already works per segment); naming it makes
+//!   the scenario check that the blades are elastic. The default is `complete`, so a scenario with
+//!   rigid blades needs no aero section.
+//!
+//! **Structure drag**: `TD = −c_TD (v − wind)` at the structure's origin (Section III).
+//!
+//! No allocation happens in [`Aerodynamics::apply`].
+
+mod quadrature;
+
+pub use quadrature::gauss_legendre_unit;
+
+use nalgebra::{DVector, Vector3};
+use serde::{Deserialize, Serialize};
+
+use crate::error::{check_min, Error, Result};
+use crate::math::spatial::Force;
+use crate::multibody::data::Data;
+use crate::multibody::system::Loads;
+use crate::rotorcraft::layout::{BladeElement, VehicleLayout};
+use crate::rotorcraft::vehicle::{BladeStructure, VehicleParams};
+
+/// Which of the paper's aerodynamic models.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum AeroModelKind {
+    /// No aerodynamic loads at all (for engine comparisons).
+    None,
+    /// (8)-(9): rotational speed only.
+    Simple,
+    /// (10)-(12): adds translation and incidence.
+    Complete,
+    /// (13)-(14): the complete model per segment of elastic blades.
+    ElasticComplete,
+}
+
+/// How blade drag acts.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DragModel {
+    /// The paper's (7): a moment about the rotor axis.
+    RotorMoment,
+    /// In-plane forces at the section points (gives the H-force too).
+    InPlane,
+}
+
+/// The induced-drag factor k of (4).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum InducedDrag {
+    /// k chosen so that the simple model's hover drag moment at Ω0 is this value (N m);
+    /// docs/physics.md §2: CDM_0 = 0.0561 N m gives k ≈ 0.255.
+    FromHoverMoment(f64),
+    /// k given directly.
+    Factor(f64),
+}
+
+/// Aerodynamic parameters (docs/physics.md §2 defaults). Every field is optional in a scenario.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct AeroParams {
+    /// Model level.
+    pub model: AeroModelKind,
+    /// Air density ρ (kg/m³).
+    pub air_density: f64,
+    /// C_L0 of (3).
+    pub lift_coefficient_zero: f64,
+    /// C_Lα of (3) (1/rad).
+    pub lift_slope: f64,
+    /// Profile drag c_d of (4).
+    pub profile_drag: f64,
+    /// Induced-drag factor k of (4).
+    pub induced_drag: InducedDrag,
+    /// Stall angle (rad), > 0.
+    pub stall_angle: f64,
+    /// Drag as rotor moment (paper) or in-plane force.
+    pub drag_model: DragModel,
+    /// Gauss-Legendre points per element, 1..=16.
+    pub gauss_points: usize,
+    /// Structure translational drag coefficient c_TD (N s/m).
+    pub structure_drag: f64,
+    /// Constant wind in world axes (m/s).
+    pub wind: [f64; 3],
+}
+
+impl Default for AeroParams {
+    fn default() -> Self {
+        Self {
+            model: AeroModelKind::Complete,
+            air_density: 1.225,
+            lift_coefficient_zero: 0.0,
+            lift_slope: 5.7,
+            profile_drag: 0.03,
+            induced_drag: InducedDrag::FromHoverMoment(0.0561),
+            stall_angle: 12f64.to_radians(),
+            drag_model: DragModel::RotorMoment,
+            gauss_points: 4,
+            structure_drag: 0.005,
+            wind: [0.0; 3],
+        }
+    }
+}
+
+impl AeroParams {
+    /// Checks the values, naming keys under `prefix` (e.g. `aero`).
+    pub fn validate(&self, prefix: &str, vehicle: &VehicleParams) -> Result<()> {
+        let key = |k: &str| format!("{prefix}.{k}");
+        check_min(key("air_density"), self.air_density, 0.0, false)?;
+        check_min(
+            key("lift_coefficient_zero"),
+            self.lift_coefficient_zero,
+            f64::NEG_INFINITY,
+            false,
+        )?;
+        check_min(key("lift_slope"), self.lift_slope, 0.0, false)?;
+        check_min(key("profile_drag"), self.profile_drag, 0.0, false)?;
+        check_min(key("stall_angle"), self.stall_angle, 0.0, true)?;
+        if self.stall_angle >= std::f64::consts::FRAC_PI_2 {
+            return Err(Error::OutOfRange {
+                key: key("stall_angle"),
+                value: self.stall_angle,
+                allowed: "it must lie in (0, pi/2) rad".into(),
+            });
+        }
+        check_min(key("structure_drag"), self.structure_drag, 0.0, false)?;
+        for (i, w) in self.wind.iter().enumerate() {
+            check_min(key(&format!("wind[{i}]")), *w, f64::NEG_INFINITY, false)?;
+        }
+        if !(1..=16).contains(&self.gauss_points) {
+            return Err(Error::OutOfRange {
+                key: key("gauss_points"),
+                value: self.gauss_points as f64,
+                allowed: "it must be an integer from 1 to 16".into(),
+            });
+        }
+        match self.induced_drag {
+            InducedDrag::FromHoverMoment(m) => {
+                check_min(key("induced_drag.from_hover_moment"), m, 0.0, true)?;
+                let k = self.induced_drag_factor(vehicle);
+                if k < 0.0 {
+                    return Err(Error::OutOfRange {
+                        key: key("induced_drag.from_hover_moment"),
+                        value: m,
+                        allowed: format!(
+                            "it must be at least the profile-drag moment {:.6e} N m (k would be {k:.4} < 0)",
+                            m - k * self.hover_lift_coefficient(vehicle).powi(2) * self.hover_moment_per_cd(vehicle)
+                        ),
+                    });
+                }
+            }
+            InducedDrag::Factor(k) => check_min(key("induced_drag.factor"), k, 0.0, false)?,
+        }
+        if self.model == AeroModelKind::ElasticComplete
+            && vehicle.blade_structure == BladeStructure::Rigid
+        {
+            return Err(Error::OutOfRange {
+                key: key("model"),
+                value: 0.0,
+                allowed: "\"elastic_complete\" needs elastic blades (vehicle.blade_structure = { type = \"elastic\", ... }); use \"complete\" for rigid blades".into(),
+            });
+        }
+        Ok(())
+    }
+
+    /// C_L at the structural angle of attack, `C_L(α_s)`.
+    pub fn hover_lift_coefficient(&self, vehicle: &VehicleParams) -> f64 {
+        self.lift_coefficient_zero + self.lift_slope * vehicle.blade_pitch
+    }
+
+    /// The hover drag moment per unit C_D: `B ½ρ S r_cp0 (r_rep0 Ω0)²` (N m).
+    fn hover_moment_per_cd(&self, vehicle: &VehicleParams) -> f64 {
+        let (e, r) = blade_span(vehicle);
+        let omega0 = hover_speed(self, vehicle);
+        vehicle.blade_count as f64
+            * 0.5
+            * self.air_density
+            * vehicle.blade_chord
+            * (r.powi(4) - e.powi(4))
+            / 4.0
+            * omega0
+            * omega0
+    }
+
+    /// The induced-drag factor k of (4).
+    pub fn induced_drag_factor(&self, vehicle: &VehicleParams) -> f64 {
+        match self.induced_drag {
+            InducedDrag::Factor(k) => k,
+            InducedDrag::FromHoverMoment(m) => {
+                let cl = self.hover_lift_coefficient(vehicle);
+                (m / self.hover_moment_per_cd(vehicle) - self.profile_drag) / (cl * cl)
+            }
+        }
+    }
+}
+
+/// Root and tip radius (e, R) of the blades.
+fn blade_span(vehicle: &VehicleParams) -> (f64, f64) {
+    (
+        vehicle.blade_root_radius,
+        vehicle.blade_root_radius + vehicle.blade_length,
+    )
+}
+
+/// The representative radius r_rep0 = √((R³ − e³) / (3(R − e))): a uniform lift at r_rep0's
+/// speed equals the integrated lift ∝ r² (docs/physics.md §2; 0.08737 m for the paper).
+pub fn representative_radius(e: f64, r: f64) -> f64 {
+    ((r.powi(3) - e.powi(3)) / (3.0 * (r - e))).sqrt()
+}
+
+/// The pressure centre r_cp0 = ¾ (R⁴ − e⁴)/(R³ − e³) of a lift ∝ r² (0.09409 m for the paper).
+pub fn pressure_centre_radius(e: f64, r: f64) -> f64 {
+    0.75 * (r.powi(4) - e.powi(4)) / (r.powi(3) - e.powi(3))
+}
+
+/// The hover speed Ω0 (rad/s) of the simple model: N·B·½ρ S C_L(α_s) (r_rep0 Ω0)² = M g.
+pub fn hover_speed(aero: &AeroParams, vehicle: &VehicleParams) -> f64 {
+    let (e, r) = blade_span(vehicle);
+    let s = vehicle.blade_chord * vehicle.blade_length;
+    let per_unit = (vehicle.rotor_count * vehicle.blade_count) as f64
+        * 0.5
+        * aero.air_density
+        * s
+        * aero.hover_lift_coefficient(vehicle)
+        * representative_radius(e, r).powi(2);
+    (vehicle.total_mass() * vehicle.gravity / per_unit).sqrt()
+}
+
+/// The simple model's drag moment per rotor at Ω0, (9) = CDM_0 of (33) (N m).
+pub fn hover_drag_moment(aero: &AeroParams, vehicle: &VehicleParams) -> f64 {
+    let cl = aero.hover_lift_coefficient(vehicle);
+    let cd = aero.profile_drag + aero.induced_drag_factor(vehicle) * cl * cl;
+    cd * aero.hover_moment_per_cd(vehicle)
+}
+
+/// The compiled aerodynamics of one vehicle: elements, rule, coefficients. Immutable, shared.
+#[derive(Clone, Debug)]
+pub struct Aerodynamics {
+    params: AeroParams,
+    induced_drag: f64,
+    chord: f64,
+    pitch: f64,
+    layout: VehicleLayout,
+    rule: Vec<(f64, f64)>,
+    blade_length: f64,
+}
+
+/// Per-step aerodynamic results, preallocated (for logs and metrics).
+#[derive(Clone, Debug, Default)]
+pub struct AeroOutput {
+    /// Lift on each blade (N), index `rotor * B + blade`.
+    pub blade_lift: Vec<f64>,
+    /// Drag on each blade (N).
+    pub blade_drag: Vec<f64>,
+    /// Lift-weighted pressure-centre radius of each blade (m), along the undeflected blade.
+    pub blade_pressure_centre: Vec<f64>,
+    /// Lift-weighted mean angle of attack of each blade (rad).
+    pub blade_alpha: Vec<f64>,
+    /// Representative radius of each blade (m): the r at which the rotor's own speed Ω r gives
+    /// the blade's span-averaged V², as r_rep in (10) (`√(mean V²) / |Ω|`; 0 if Ω = 0).
+    pub blade_representative_radius: Vec<f64>,
+    /// Thrust of each rotor along its axis (N).
+    pub rotor_thrust: Vec<f64>,
+    /// Aerodynamic drag moment on each rotor about +Z of its axis (N m).
+    pub rotor_drag_moment: Vec<f64>,
+    /// Section points beyond the stall angle in this evaluation.
+    pub stalled_points: usize,
+    /// All section points evaluated.
+    pub total_points: usize,
+}
+
+impl Aerodynamics {
+    /// Compiles the aerodynamics of `vehicle`, laid out as `layout`.
+    pub fn new(
+        layout: &VehicleLayout,
+        vehicle: &VehicleParams,
+        params: &AeroParams,
+    ) -> Result<Self> {
+        params.validate("aero", vehicle)?;
+        Ok(Self {
+            params: params.clone(),
+            induced_drag: params.induced_drag_factor(vehicle),
+            chord: vehicle.blade_chord,
+            pitch: vehicle.blade_pitch,
+            layout: layout.clone(),
+            rule: gauss_legendre_unit(params.gauss_points),
+            blade_length: vehicle.blade_length,
+        })
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &AeroParams {
+        &self.params
+    }
+
+    /// The induced-drag factor k in use.
+    pub fn induced_drag_factor(&self) -> f64 {
+        self.induced_drag
+    }
+
+    /// Output buffers sized for this vehicle.
+    fn output_buffers(&self) -> AeroOutput {
+        let nb = self.layout.blades.len();
+        AeroOutput {
+            blade_lift: vec![0.0; nb],
+            blade_drag: vec![0.0; nb],
+            blade_pressure_centre: vec![0.0; nb],
+            blade_alpha: vec![0.0; nb],
+            blade_representative_radius: vec![0.0; nb],
+            rotor_thrust: vec![0.0; self.layout.rotors.len()],
+            rotor_drag_moment: vec![0.0; self.layout.rotors.len()],
+            stalled_points: 0,
+            total_points: 0,
+        }
+    }
+
+    /// Lift and drag coefficients at α, and whether α is beyond stall.
+    #[inline]
+    fn coefficients(&self, alpha: f64) -> (f64, f64, bool) {
+        let p = &self.params;
+        let stalled = alpha.abs() > p.stall_angle;
+        let a = if stalled {
+            p.stall_angle.copysign(alpha)
+        } else {
+            alpha
+        };
+        let cl = p.lift_coefficient_zero + p.lift_slope * a;
+        (cl, p.profile_drag + self.induced_drag * cl * cl, stalled)
+    }
+
+    /// Adds the aerodynamic wrenches to [`Data::f_ext`] for the state whose kinematics are in
+    /// `data` (after [`crate::multibody::forces::apply_force_elements`]), and fills `out`.
+    fn apply_loads(&self, data: &mut Data, v: &DVector<f64>, out: &mut AeroOutput) {
+        let p = &self.params;
+        out.blade_lift.fill(0.0);
+        out.blade_drag.fill(0.0);
+        out.blade_pressure_centre.fill(0.0);
+        out.blade_alpha.fill(0.0);
+        out.blade_representative_radius.fill(0.0);
+        out.rotor_thrust.fill(0.0);
+        out.rotor_drag_moment.fill(0.0);
+        out.stalled_points = 0;
+        out.total_points = 0;
+        let wind = Vector3::from(p.wind);
+        // Structure drag at the structure's origin.
+        let s = self.layout.structure.body;
+        let wind_s = data.world_from_body[s].rot.transpose() * wind;
+        data.f_ext[s] += Force::new(
+            Vector3::zeros(),
+            -p.structure_drag * (data.vel[s].lin - wind_s),
+        );
+        if p.model == AeroModelKind::None {
+            return;
+        }
+        for (slot, blade) in self.layout.blades.iter().enumerate() {
+            for el in &blade.elements {
+                self.apply_element(data, v, slot, el, out);
+            }
+        }
+        let span = self.blade_length;
+        for (k, blade) in self.layout.blades.iter().enumerate() {
+            let l = out.blade_lift[k];
+            if l != 0.0 {
+                out.blade_pressure_centre[k] /= l;
+                out.blade_alpha[k] /= l;
+            }
+            let omega = v[self.layout.rotors[blade.rotor].idx_v].abs();
+            out.blade_representative_radius[k] = if omega > 0.0 {
+                (out.blade_representative_radius[k] / span).sqrt() / omega
+            } else {
+                0.0
+            };
+        }
+    }
+
+    /// The loads of one element `el` of blade `slot`: its point forces summed into one wrench on
+    /// the carrier body, its drag moment on the hub, and its share of `out`.
+    fn apply_element(
+        &self,
+        data: &mut Data,
+        v: &DVector<f64>,
+        slot: usize,
+        el: &BladeElement,
+        out: &mut AeroOutput,
+    ) {
+        let p = &self.params;
+        let blade = &self.layout.blades[slot];
+        let rotor = &self.layout.rotors[blade.rotor];
+        let (rotor_body, sigma, omega) = (rotor.body, rotor.spin_sign, v[rotor.idx_v]);
+        let wind = Vector3::from(p.wind);
+        let half_rho_c = 0.5 * p.air_density * self.chord;
+        let b = el.body;
+        let e = &el.body_from_element;
+        let body_w = data.world_from_body[b];
+        let rotor_w = data.world_from_body[rotor_body];
+        let axis_w = rotor_w.rot * Vector3::z();
+        // Rotor axis in carrier-body axes (the simple model's lift direction).
+        let axis_b = body_w.rot.transpose() * axis_w;
+        let vb = data.vel[b];
+        let wind_b = body_w.rot.transpose() * wind;
+        // The element is straight and rigid: a point s along it is p(s) = p₀ + x̂ s, so the
+        // relative air is affine in s, w(s) = a − b s (element axes), and the wrench of the
+        // point forces is Σ F about p₀ plus x̂ × Σ s F. Both are formed once per element.
+        let (x_hat, y_hat, z_hat) = (
+            e.rot.column(0).into_owned(),
+            e.rot.column(1).into_owned(),
+            e.rot.column(2).into_owned(),
+        );
+        let air_a = e.rot.transpose() * (wind_b - vb.lin - vb.ang.cross(&e.pos));
+        let air_b = e.rot.transpose() * vb.ang.cross(&x_hat);
+        let (mut f_sum, mut fs_sum) = (Vector3::zeros(), Vector3::zeros());
+        let (mut lift, mut drag, mut lift_r, mut lift_alpha) = (0.0, 0.0, 0.0, 0.0);
+        let (mut thrust, mut drag_moment, mut v2_span) = (0.0, 0.0, 0.0);
+        for &(x, w) in &self.rule {
+            let s_pt = x * el.length;
+            let r = el.r_root + s_pt;
+            let (u_t, u_p, alpha) = match p.model {
+                AeroModelKind::Simple => (omega.abs() * r, 0.0, self.pitch),
+                _ => {
+                    let air_e = air_a - air_b * s_pt;
+                    let (u_t, u_p) = (-sigma * air_e.y, air_e.z);
+                    (u_t, u_p, self.pitch + u_p.atan2(u_t))
+                }
+            };
+            let v2 = u_t * u_t + u_p * u_p;
+            v2_span += v2 * w * el.length;
+            let (cl, cd, stalled) = self.coefficients(alpha);
+            out.stalled_points += stalled as usize;
+            out.total_points += 1;
+            let q_dyn = half_rho_c * v2 * w * el.length;
+            let (dl, dd) = (q_dyn * cl, q_dyn * cd);
+            let inv_v = if v2 > 0.0 { 1.0 / v2.sqrt() } else { 0.0 };
+            let lift_b = match p.model {
+                AeroModelKind::Simple => axis_b * dl,
+                _ => {
+                    let k = dl * inv_v;
+                    y_hat * (sigma * u_p * k) + z_hat * (u_t * k)
+                }
+            };
+            thrust += axis_b.dot(&lift_b);
+            let force_b = match p.drag_model {
+                DragModel::RotorMoment => {
+                    drag_moment -= omega.signum() * dd * r;
+                    lift_b
+                }
+                DragModel::InPlane => {
+                    let dir = match p.model {
+                        AeroModelKind::Simple => Vector3::new(0.0, -omega.signum(), 0.0),
+                        _ => Vector3::new(0.0, -sigma * u_t, u_p) * inv_v,
+                    };
+                    let drag_b = e.rot * dir * dd;
+                    let point_b = e.pos + x_hat * s_pt;
+                    let lever_w = body_w.transform_point(&point_b) - rotor_w.pos;
+                    drag_moment += axis_w.dot(&lever_w.cross(&(body_w.rot * drag_b)));
+                    lift_b + drag_b
+                }
+            };
+            f_sum += force_b;
+            fs_sum += force_b * s_pt;
+            lift += dl;
+            drag += dd;
+            lift_r += dl * r;
+            lift_alpha += dl * alpha;
+        }
+        let wrench = Force::new(e.pos.cross(&f_sum) + x_hat.cross(&fs_sum), f_sum);
+        data.f_ext[b] += wrench;
+        if p.drag_model == DragModel::RotorMoment {
+            data.f_ext[rotor_body] +=
+                Force::new(Vector3::new(0.0, 0.0, drag_moment), Vector3::zeros());
+        }
+        out.rotor_thrust[blade.rotor] += thrust;
+        out.rotor_drag_moment[blade.rotor] += drag_moment;
+        out.blade_lift[slot] += lift;
+        out.blade_drag[slot] += drag;
+        out.blade_pressure_centre[slot] += lift_r;
+        out.blade_alpha[slot] += lift_alpha;
+        // Accumulate ∫V² dr here; divided by the blade length and Ω² below.
+        out.blade_representative_radius[slot] += v2_span;
+    }
+}
+
+impl Loads for Aerodynamics {
+    type Output = AeroOutput;
+
+    fn output(&self) -> AeroOutput {
+        self.output_buffers()
+    }
+
+    fn apply(&self, data: &mut Data, v: &DVector<f64>, out: &mut AeroOutput) {
+        self.apply_loads(data, v, out);
+    }
+}

@@ -1,0 +1,138 @@
+//! Hover trim: the rotor speeds, motor torques and blade deflections that hold a vehicle still.
+//!
+//! The builder's vehicles are symmetric (rotors evenly spaced, alternating spin, identical
+//! blades), so hover has every rotor at the same |Ω| with spin sign σᵢ, every motor torque σᵢ τ,
+//! and every blade at the same flap angles β_k. Newton's method (Jacobian by central
+//! differences of the full multibody + aerodynamics accelerations) solves for (|Ω|, τ, β) from:
+//! the structure's vertical acceleration, rotor 1's spin acceleration and blade 11's flap
+//! accelerations are zero. The trim is then verified on **every** degree of freedom: all the
+//! accelerations of the tree must vanish, which catches vehicles that cannot hover this way
+//! (an odd number of alternating rotors leaves a yaw moment).
+//!
+//! The simple model's closed form (docs/physics.md §2), Ω0 = √(M g / (N B ½ρ S C_L(α_s) r_rep0²)), is
+//! the starting guess; for the simple model with rigid blades the solver returns it exactly.
+
+use nalgebra::{DMatrix, DVector};
+
+use crate::error::{Error, Result};
+use crate::multibody::system::System;
+use crate::rotorcraft::aero::{hover_drag_moment, hover_speed, AeroParams, Aerodynamics};
+use crate::rotorcraft::builder::Vehicle;
+use crate::rotorcraft::vehicle::VehicleParams;
+
+/// A hover trim point.
+#[derive(Clone, Debug)]
+pub struct HoverTrim {
+    /// |Ω| of every rotor (rad/s).
+    pub rotor_speed: f64,
+    /// Motor torque of each rotor, signed about the structure's +Z (N m).
+    pub motor_torques: Vec<f64>,
+    /// Flap angle of each hinge of a blade, root to tip (rad).
+    pub flap_angles: Vec<f64>,
+    /// The trimmed configuration (rotor angles zero).
+    pub q: DVector<f64>,
+    /// The trimmed velocity (rotor spins only).
+    pub v: DVector<f64>,
+    /// Largest |q̈| over all degrees of freedom at the trim (rad/s², m/s²).
+    pub max_residual: f64,
+    /// Newton iterations used.
+    pub iterations: usize,
+}
+
+/// Solves the hover trim of the vehicle `built` from `vehicle` under `aero_params`.
+pub fn hover_trim(
+    built: &Vehicle,
+    vehicle: &VehicleParams,
+    aero_params: &AeroParams,
+) -> Result<HoverTrim> {
+    let (model, layout) = (&built.model, &built.layout);
+    let aero = Aerodynamics::new(layout, vehicle, aero_params)?;
+    let n_f = layout.blades[0].hinges.len();
+    let str_body = layout.structure.body;
+    let mut system = System::with_loads(
+        model,
+        &aero,
+        DVector::zeros(model.nv),
+        vec![0.0; model.inputs.len()],
+    )?;
+
+    // Unknowns x = [|Ω|, τ, β_1..β_nf].
+    let build = |x: &DVector<f64>| -> (DVector<f64>, DVector<f64>, Vec<f64>) {
+        let mut q = model.neutral_configuration();
+        let mut v = DVector::zeros(model.nv);
+        for blade in &layout.blades {
+            for (k, h) in blade.hinges.iter().enumerate() {
+                q[h.idx_q] = x[2 + k];
+            }
+        }
+        let mut inputs = vec![0.0; model.inputs.len()];
+        for r in &layout.rotors {
+            v[r.idx_v] = r.spin_sign * x[0];
+            inputs[r.motor_input] = r.spin_sign * x[1];
+        }
+        (q, v, inputs)
+    };
+    let residual = |system: &mut System<Aerodynamics>, x: &DVector<f64>| -> (DVector<f64>, f64) {
+        let (q, v, inputs) = build(x);
+        system.inputs.copy_from_slice(&inputs);
+        system.evaluate(&q, &v);
+        let d = &system.data;
+        // The structure's vertical acceleration in world axes.
+        let a_str = d.world_from_body[str_body].rot * d.acc[str_body].lin;
+        let mut r = DVector::zeros(2 + n_f);
+        r[0] = a_str.z;
+        r[1] = d.qdd[layout.rotors[0].idx_v];
+        for (k, h) in layout.blades[0].hinges.iter().enumerate() {
+            r[2 + k] = d.qdd[h.idx_v];
+        }
+        (r, d.qdd.amax())
+    };
+
+    let mut x = DVector::zeros(2 + n_f);
+    x[0] = hover_speed(aero_params, vehicle);
+    x[1] = hover_drag_moment(aero_params, vehicle);
+    let mut iterations = 0;
+    for it in 0..50 {
+        iterations = it + 1;
+        let (r, _) = residual(&mut system, &x);
+        let mut jac = DMatrix::zeros(2 + n_f, 2 + n_f);
+        for c in 0..x.len() {
+            let h = 1e-6 * x[c].abs().max(1e-3);
+            let mut xp = x.clone();
+            xp[c] += h;
+            let mut xm = x.clone();
+            xm[c] -= h;
+            let (rp, _) = residual(&mut system, &xp);
+            let (rm, _) = residual(&mut system, &xm);
+            jac.set_column(c, &((rp - rm) / (2.0 * h)));
+        }
+        let dx = jac.lu().solve(&(-&r)).ok_or_else(|| Error::OutOfRange {
+            key: "hover trim".into(),
+            value: x[0],
+            allowed: "the trim Jacobian is singular at this rotor speed".into(),
+        })?;
+        x += &dx;
+        if dx[0].abs() < 1e-12 * x[0].abs() && dx.rows(1, dx.len() - 1).amax() < 1e-14 {
+            break;
+        }
+    }
+    let (_, max_residual) = residual(&mut system, &x);
+    // Accelerations at trim should be rounding noise next to g.
+    if max_residual.is_nan() || max_residual >= 1e-6 {
+        return Err(Error::OutOfRange {
+            key: "hover trim".into(),
+            value: max_residual,
+            allowed: "no symmetric hover: some acceleration stays non-zero (an odd number of alternating rotors leaves a yaw moment)".into(),
+        });
+    }
+    let (q, v, inputs) = build(&x);
+    Ok(HoverTrim {
+        rotor_speed: x[0],
+        motor_torques: inputs,
+        flap_angles: x.rows(2, n_f).iter().copied().collect(),
+        q,
+        v,
+        max_residual,
+        iterations,
+    })
+}

@@ -1,0 +1,476 @@
+//! One closed-loop run of a scenario: trim, control at a fixed rate with zero-order hold,
+//! integration, logging through [`Recorder`]s, and the run's [`Metrics`].
+//!
+//! The vehicle starts trimmed in hover ([`crate::rotorcraft::trim`]) at the reference's initial position
+//! (at rest if the scenario has no aerodynamics). At each control instant the system is
+//! evaluated at the current state with the torques held since the last instant; that gives the
+//! measured accelerations; the controller then sets the torques for the next interval, and the
+//! integrator advances to the next instant. A run that produces a non-finite state, a position
+//! error beyond the divergence limit, or a tilt beyond 80° stops there and is reported as
+//! diverged with its time and reason; everything up to that point is kept.
+
+use nalgebra::{DVector, Vector3};
+
+use crate::control::reference::RefSample;
+use crate::control::{
+    euler_derivatives, AccelerationFeedback, ControllerKind, CounterDrag, Measurement, Pva,
+    TorqueBreakdown,
+};
+use crate::error::Result;
+use crate::integrate::Integrator;
+use crate::multibody::data::Data;
+use crate::multibody::dynamics::frame_kinematics;
+use crate::multibody::model::Model;
+use crate::multibody::system::System;
+use crate::rotorcraft::aero::{
+    hover_drag_moment, hover_speed, AeroModelKind, AeroParams, Aerodynamics,
+};
+use crate::rotorcraft::layout::{RotorLayout, StructureLayout};
+use crate::rotorcraft::trim::hover_trim;
+use crate::rotorcraft::vehicle::{BladeStructure, VehicleParams};
+use crate::rotorcraft::Vehicle;
+use crate::scenario::metrics::{rms_above, Accumulator, Metrics, Status};
+use crate::scenario::recorder::{Recorder, Sample};
+use crate::scenario::Scenario;
+
+/// Everything a run needs, built once from a scenario and shareable between runs.
+pub struct Prepared {
+    /// The scenario.
+    pub scenario: Scenario,
+    /// The vehicle: its model and layout.
+    pub vehicle: Vehicle,
+    /// Its aerodynamics.
+    pub aero: Aerodynamics,
+    /// The rigid-simple vehicle for the adaptive correction.
+    rigid: Option<(Vehicle, Aerodynamics)>,
+    /// The starting state and torques.
+    q0: DVector<f64>,
+    v0: DVector<f64>,
+    u0: Vec<f64>,
+    hover_speed: f64,
+    cdm0: f64,
+}
+
+impl Prepared {
+    /// Validates the scenario, builds the models and trims the vehicle.
+    pub fn new(scenario: &Scenario) -> Result<Self> {
+        scenario.validate()?;
+        let vehicle = scenario.vehicle.build()?;
+        let aero = Aerodynamics::new(&vehicle.layout, &scenario.vehicle, &scenario.aero)?;
+        let model = &vehicle.model;
+        let (mut q0, v0, u0) = if scenario.aero.model != AeroModelKind::None {
+            let trim = hover_trim(&vehicle, &scenario.vehicle, &scenario.aero)?;
+            (trim.q, trim.v, trim.motor_torques)
+        } else {
+            (
+                model.neutral_configuration(),
+                DVector::zeros(model.nv),
+                vec![0.0; model.inputs.len()],
+            )
+        };
+        let p0 = scenario.reference.initial_position();
+        let iq = vehicle.layout.structure.idx_q;
+        for k in 0..3 {
+            q0[iq + k] = p0[k];
+        }
+        let rigid = if matches!(
+            scenario.controller.acceleration_feedback,
+            AccelerationFeedback::Adaptive { .. }
+        ) {
+            let params = VehicleParams {
+                blade_structure: BladeStructure::Rigid,
+                ..scenario.vehicle.clone()
+            };
+            let aero_params = AeroParams {
+                model: AeroModelKind::Simple,
+                ..scenario.aero.clone()
+            };
+            let v = params.build()?;
+            let a = Aerodynamics::new(&v.layout, &params, &aero_params)?;
+            Some((v, a))
+        } else {
+            None
+        };
+        Ok(Self {
+            hover_speed: hover_speed(&scenario.aero, &scenario.vehicle),
+            cdm0: hover_drag_moment(&scenario.aero, &scenario.vehicle),
+            scenario: scenario.clone(),
+            vehicle,
+            aero,
+            rigid,
+            q0,
+            v0,
+            u0,
+        })
+    }
+
+    /// The vehicle's body tree.
+    pub fn model(&self) -> &Model {
+        &self.vehicle.model
+    }
+
+    /// The hover speed Ω0 (rad/s).
+    pub fn hover_speed(&self) -> f64 {
+        self.hover_speed
+    }
+
+    /// Runs the scenario, sending samples to `recorder` at the log rate and calling
+    /// `progress(t)` now and then.
+    pub fn run(&self, recorder: &mut dyn Recorder, progress: &mut dyn FnMut(f64)) -> Metrics {
+        Run::new(self).execute(recorder, progress)
+    }
+}
+
+/// The adaptive correction's rigid-simple model, evaluated at the elastic vehicle's state.
+struct RigidModel<'a> {
+    vehicle: &'a Vehicle,
+    system: System<'a, Aerodynamics>,
+    state: RigidState,
+    measurement: Measurement,
+}
+
+/// The model-matched counter-drag (34)-(35): the scenario's aerodynamics evaluated with every
+/// rotor at σΩ0.
+struct CounterDragModel<'a> {
+    system: System<'a, Aerodynamics>,
+    /// The velocity with every rotor at σΩ0.
+    v_hover: DVector<f64>,
+    /// The moments, one per rotor (N m).
+    moments: Vec<f64>,
+}
+
+/// Per-run mutable state; every buffer is sized here, so the control loop does not allocate.
+struct Run<'a> {
+    p: &'a Prepared,
+    system: System<'a, Aerodynamics>,
+    counter_drag: Option<CounterDragModel<'a>>,
+    rigid: Option<RigidModel<'a>>,
+    stepper: Integrator,
+    pva: Option<Pva>,
+    /// What the vehicle truly does, and what the controller measures.
+    truth: Measurement,
+    measured: Measurement,
+    /// The torques of the last update, and those held over the control interval.
+    torques: TorqueBreakdown,
+    held: Vec<f64>,
+    torque_history: Vec<Vec<f64>>,
+    metrics: Accumulator,
+}
+
+impl<'a> Run<'a> {
+    fn new(p: &'a Prepared) -> Self {
+        let s = &p.scenario;
+        let (model, layout) = (&p.vehicle.model, &p.vehicle.layout);
+        let n_rotors = layout.rotors.len();
+        let n_ctrl = (s.simulation.duration * s.controller.rate_hz).round() as usize;
+        let system = System::with_loads(model, &p.aero, DVector::zeros(model.nv), p.u0.clone())
+            .expect("trim inputs fit the model");
+        let rigid = p.rigid.as_ref().map(|(rv, ra)| RigidModel {
+            vehicle: rv,
+            system: System::with_loads(
+                &rv.model,
+                ra,
+                DVector::zeros(rv.model.nv),
+                vec![0.0; rv.model.inputs.len()],
+            )
+            .expect("rigid model has the same inputs"),
+            state: RigidState::new(&p.vehicle, rv),
+            measurement: Measurement::default(),
+        });
+        let spin: Vec<f64> = layout.rotors.iter().map(|r| r.spin_sign).collect();
+        let is_pva = s.controller.kind == ControllerKind::Pva;
+        let pva = is_pva.then(|| Pva::new(&s.controller, &spin, p.cdm0));
+        let counter_drag =
+            (is_pva && s.controller.counter_drag == CounterDrag::Model).then(|| CounterDragModel {
+                system: System::with_loads(
+                    model,
+                    &p.aero,
+                    DVector::zeros(model.nv),
+                    vec![0.0; model.inputs.len()],
+                )
+                .expect("same model"),
+                v_hover: DVector::zeros(model.nv),
+                moments: vec![0.0; n_rotors],
+            });
+        // The torques held over each control interval, one per rotor.
+        let held: Vec<f64> = match (s.controller.kind, &s.controller.constant_torques) {
+            (ControllerKind::Pva, _) => p.u0.clone(),
+            (ControllerKind::None, Some(c)) => c.clone(),
+            (ControllerKind::None, None) => vec![0.0; model.inputs.len()],
+        };
+        let mut torques = TorqueBreakdown::zeros(n_rotors);
+        for (t, h) in torques.total.iter_mut().zip(&held) {
+            *t = *h;
+        }
+        let measurement = Measurement {
+            rotor_speed: vec![0.0; n_rotors],
+            ..Default::default()
+        };
+        Self {
+            p,
+            system,
+            counter_drag,
+            rigid,
+            stepper: Integrator::new(model, s.simulation.integrator_config()),
+            pva,
+            truth: measurement.clone(),
+            measured: measurement,
+            torques,
+            held,
+            torque_history: vec![Vec::with_capacity(n_ctrl + 1); n_rotors],
+            metrics: Accumulator::new(n_rotors, s.simulation.settle_band),
+        }
+    }
+
+    fn execute(mut self, recorder: &mut dyn Recorder, progress: &mut dyn FnMut(f64)) -> Metrics {
+        let p = self.p;
+        let s = &p.scenario;
+        let (mut q, mut v) = (p.q0.clone(), p.v0.clone());
+        let rate = s.controller.rate_hz;
+        let dt_c = 1.0 / rate;
+        let n_ctrl = (s.simulation.duration * rate).round() as usize;
+        let log_every = ((rate / s.simulation.log_rate_hz).round() as usize).max(1);
+        let mut status = Status::Completed;
+        let mut t = 0.0;
+        for k in 0..=n_ctrl {
+            t = k as f64 * dt_c;
+            // Measure: the system at the current state with the torques held so far.
+            self.system.evaluate(&q, &v);
+            let layout = &p.vehicle.layout;
+            measure(
+                &p.vehicle.model,
+                &layout.structure,
+                &layout.rotors,
+                &self.system.data,
+                &v,
+                &mut self.truth,
+            );
+            let reference = s.reference.sample(t);
+            // Control.
+            if self.pva.is_some() {
+                self.control(&q, &v, &reference);
+            }
+            // Record.
+            self.record(k % log_every == 0, t, &q, &v, &reference, dt_c, recorder);
+            if let Some(reason) = divergence(&self.truth, &reference, s.simulation.divergence_limit)
+            {
+                status = Status::Diverged { time: t, reason };
+                break;
+            }
+            if k % 200 == 0 {
+                progress(t);
+            }
+            if k == n_ctrl {
+                break;
+            }
+            // Integrate to the next control instant under the held torques.
+            self.system.inputs.copy_from_slice(&self.held);
+            let model = &p.vehicle.model;
+            if let Err(e) =
+                self.stepper
+                    .advance_to(model, &mut self.system, t, &mut q, &mut v, t + dt_c)
+            {
+                status = Status::Diverged {
+                    time: t,
+                    reason: e.to_string(),
+                };
+                break;
+            }
+        }
+        progress(t);
+        let cutoff = s
+            .simulation
+            .oscillation_cutoff_hz
+            .unwrap_or(p.hover_speed / (4.0 * std::f64::consts::PI));
+        let osc = self
+            .torque_history
+            .iter()
+            .map(|h| rms_above(h, rate, cutoff))
+            .collect();
+        self.metrics
+            .finish(status, t, osc, cutoff, self.stepper.stats)
+    }
+
+    /// One PVA update at state `(q, v)`: noise, the adaptive rule's rigid-model acceleration,
+    /// the counter-drag, then the torques to hold.
+    fn control(&mut self, q: &DVector<f64>, v: &DVector<f64>, reference: &RefSample) {
+        let p = self.p;
+        let Some(pva) = self.pva.as_mut() else {
+            return;
+        };
+        pva.corrupt(&self.truth, &mut self.measured);
+        let model_acc = match self.rigid.as_mut() {
+            Some(rigid) if pva.needs_model_acceleration() => {
+                rigid.state.update(q, v);
+                rigid.system.inputs.copy_from_slice(&self.held);
+                rigid.system.evaluate(&rigid.state.q, &rigid.state.v);
+                // Only the Euler accelerations are used; the rigid model's rotors are not read.
+                measure(
+                    &rigid.vehicle.model,
+                    &rigid.vehicle.layout.structure,
+                    &[],
+                    &rigid.system.data,
+                    &rigid.state.v,
+                    &mut rigid.measurement,
+                );
+                Some(rigid.measurement.euler[2])
+            }
+            _ => None,
+        };
+        let cdm = self.counter_drag.as_mut().map(|cd| {
+            cd.v_hover.copy_from(v);
+            for r in &p.vehicle.layout.rotors {
+                cd.v_hover[r.idx_v] = r.spin_sign * p.hover_speed;
+            }
+            cd.system.evaluate(q, &cd.v_hover);
+            for (m, d) in cd
+                .moments
+                .iter_mut()
+                .zip(&cd.system.loads_out.rotor_drag_moment)
+            {
+                *m = -d;
+            }
+            cd.moments.as_slice()
+        });
+        pva.update(&self.measured, reference, model_acc, cdm, &mut self.torques);
+        self.held.copy_from_slice(&self.torques.total);
+    }
+
+    /// Adds the instant to the torque history and the metrics, and sends it to the recorder
+    /// when `log` is set.
+    #[allow(clippy::too_many_arguments)]
+    fn record(
+        &mut self,
+        log: bool,
+        t: f64,
+        q: &DVector<f64>,
+        v: &DVector<f64>,
+        reference: &RefSample,
+        dt_c: f64,
+        recorder: &mut dyn Recorder,
+    ) {
+        let p = self.p;
+        for (h, x) in self.torque_history.iter_mut().zip(&self.torques.total) {
+            h.push(*x);
+        }
+        self.metrics.add(
+            t,
+            &self.truth,
+            reference,
+            &self.torques,
+            p.scenario.controller.max_torque,
+            dt_c,
+        );
+        self.metrics.add_blades(
+            q,
+            &p.vehicle.layout,
+            &self.system.data,
+            &self.system.loads_out,
+        );
+        if log {
+            recorder.record(&Sample {
+                t,
+                model: &p.vehicle.model,
+                layout: &p.vehicle.layout,
+                q,
+                v,
+                data: &self.system.data,
+                aero: &self.system.loads_out,
+                torques: &self.torques,
+                reference,
+                measurement: &self.truth,
+            });
+        }
+    }
+}
+
+/// Writes the structure's measurement from the last evaluation into `out`: position, velocity
+/// and acceleration (world), Z-Y-X Euler angles with their rates and accelerations, and the
+/// speeds of `rotors` (into `out.rotor_speed`, of the same length).
+fn measure(
+    model: &Model,
+    structure: &StructureLayout,
+    rotors: &[RotorLayout],
+    data: &Data,
+    v: &DVector<f64>,
+    out: &mut Measurement,
+) {
+    let b = structure.body;
+    let k = frame_kinematics(model, data, structure.frame);
+    let rot = nalgebra::Rotation3::from_matrix_unchecked(k.world_from_frame.rot);
+    let (roll, pitch, yaw) = rot.euler_angles();
+    let euler = Vector3::new(roll, pitch, yaw);
+    let (rates, accs) = euler_derivatives(&euler, &data.vel[b].ang, &data.acc[b].ang);
+    out.pos = k.world_from_frame.pos;
+    out.vel = k.linear_velocity;
+    out.acc = k.linear_acceleration;
+    out.euler = [euler, rates, accs];
+    for (w, r) in out.rotor_speed.iter_mut().zip(rotors) {
+        *w = v[r.idx_v];
+    }
+}
+
+/// Copies the elastic vehicle's structure and rotor coordinates into the rigid vehicle's state
+/// (the blades are dropped): index ranges resolved once from the two layouts, buffers reused,
+/// so the control loop does not allocate.
+struct RigidState {
+    /// (source offset, destination offset, length) in q, then in v.
+    q_map: Vec<(usize, usize, usize)>,
+    v_map: Vec<(usize, usize, usize)>,
+    q: DVector<f64>,
+    v: DVector<f64>,
+}
+
+impl RigidState {
+    fn new(elastic: &Vehicle, rigid: &Vehicle) -> Self {
+        let (from, to) = (&elastic.layout, &rigid.layout);
+        let mut q_map = vec![(from.structure.idx_q, to.structure.idx_q, 7)];
+        let mut v_map = vec![(from.structure.idx_v, to.structure.idx_v, 6)];
+        for (a, b) in from.rotors.iter().zip(&to.rotors) {
+            q_map.push((a.idx_q, b.idx_q, 1));
+            v_map.push((a.idx_v, b.idx_v, 1));
+        }
+        Self {
+            q_map,
+            v_map,
+            q: rigid.model.neutral_configuration(),
+            v: DVector::zeros(rigid.model.nv),
+        }
+    }
+
+    fn update(&mut self, q: &DVector<f64>, v: &DVector<f64>) {
+        for &(src, dst, n) in &self.q_map {
+            self.q.rows_mut(dst, n).copy_from(&q.rows(src, n));
+        }
+        for &(src, dst, n) in &self.v_map {
+            self.v.rows_mut(dst, n).copy_from(&v.rows(src, n));
+        }
+    }
+}
+
+fn divergence(m: &Measurement, r: &RefSample, limit: f64) -> Option<String> {
+    let finite = m
+        .pos
+        .iter()
+        .chain(m.vel.iter())
+        .chain(m.euler[0].iter())
+        .all(|x| x.is_finite());
+    if !finite {
+        return Some("non-finite state".into());
+    }
+    let e = (r.pos[0] - m.pos).norm();
+    if e > limit {
+        return Some(format!(
+            "position error {e:.3} m exceeds the divergence limit {limit} m"
+        ));
+    }
+    let tilt = m.euler[0].x.cos() * m.euler[0].y.cos();
+    if tilt < 80f64.to_radians().cos() {
+        return Some(format!(
+            "tilt beyond 80 deg (roll {:.1} deg, pitch {:.1} deg)",
+            m.euler[0].x.to_degrees(),
+            m.euler[0].y.to_degrees()
+        ));
+    }
+    None
+}

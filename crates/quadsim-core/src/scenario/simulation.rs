@@ -1,0 +1,100 @@
+//! The `[simulation]` section: integrator, step, duration, logging and the metrics' settings.
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{check_min, Error, Result};
+use crate::integrate::IntegratorConfig;
+
+/// Integrator choice of a scenario.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum IntegratorKind {
+    /// Fixed-step RK4 at `dt`.
+    Rk4,
+    /// Adaptive Dormand-Prince 5(4) with `rtol`, `atol`, at most `dt`.
+    Dopri5,
+}
+
+/// The `[simulation]` section.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SimulationParams {
+    /// Integrator.
+    pub integrator: IntegratorKind,
+    /// Step (RK4) or largest step (DOPRI5) (s).
+    pub dt: f64,
+    /// DOPRI5 relative tolerance.
+    pub rtol: f64,
+    /// DOPRI5 absolute tolerance.
+    pub atol: f64,
+    /// Simulated time (s).
+    pub duration: f64,
+    /// Logging rate (Hz).
+    pub log_rate_hz: f64,
+    /// A run whose position error exceeds this is declared diverged (m).
+    pub divergence_limit: f64,
+    /// Settling band on the position error (m).
+    pub settle_band: f64,
+    /// Control-torque oscillation is the RMS above this frequency (Hz); default (None): half the
+    /// hover rotor frequency, Ω0 / (4π).
+    pub oscillation_cutoff_hz: Option<f64>,
+}
+
+impl Default for SimulationParams {
+    fn default() -> Self {
+        Self {
+            integrator: IntegratorKind::Rk4,
+            dt: 1e-4,
+            rtol: 1e-7,
+            atol: 1e-9,
+            duration: 8.0,
+            log_rate_hz: 100.0,
+            divergence_limit: 100.0,
+            settle_band: 0.02,
+            oscillation_cutoff_hz: None,
+        }
+    }
+}
+
+impl SimulationParams {
+    /// Checks the values, naming keys under `prefix`.
+    pub fn validate(&self, prefix: &str, control_rate_hz: f64) -> Result<()> {
+        let key = |k: &str| format!("{prefix}.{k}");
+        check_min(key("dt"), self.dt, 0.0, true)?;
+        if self.dt > 1.0 / control_rate_hz + 1e-15 {
+            return Err(Error::OutOfRange {
+                key: key("dt"),
+                value: self.dt,
+                allowed: format!(
+                    "it must not exceed the control period 1/controller.rate_hz = {} s",
+                    1.0 / control_rate_hz
+                ),
+            });
+        }
+        check_min(key("rtol"), self.rtol, 0.0, true)?;
+        check_min(key("atol"), self.atol, 0.0, true)?;
+        check_min(key("duration"), self.duration, 0.0, true)?;
+        check_min(key("log_rate_hz"), self.log_rate_hz, 0.0, true)?;
+        check_min(key("divergence_limit"), self.divergence_limit, 0.0, true)?;
+        check_min(key("settle_band"), self.settle_band, 0.0, true)?;
+        if let Some(f) = self.oscillation_cutoff_hz {
+            check_min(key("oscillation_cutoff_hz"), f, 0.0, true)?;
+        }
+        Ok(())
+    }
+}
+
+impl SimulationParams {
+    /// The integrator these settings ask for.
+    pub fn integrator_config(&self) -> IntegratorConfig {
+        match self.integrator {
+            IntegratorKind::Rk4 => IntegratorConfig::Rk4 { dt: self.dt },
+            IntegratorKind::Dopri5 => IntegratorConfig::Dopri5 {
+                rtol: self.rtol,
+                atol: self.atol,
+                dt_max: self.dt,
+                dt_min: 1e-12,
+            },
+        }
+    }
+}
