@@ -327,3 +327,55 @@ fn dopri5_and_rk4_fly_the_same_closed_loop() {
         "the adaptive integrator takes fewer steps"
     );
 }
+
+/// The shipped hexacopter (`scenarios/vehicles/hexacopter.toml`: six rotors, three CFRP blades)
+/// under the PVA controller, whose lift-keeping pairs are opposite rotors. Its blades are made
+/// rigid here: the four-segment CFRP blades are stiffer than explicit RK4 at dt = 1e-4 s can
+/// follow (they diverge within 1 ms, a stability limit of the integrator, not of the
+/// controller; the stiff-integration issue owns that).
+fn hexacopter_under_pva() -> Scenario {
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/vehicles/hexacopter.toml");
+    let (mut s, _) = quadsim_io::scenario_file::load(Some(&path)).unwrap();
+    s.controller.kind = quadsim_core::control::ControllerKind::Pva;
+    s.vehicle.blade_structure = BladeStructure::Rigid;
+    s
+}
+
+#[test]
+fn the_hexacopter_flies_the_one_metre_x_displacement_and_reports_six_rotors() {
+    let s = hexacopter_under_pva();
+    let (m, last) = run(&s);
+    eprintln!(
+        "hexacopter 1 m X: {:?}, rms {:?} m, final {:?} m, max torque {:?} N m",
+        m.status, m.rms_error, m.final_error, m.max_torque
+    );
+    assert_eq!(m.status, Status::Completed);
+    // Every per-rotor metric has six entries, and every rotor worked.
+    assert_eq!(m.max_torque.len(), 6);
+    assert_eq!(m.torque_oscillation_rms.len(), 6);
+    assert!(m.max_torque.iter().all(|t| *t > 0.0 && *t < 0.11));
+    // It arrives: within 2 cm of the target at the end, and no sideways or vertical drift
+    // beyond a centimetre.
+    assert!(
+        last.pos[0] > 0.98 && last.pos[0] < 1.02,
+        "x = {}",
+        last.pos[0]
+    );
+    assert!(
+        m.final_error.iter().all(|e| e.abs() < 0.02),
+        "{:?}",
+        m.final_error
+    );
+}
+
+#[test]
+fn an_odd_rotor_count_is_refused_by_the_pva_controller() {
+    let mut s = hexacopter_under_pva();
+    s.vehicle.rotor_count = 5;
+    let e = Prepared::new(&s).err().unwrap().to_string();
+    assert!(
+        e.contains("vehicle.rotor_count") && e.contains("even"),
+        "{e}"
+    );
+}

@@ -4,6 +4,18 @@ The compiled module ``quadsim._core`` holds the physics; this package re-exports
 """
 
 from quadsim.plots import load_csv, plot_run
-from quadsim._core import Model, ModelError, QuadsimError, ScenarioError, __version__, run, sweep, write_linear_model
+from quadsim._core import (
+    DimensionError,
+    InvalidValueError,
+    LogError,
+    Model,
+    ModelError,
+    QuadsimError,
+    ScenarioError,
+    __version__,
+    run,
+    sweep,
+    write_linear_model,
+)
 
-__all__ = ["Model", "ModelError", "QuadsimError", "ScenarioError", "__version__", "run", "sweep", "write_linear_model", "load_csv", "plot_run"]
+__all__ = ["DimensionError", "InvalidValueError", "LogError", "Model", "ModelError", "QuadsimError", "ScenarioError", "__version__", "run", "sweep", "write_linear_model", "load_csv", "plot_run"]

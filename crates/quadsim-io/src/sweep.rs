@@ -117,6 +117,10 @@ fn default_seed() -> u64 {
     1
 }
 
+/// The most runs one sweep may ask for: beyond it a typo in a `count` would exhaust memory
+/// before the first run starts.
+pub const MAX_RUNS: usize = 1_000_000;
+
 /// A validated sweep: the base scenario (as TOML) and the list of runs.
 #[derive(Clone, Debug)]
 pub struct Sweep {
@@ -272,173 +276,40 @@ impl Sweep {
         Self::parse(&text, &origin, path.parent().unwrap_or(Path::new(".")))
     }
 
-    /// Parses a sweep from TOML text; `dir` resolves a relative `base` path.
+    /// Parses a sweep from TOML text; `dir` resolves a relative `base` path. Phases: the base,
+    /// each axis checked alone, the samples, the runs with their ids.
     pub fn parse(text: &str, origin: &str, dir: &Path) -> Result<Self, IoError> {
         let file: SweepFile =
             toml::from_str(text).map_err(|e| err(origin, e.to_string().trim_end()))?;
-        // The base as a complete scenario table (defaults filled in), so that every scenario key
-        // can be an axis, not only the ones the base file happens to set.
-        let base_scenario = match file.base {
-            None => Scenario::paper(),
-            Some(Value::String(p)) => crate::scenario_file::load(Some(&dir.join(&p)))?.0,
-            Some(v @ Value::Table(_)) => {
-                let text = toml::to_string(&v).map_err(|e| err(origin, e.to_string()))?;
-                crate::scenario_file::parse(&text, &format!("{origin} [base]"))?
-            }
-            Some(other) => {
-                return Err(err(
-                    origin,
-                    format!(
-                    "base = {other} is not allowed; give a scenario file path or a [base] table"
-                ),
-                ))
-            }
-        };
-        let base = Value::try_from(base_scenario).map_err(|e| err(origin, e.to_string()))?;
+        let base = base_table(file.base, origin, dir)?;
         if file.axis.is_empty() {
             return Err(err(origin, "a sweep needs at least one [[axis]]"));
         }
         let keys: Vec<String> = file.axis.iter().map(|a| a.key.clone()).collect();
-        // Check each key on its own first, so the error names it.
         for a in &file.axis {
-            let probe = match (&a.values, &a.range) {
-                (Some(v), None) if !v.is_empty() => v[0].clone(),
-                (None, Some(r)) => {
-                    if r.count == 0
-                        || !(r.from.is_finite() && r.to.is_finite())
-                        || (r.scale == Scale::Log && (r.from <= 0.0 || r.to <= 0.0))
-                    {
-                        return Err(err(origin, format!("axis '{}': range {{ from = {}, to = {}, count = {} }} is not allowed; count must be >= 1 and a log range positive", a.key, r.from, r.to, r.count)));
-                    }
-                    Value::Float(r.from)
-                }
-                _ => {
-                    return Err(err(
-                        origin,
-                        format!(
-                            "axis '{}': give exactly one of a non-empty `values` list or a `range`",
-                            a.key
-                        ),
-                    ))
-                }
-            };
-            let mut probe_table = base.clone();
-            set_key(&mut probe_table, &a.key, probe);
-            let text = toml::to_string(&probe_table).map_err(|e| err(origin, e.to_string()))?;
-            if let Err(e) = toml::from_str::<Scenario>(&text) {
-                let msg = e.to_string();
-                if msg.contains("unknown field")
-                    || msg.contains("unknown variant") && !a.key.contains("model")
-                {
-                    return Err(err(
-                        origin,
-                        format!(
-                            "axis key '{}' is not a scenario key; nearest valid keys: {}",
-                            a.key,
-                            nearest_keys(&a.key).join(", ")
-                        ),
-                    ));
-                }
-                return Err(err(origin, format!("axis '{}': {}", a.key, msg.trim_end())));
-            }
+            check_axis(&base, a, origin)?;
         }
-        let grid_of = |a: &Axis| -> Vec<Value> {
-            match (&a.values, &a.range) {
-                (Some(v), _) => v.clone(),
-                (None, Some(r)) if r.count == 1 => vec![Value::Float(r.from)],
-                (None, Some(r)) => (0..r.count)
-                    .map(|i| Value::Float(range_point(r, i as f64 / (r.count - 1) as f64)))
-                    .collect(),
-                _ => unreachable!("checked above"),
-            }
+        let planned = match file.mode {
+            Mode::Grid => file.axis.iter().fold(1usize, |n, a| {
+                n.saturating_mul(match (&a.values, &a.range) {
+                    (Some(v), _) => v.len(),
+                    (None, Some(r)) => r.count,
+                    _ => 1,
+                })
+            }),
+            _ => file.count.unwrap_or(0),
         };
-        let assignments: Vec<Vec<Value>> = match file.mode {
-            Mode::Grid => {
-                let mut out = vec![Vec::new()];
-                for a in &file.axis {
-                    let vals = grid_of(a);
-                    out = out
-                        .into_iter()
-                        .flat_map(|prefix| {
-                            vals.iter()
-                                .map(move |v| [prefix.clone(), vec![v.clone()]].concat())
-                        })
-                        .collect();
-                }
-                out
-            }
-            Mode::Random | Mode::LatinHypercube => {
-                let n = file.count.ok_or_else(|| {
-                    err(
-                        origin,
-                        "count is required for random and latin_hypercube sampling",
-                    )
-                })?;
-                if n == 0 {
-                    return Err(err(origin, "count = 0 is not allowed; it must be >= 1"));
-                }
-                let mut rng = SplitMix64::new(file.seed);
-                let mut columns: Vec<Vec<Value>> = Vec::new();
-                for a in &file.axis {
-                    let mut u: Vec<f64> = (0..n)
-                        .map(|i| {
-                            if file.mode == Mode::Random {
-                                rng.next_f64()
-                            } else {
-                                (i as f64 + rng.next_f64()) / n as f64
-                            }
-                        })
-                        .collect();
-                    if file.mode == Mode::LatinHypercube {
-                        // Shuffle the strata (Fisher-Yates).
-                        for i in (1..n).rev() {
-                            let j = (rng.next_f64() * (i + 1) as f64) as usize;
-                            u.swap(i, j.min(i));
-                        }
-                    }
-                    columns.push(
-                        u.iter()
-                            .map(|&x| match (&a.values, &a.range) {
-                                (Some(v), _) => {
-                                    v[((x * v.len() as f64) as usize).min(v.len() - 1)].clone()
-                                }
-                                (None, Some(r)) => Value::Float(range_point(r, x)),
-                                _ => unreachable!("checked above"),
-                            })
-                            .collect(),
-                    );
-                }
-                (0..n)
-                    .map(|i| columns.iter().map(|c| c[i].clone()).collect())
-                    .collect()
-            }
-        };
-        let mut runs = Vec::with_capacity(assignments.len());
-        let mut seen = HashSet::new();
-        // The base enters the id too, so a resumed sweep never mistakes rows of another base.
-        let base_hash = fnv1a(&toml::to_string(&base).map_err(|e| err(origin, e.to_string()))?);
-        for values in assignments {
-            let canon: Vec<String> = keys
-                .iter()
-                .zip(&values)
-                .map(|(k, v)| format!("{k}={v}"))
-                .collect();
-            let id = fnv1a(&format!("{base_hash};{}", canon.join(";")));
-            if !seen.insert(id.clone()) {
-                continue;
-            }
-            let scenario = scenario_with(
-                &base,
-                &keys,
-                &values,
-                &format!("{origin} (run {})", canon.join(", ")),
-            )?;
-            runs.push(RunSpec {
-                id,
-                values,
-                scenario,
-            });
+        if planned > MAX_RUNS {
+            return Err(err(
+                origin,
+                format!("the sweep asks for {planned} runs; at most {MAX_RUNS} are allowed in one sweep (split it into several)"),
+            ));
         }
+        let assignments = match file.mode {
+            Mode::Grid => grid_assignments(&file.axis),
+            mode => sampled_assignments(&file.axis, mode, file.count, file.seed, origin)?,
+        };
+        let runs = identified_runs(&base, &keys, assignments, origin)?;
         let rotors = runs
             .iter()
             .map(|r| r.scenario.vehicle.rotor_count)
@@ -452,6 +323,189 @@ impl Sweep {
             metrics,
         })
     }
+}
+
+/// The base scenario as a complete TOML table (defaults filled in), so that every scenario key
+/// can be an axis, not only the ones the base file happens to set.
+fn base_table(base: Option<Value>, origin: &str, dir: &Path) -> Result<Value, IoError> {
+    let base_scenario = match base {
+        None => Scenario::paper(),
+        Some(Value::String(p)) => crate::scenario_file::load(Some(&dir.join(&p)))?.0,
+        Some(v @ Value::Table(_)) => {
+            let text = toml::to_string(&v).map_err(|e| err(origin, e.to_string()))?;
+            crate::scenario_file::parse(&text, &format!("{origin} [base]"))?
+        }
+        Some(other) => {
+            return Err(err(
+                origin,
+                format!(
+                    "base = {other} is not allowed; give a scenario file path or a [base] table"
+                ),
+            ))
+        }
+    };
+    Value::try_from(base_scenario).map_err(|e| err(origin, e.to_string()))
+}
+
+/// Checks one axis against the base on its own, so that an error names its key.
+fn check_axis(base: &Value, a: &Axis, origin: &str) -> Result<(), IoError> {
+    let probe = match (&a.values, &a.range) {
+        (Some(v), None) if !v.is_empty() => v[0].clone(),
+        (None, Some(r)) => {
+            if r.count == 0
+                || !(r.from.is_finite() && r.to.is_finite())
+                || (r.scale == Scale::Log && (r.from <= 0.0 || r.to <= 0.0))
+            {
+                return Err(err(origin, format!("axis '{}': range {{ from = {}, to = {}, count = {} }} is not allowed; count must be >= 1 and a log range positive", a.key, r.from, r.to, r.count)));
+            }
+            Value::Float(r.from)
+        }
+        _ => {
+            return Err(err(
+                origin,
+                format!(
+                    "axis '{}': give exactly one of a non-empty `values` list or a `range`",
+                    a.key
+                ),
+            ))
+        }
+    };
+    let mut probe_table = base.clone();
+    set_key(&mut probe_table, &a.key, probe);
+    let text = toml::to_string(&probe_table).map_err(|e| err(origin, e.to_string()))?;
+    if let Err(e) = toml::from_str::<Scenario>(&text) {
+        let msg = e.to_string();
+        if msg.contains("unknown field")
+            || msg.contains("unknown variant") && !a.key.contains("model")
+        {
+            return Err(err(
+                origin,
+                format!(
+                    "axis key '{}' is not a scenario key; nearest valid keys: {}",
+                    a.key,
+                    nearest_keys(&a.key).join(", ")
+                ),
+            ));
+        }
+        return Err(err(origin, format!("axis '{}': {}", a.key, msg.trim_end())));
+    }
+    Ok(())
+}
+
+/// The values of axis `a` on a grid.
+fn grid_values(a: &Axis) -> Vec<Value> {
+    match (&a.values, &a.range) {
+        (Some(v), _) => v.clone(),
+        (None, Some(r)) if r.count == 1 => vec![Value::Float(r.from)],
+        (None, Some(r)) => (0..r.count)
+            .map(|i| Value::Float(range_point(r, i as f64 / (r.count - 1) as f64)))
+            .collect(),
+        _ => unreachable!("checked above"),
+    }
+}
+
+/// Every combination of the axes' grid values, the first axis slowest.
+fn grid_assignments(axes: &[Axis]) -> Vec<Vec<Value>> {
+    let mut out = vec![Vec::new()];
+    for a in axes {
+        let vals = grid_values(a);
+        out = out
+            .into_iter()
+            .flat_map(|prefix| {
+                vals.iter()
+                    .map(move |v| [prefix.clone(), vec![v.clone()]].concat())
+            })
+            .collect();
+    }
+    out
+}
+
+/// `count` random or Latin-hypercube draws over the axes (each axis stratified into `count`
+/// bins, one draw per bin, for the hypercube), reproducible from `seed`.
+fn sampled_assignments(
+    axes: &[Axis],
+    mode: Mode,
+    count: Option<usize>,
+    seed: u64,
+    origin: &str,
+) -> Result<Vec<Vec<Value>>, IoError> {
+    let n = count.ok_or_else(|| {
+        err(
+            origin,
+            "count is required for random and latin_hypercube sampling",
+        )
+    })?;
+    if n == 0 {
+        return Err(err(origin, "count = 0 is not allowed; it must be >= 1"));
+    }
+    let mut rng = SplitMix64::new(seed);
+    let mut columns: Vec<Vec<Value>> = Vec::new();
+    for a in axes {
+        let mut u: Vec<f64> = (0..n)
+            .map(|i| {
+                if mode == Mode::Random {
+                    rng.next_f64()
+                } else {
+                    (i as f64 + rng.next_f64()) / n as f64
+                }
+            })
+            .collect();
+        if mode == Mode::LatinHypercube {
+            // Shuffle the strata (Fisher-Yates).
+            for i in (1..n).rev() {
+                let j = (rng.next_f64() * (i + 1) as f64) as usize;
+                u.swap(i, j.min(i));
+            }
+        }
+        columns.push(
+            u.iter()
+                .map(|&x| match (&a.values, &a.range) {
+                    (Some(v), _) => v[((x * v.len() as f64) as usize).min(v.len() - 1)].clone(),
+                    (None, Some(r)) => Value::Float(range_point(r, x)),
+                    _ => unreachable!("checked above"),
+                })
+                .collect(),
+        );
+    }
+    Ok((0..n)
+        .map(|i| columns.iter().map(|c| c[i].clone()).collect())
+        .collect())
+}
+
+/// The runs of `assignments` with their stable ids: a hash of the base and of the axis values,
+/// so a resumed sweep never mistakes rows of another base; repeated assignments run once.
+fn identified_runs(
+    base: &Value,
+    keys: &[String],
+    assignments: Vec<Vec<Value>>,
+    origin: &str,
+) -> Result<Vec<RunSpec>, IoError> {
+    let mut runs = Vec::with_capacity(assignments.len());
+    let mut seen = HashSet::new();
+    let base_hash = fnv1a(&toml::to_string(base).map_err(|e| err(origin, e.to_string()))?);
+    for values in assignments {
+        let canon: Vec<String> = keys
+            .iter()
+            .zip(&values)
+            .map(|(k, v)| format!("{k}={v}"))
+            .collect();
+        let id = fnv1a(&format!("{base_hash};{}", canon.join(";")));
+        if !seen.insert(id.clone()) {
+            continue;
+        }
+        let scenario = scenario_with(
+            base,
+            keys,
+            &values,
+            &format!("{origin} (run {})", canon.join(", ")),
+        )?;
+        runs.push(RunSpec {
+            id,
+            values,
+            scenario,
+        });
+    }
+    Ok(runs)
 }
 
 /// How a sweep run ended, as the summary's `status` column says.
@@ -873,4 +927,153 @@ pub fn describe(keys: &[String], row: &Row) -> BTreeMap<String, String> {
         .cloned()
         .zip(row.values.iter().cloned())
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse(text: &str) -> Sweep {
+        Sweep::parse(text, "<test>", Path::new(".")).unwrap_or_else(|e| panic!("{e}"))
+    }
+
+    const TWO_AXES: &str = r#"
+[base.simulation]
+duration = 1.0
+[[axis]]
+key = "controller.gains.k1_theta"
+values = [0.3, 0.5]
+[[axis]]
+key = "aero.structure_drag"
+range = { from = 0.001, to = 0.01, count = 3, scale = "log" }
+"#;
+
+    #[test]
+    fn a_grid_is_every_combination_first_axis_slowest() {
+        let s = parse(TWO_AXES);
+        assert_eq!(s.runs.len(), 6);
+        let v: Vec<(String, f64)> = s
+            .runs
+            .iter()
+            .map(|r| (value_text(&r.values[0]), r.values[1].as_float().unwrap()))
+            .collect();
+        assert_eq!(v[0].0, "0.3");
+        assert_eq!(v[2].0, "0.3");
+        assert_eq!(v[3].0, "0.5");
+        // Log spacing: the middle point is the geometric mean.
+        assert!((v[1].1 - (0.001f64 * 0.01).sqrt()).abs() < 1e-15);
+        assert!((s.runs[4].scenario.aero.structure_drag - v[4].1).abs() == 0.0);
+    }
+
+    fn sampled(mode: &str, count: usize, seed: u64) -> Vec<f64> {
+        let text = format!(
+            "mode = \"{mode}\"\ncount = {count}\nseed = {seed}\n[[axis]]\nkey = \"aero.structure_drag\"\nrange = {{ from = 0.0, to = 1.0, count = 2 }}\n"
+        );
+        parse(&text)
+            .runs
+            .iter()
+            .map(|r| r.scenario.aero.structure_drag)
+            .collect()
+    }
+
+    #[test]
+    fn random_samples_lie_in_the_range_and_repeat_with_the_seed() {
+        let a = sampled("random", 50, 7);
+        assert_eq!(a.len(), 50);
+        assert!(a.iter().all(|x| (0.0..1.0).contains(x)));
+        assert_eq!(a, sampled("random", 50, 7));
+        assert_ne!(a, sampled("random", 50, 8));
+    }
+
+    #[test]
+    fn latin_hypercube_hits_each_stratum_exactly_once() {
+        let n = 40;
+        let x = sampled("latin_hypercube", n, 3);
+        let mut hits = vec![0; n];
+        for v in &x {
+            hits[(v * n as f64) as usize] += 1;
+        }
+        assert!(hits.iter().all(|h| *h == 1), "{hits:?}");
+    }
+
+    #[test]
+    fn run_ids_are_stable_across_versions() {
+        // The id hashes the complete base scenario and the axis values; this one is the first
+        // run of the built-in default sweep, fixed when ids were introduced. A change here means
+        // every user's sweep would rerun from scratch on resume.
+        let s = crate::app::sweep_or_default(None).unwrap();
+        assert_eq!(s.runs[0].id, "5a99116caa050795");
+        assert_eq!(s.runs.len(), 108);
+    }
+
+    #[test]
+    fn an_unknown_axis_key_is_named_with_the_nearest_valid_keys() {
+        let e = Sweep::parse(
+            "[[axis]]\nkey = \"controller.gains.k1_thta\"\nvalues = [1.0]\n",
+            "<test>",
+            Path::new("."),
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(
+            e.contains("k1_thta") && e.contains("controller.gains.k1_theta"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn a_huge_count_is_refused_before_anything_is_allocated() {
+        let e = Sweep::parse(
+            "mode = \"random\"\ncount = 1000000000000\n[[axis]]\nkey = \"aero.structure_drag\"\nvalues = [0.1]\n",
+            "<test>",
+            Path::new("."),
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("at most"), "{e}");
+    }
+
+    #[test]
+    fn resume_drops_a_torn_last_line_and_keeps_every_complete_row() {
+        let s = parse(TWO_AXES);
+        let dir = std::env::temp_dir().join(format!("quadsim-resume-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("summary.csv");
+        let metrics = Metrics {
+            status: Status::Completed,
+            simulated_time: 1.0,
+            rms_error: [0.1, 0.0, 0.0],
+            max_error: [0.2, 0.0, 0.0],
+            final_error: [0.0; 3],
+            rms_yaw_error: 0.0,
+            settling_time: Some(0.5),
+            max_torque: vec![0.05; 4],
+            saturation_time: vec![0.0; 4],
+            torque_oscillation_rms: vec![1e-4; 4],
+            oscillation_cutoff_hz: 33.0,
+            max_tip_deflection: 0.0,
+            max_flap_angle: 0.0,
+            stall_fraction: 0.0,
+            max_pitch_acceleration: 0.0,
+            steps: 1,
+            evaluations: 4,
+        };
+        let rows: Vec<Row> = s.runs[..2]
+            .iter()
+            .map(|r| metrics_row(&r.id, &r.values, &metrics, 1.5, &s.metrics))
+            .collect();
+        let mut text = header(&s.keys, &s.metrics);
+        for r in &rows {
+            text.push_str(&r.csv());
+        }
+        let complete = text.clone();
+        text.push_str(&rows[0].csv()[..20]); // killed mid-write
+        std::fs::write(&path, text).unwrap();
+        let back = existing_rows(&path, &s.keys, &s.metrics).unwrap();
+        assert_eq!(back, rows);
+        assert_eq!(back[1].metric("rms_x_m"), Some(0.1));
+        // The file is rewritten with exactly the complete rows, so appends start on a clean line.
+        assert_eq!(std::fs::read_to_string(&path).unwrap(), complete);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }
