@@ -32,8 +32,3 @@ def test_wrong_state_length_is_a_dimension_error():
 def test_missing_file_is_file_not_found():
     with pytest.raises(FileNotFoundError):
         quadsim.Model.from_file("/nonexistent/scenario.toml")
-
-
-def test_bad_operating_point_is_a_scenario_error():
-    with pytest.raises(quadsim.ScenarioError, match="hover"):
-        quadsim.write_linear_model("x", at="cruise")

@@ -26,5 +26,5 @@ def test_mat_file_loads_in_scipy_and_matches_the_json(tmp_path, at):
 
 
 def test_bad_operating_point_is_rejected(tmp_path):
-    with pytest.raises(quadsim.ModelError, match="at = 'cruise' is not allowed"):
+    with pytest.raises(quadsim.ScenarioError, match="'cruise' is not an operating point; use 'hover' or 'rest'"):
         quadsim.write_linear_model(tmp_path / "x", at="cruise")

@@ -104,9 +104,9 @@ def test_motor_inputs_are_spin_joint_torques():
 
 def test_bad_inputs_raise_errors_that_say_what_is_wrong():
     model = quadsim.Model()
-    with pytest.raises(quadsim.ModelError, match="q has length 3; the model needs 27"):
+    with pytest.raises(quadsim.DimensionError, match="q has length 3; the model needs 27"):
         model.forward_dynamics(np.zeros(3), np.zeros(model.nv))
-    with pytest.raises(quadsim.ModelError, match="quaternion"):
+    with pytest.raises(quadsim.InvalidValueError, match="quaternion"):
         model.forward_dynamics(np.zeros(model.nq), np.zeros(model.nv))
     with pytest.raises(quadsim.ScenarioError, match="unknown field `blade_colour`"):
         quadsim.Model("[vehicle]\nblade_colour = 1\n")

@@ -5,7 +5,9 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 use anyhow::{bail, Context, Result};
 use quadsim_io::app::{resolve_jobs, sweep_or_default};
-use quadsim_io::sweep::{describe, ranked, run_sweep, McapPolicy, Row, RowStatus, SweepOptions};
+use quadsim_io::sweep::{
+    describe, ranked, run_sweep, McapPolicy, Row, RowStatus, Sweep, SweepOptions, SweepReport,
+};
 
 static STOP: AtomicBool = AtomicBool::new(false);
 
@@ -57,26 +59,43 @@ pub struct Args {
 pub fn sweep(a: Args) -> Result<()> {
     let sweep = sweep_or_default(a.file.as_deref())?;
     if a.dry_run {
-        let mut text = format!(
-            "{} runs over {}:\n",
-            sweep.runs.len(),
-            sweep.keys.join(", ")
-        );
-        for r in &sweep.runs {
-            let vals: Vec<String> = sweep
-                .keys
-                .iter()
-                .zip(&r.values)
-                .map(|(k, v)| format!("{k}={v}"))
-                .collect();
-            text += &format!("  {}  {}\n", r.id, vals.join("  "));
-        }
-        // A closed pipe (`| head`) is not an error of the sweep.
-        match std::io::Write::write_all(&mut std::io::stdout().lock(), text.as_bytes()) {
-            Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => return Err(e.into()),
-            _ => return Ok(()),
-        }
+        return list_runs(&sweep);
     }
+    let jobs = resolve_jobs(a.jobs);
+    let started = std::time::Instant::now();
+    let report = run_with_progress(&sweep, &a, jobs)?;
+    let bad = print_report(&sweep, &a, &report, jobs, started.elapsed().as_secs_f64());
+    if a.fail_on_diverged && bad > 0 {
+        bail!("{bad} runs diverged or failed (--fail-on-diverged)");
+    }
+    Ok(())
+}
+
+/// `--dry-run`: lists the runs and their ids.
+fn list_runs(sweep: &Sweep) -> Result<()> {
+    let mut text = format!(
+        "{} runs over {}:\n",
+        sweep.runs.len(),
+        sweep.keys.join(", ")
+    );
+    for r in &sweep.runs {
+        let vals: Vec<String> = sweep
+            .keys
+            .iter()
+            .zip(&r.values)
+            .map(|(k, v)| format!("{k}={v}"))
+            .collect();
+        text += &format!("  {}  {}\n", r.id, vals.join("  "));
+    }
+    // A closed pipe (`| head`) is not an error of the sweep.
+    match std::io::Write::write_all(&mut std::io::stdout().lock(), text.as_bytes()) {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(e.into()),
+        _ => Ok(()),
+    }
+}
+
+/// Runs the sweep with a progress bar on a terminal; Ctrl-C finishes the runs in flight.
+fn run_with_progress(sweep: &Sweep, a: &Args, jobs: usize) -> Result<SweepReport> {
     ctrlc::set_handler(|| {
         if STOP.swap(true, Ordering::SeqCst) {
             std::process::exit(130);
@@ -84,7 +103,6 @@ pub fn sweep(a: Args) -> Result<()> {
         eprintln!("\ninterrupted: finishing the runs in flight (Ctrl-C again to quit now)");
     })
     .context("installing the Ctrl-C handler")?;
-    let jobs = resolve_jobs(a.jobs);
     let total = sweep.runs.len();
     let bar = std::io::IsTerminal::is_terminal(&std::io::stderr()).then(|| {
         let b = indicatif::ProgressBar::new(total as u64);
@@ -104,7 +122,6 @@ pub fn sweep(a: Args) -> Result<()> {
         rank_by: a.rank_by.clone(),
         stop: &STOP,
     };
-    let started = std::time::Instant::now();
     let on_row = |r: &Row| {
         if r.status != RowStatus::Completed {
             failed.fetch_add(1, Ordering::SeqCst);
@@ -117,11 +134,16 @@ pub fn sweep(a: Args) -> Result<()> {
     if let Some(b) = &bar {
         b.set_message("0 failed,");
     }
-    let report = run_sweep(&sweep, &opts, &on_row)?;
+    let report = run_sweep(sweep, &opts, &on_row)?;
     if let Some(b) = bar {
         b.finish_and_clear();
     }
-    let wall = started.elapsed().as_secs_f64();
+    Ok(report)
+}
+
+/// Prints the totals and the best runs.
+fn print_report(sweep: &Sweep, a: &Args, report: &SweepReport, jobs: usize, wall: f64) -> usize {
+    let total = sweep.runs.len();
     let bad = report
         .rows
         .iter()
@@ -161,8 +183,5 @@ pub fn sweep(a: Args) -> Result<()> {
             params.join(" ")
         );
     }
-    if a.fail_on_diverged && bad > 0 {
-        bail!("{bad} runs diverged or failed (--fail-on-diverged)");
-    }
-    Ok(())
+    bad
 }

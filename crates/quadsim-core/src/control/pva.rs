@@ -552,8 +552,9 @@ impl Pva {
         counter_drag: Option<&[f64]>,
         out: &mut TorqueBreakdown,
     ) {
-        let g = &self.params.gains;
         let dt = 1.0 / self.params.rate_hz;
+        let (fed, weight) = self.fed_acceleration(m, r, model_acc, dt);
+        let g = &self.params.gains;
         // Jerk and snap of the measured position by backward differences of its acceleration.
         self.acc_history = [m.acc, self.acc_history[0], self.acc_history[1]];
         let have = self.updates.min(2);
@@ -589,33 +590,6 @@ impl Pva {
             -(g.kd1_y * e[1].y + g.kd2_y * e[2].y + g.kd3_y * e[3].y),
             -(g.kdd1_y * e[2].y + g.kdd2_y * e[3].y + g.kdd3_y * e[4].y),
         ];
-        // Angular acceleration fed back.
-        let measured = m.euler[2];
-        let mut weight = 0.0;
-        let fed = match self.params.acceleration_feedback {
-            AccelerationFeedback::Measured => measured,
-            AccelerationFeedback::LowPass { cutoff_hz } => {
-                let a = 1.0 - (-std::f64::consts::TAU * cutoff_hz * dt).exp();
-                if !self.filter_started {
-                    self.filtered = measured;
-                    self.filter_started = true;
-                } else {
-                    self.filtered += (measured - self.filtered) * a;
-                }
-                self.filtered
-            }
-            AccelerationFeedback::Adaptive {
-                tolerance,
-                max_weight,
-            } => {
-                let ep = (r.pos[0] - m.pos).norm();
-                weight = max_weight / (1.0 + (ep / tolerance).powi(2));
-                match model_acc {
-                    Some(model) => measured + (model - measured) * weight,
-                    None => measured,
-                }
-            }
-        };
         let wrap = |a: f64| {
             (a + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI
         };
@@ -645,6 +619,60 @@ impl Pva {
             ],
         );
         let u_z = g.k1_z * e[0].z + g.k2_z * e[1].z + g.k3_z * e[2].z;
+        out.attitude_ref = [phi_ref[0], theta_ref[0]];
+        out.feedback_acceleration = [fed.x, fed.y, fed.z];
+        out.adaptive_weight = weight;
+        self.distribute(m, [u_phi, u_theta, u_psi, u_z], counter_drag, out);
+    }
+
+    /// The angular accelerations (φ̈, θ̈, ψ̈) fed back, measured, low-passed or corrected by
+    /// the adaptive rule (36), with the rule's weight (0 when it is not used).
+    fn fed_acceleration(
+        &mut self,
+        m: &Measurement,
+        r: &RefSample,
+        model_acc: Option<Vector3<f64>>,
+        dt: f64,
+    ) -> (Vector3<f64>, f64) {
+        let measured = m.euler[2];
+        let mut weight = 0.0;
+        let fed = match self.params.acceleration_feedback {
+            AccelerationFeedback::Measured => measured,
+            AccelerationFeedback::LowPass { cutoff_hz } => {
+                let a = 1.0 - (-std::f64::consts::TAU * cutoff_hz * dt).exp();
+                if !self.filter_started {
+                    self.filtered = measured;
+                    self.filter_started = true;
+                } else {
+                    self.filtered += (measured - self.filtered) * a;
+                }
+                self.filtered
+            }
+            AccelerationFeedback::Adaptive {
+                tolerance,
+                max_weight,
+            } => {
+                let ep = (r.pos[0] - m.pos).norm();
+                weight = max_weight / (1.0 + (ep / tolerance).powi(2));
+                match model_acc {
+                    Some(model) => measured + (model - measured) * weight,
+                    None => measured,
+                }
+            }
+        };
+        (fed, weight)
+    }
+
+    /// Turns the loop outputs `u = [PVA_φ, PVA_θ, PVA_ψ, height]` into rotor torques: pairs,
+    /// lift keeping, counter-drag, saturation.
+    fn distribute(
+        &self,
+        m: &Measurement,
+        u: [f64; 4],
+        counter_drag: Option<&[f64]>,
+        out: &mut TorqueBreakdown,
+    ) {
+        let [u_phi, u_theta, u_psi, u_z] = u;
         let s = &self.spin_sign;
         let om = &m.rotor_speed;
         let k = self.share;
@@ -656,9 +684,6 @@ impl Pva {
                 -cm_a
             }
         };
-        out.attitude_ref = [phi_ref[0], theta_ref[0]];
-        out.feedback_acceleration = [fed.x, fed.y, fed.z];
-        out.adaptive_weight = weight;
         for (h, si) in out.height.iter_mut().zip(s) {
             *h = si * (k * u_z);
         }

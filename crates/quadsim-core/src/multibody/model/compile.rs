@@ -30,13 +30,70 @@ pub(super) fn compile(desc: ModelDescription) -> Result<Model> {
         validate_body(b)?;
     }
     let order = parent_first_order(&desc, &index)?;
+    let (bodies, frames, nq, nv) = bodies_and_frames(&desc, &index, &order)?;
+    let mut inputs: Vec<String> = Vec::new();
+    let mut forces = Vec::with_capacity(desc.forces.len());
+    for fe in &desc.forces {
+        forces.push((
+            fe.name().to_string(),
+            compile_force(fe, &frames, &index, &mut inputs)?,
+        ));
+    }
+    Ok(Model {
+        name: desc.name.clone(),
+        gravity: Vector3::from(desc.gravity),
+        bodies,
+        frames,
+        forces,
+        inputs,
+        nq,
+        nv,
+        description: desc,
+    })
+}
 
+/// The compiled joint of a described body, or None for a fixed joint (merged into its parent).
+fn movable_joint(b: &BodyDescription) -> Result<Option<(JointType, Option<SpringDamper>)>> {
+    Ok(Some(match &b.joint {
+        JointKind::Fixed => return Ok(None),
+        JointKind::Free => {
+            if b.parent.is_some() {
+                return Err(Error::FreeJointUnderParent {
+                    joint: b.joint_name.clone(),
+                    body: b.name.clone(),
+                });
+            }
+            (JointType::Free, None)
+        }
+        JointKind::Revolute { axis, spring } => {
+            let axis = Unit::new_normalize(Vector3::from(*axis));
+            if let Some(s) = spring {
+                let key = |k: &str| format!("joint '{}'.spring.{k}", b.joint_name);
+                check_min(key("stiffness"), s.stiffness, 0.0, false)?;
+                check_min(key("damping"), s.damping, 0.0, false)?;
+                check_min(key("rest_angle"), s.rest_angle, f64::NEG_INFINITY, false)?;
+            }
+            (JointType::Revolute { axis }, *spring)
+        }
+    }))
+}
+
+/// The movable bodies, the frames of every described body, nq and nv.
+type Tree = (Vec<Body>, Vec<Frame>, usize, usize);
+
+/// Walks the description parent-first (`order`): each described body becomes either a new
+/// movable body or a frame merged into its nearest movable ancestor.
+fn bodies_and_frames(
+    desc: &ModelDescription,
+    index: &HashMap<&str, usize>,
+    order: &[usize],
+) -> Result<Tree> {
     // Walk parent-first: each described body becomes either a new movable body or a frame merged
     // into its nearest movable ancestor.
     let mut bodies: Vec<Body> = Vec::new();
     let mut frames: Vec<Option<Frame>> = vec![None; desc.bodies.len()];
     let (mut nq, mut nv) = (0, 0);
-    for &i in &order {
+    for &i in order {
         let b = &desc.bodies[i];
         // Frame of the parent: which movable body carries it, and where.
         let (carrier, carrier_from_parent) = match &b.parent {
@@ -50,38 +107,17 @@ pub(super) fn compile(desc: ModelDescription) -> Result<Model> {
         };
         let placement = carrier_from_parent.compose(&placement_pose(&b.placement));
         let inertia = rigid_inertia(&b.inertia);
-        let joint = match &b.joint {
-            JointKind::Fixed => {
-                if let Some(c) = carrier {
-                    let merged = bodies[c].inertia.combined(&inertia.transformed(&placement));
-                    bodies[c].inertia = merged;
-                }
-                frames[i] = Some(Frame {
-                    name: b.name.clone(),
-                    body: carrier,
-                    body_from_frame: placement,
-                });
-                continue;
+        let Some(joint) = movable_joint(b)? else {
+            if let Some(c) = carrier {
+                let merged = bodies[c].inertia.combined(&inertia.transformed(&placement));
+                bodies[c].inertia = merged;
             }
-            JointKind::Free => {
-                if b.parent.is_some() {
-                    return Err(Error::FreeJointUnderParent {
-                        joint: b.joint_name.clone(),
-                        body: b.name.clone(),
-                    });
-                }
-                (JointType::Free, None)
-            }
-            JointKind::Revolute { axis, spring } => {
-                let axis = Unit::new_normalize(Vector3::from(*axis));
-                if let Some(s) = spring {
-                    let key = |k: &str| format!("joint '{}'.spring.{k}", b.joint_name);
-                    check_min(key("stiffness"), s.stiffness, 0.0, false)?;
-                    check_min(key("damping"), s.damping, 0.0, false)?;
-                    check_min(key("rest_angle"), s.rest_angle, f64::NEG_INFINITY, false)?;
-                }
-                (JointType::Revolute { axis }, *spring)
-            }
+            frames[i] = Some(Frame {
+                name: b.name.clone(),
+                body: carrier,
+                body_from_frame: placement,
+            });
+            continue;
         };
         let idx = bodies.len();
         bodies.push(Body {
@@ -112,27 +148,7 @@ pub(super) fn compile(desc: ModelDescription) -> Result<Model> {
         .into_iter()
         .map(|f| f.expect("every body visited"))
         .collect();
-
-    let mut inputs: Vec<String> = Vec::new();
-    let mut forces = Vec::with_capacity(desc.forces.len());
-    for fe in &desc.forces {
-        forces.push((
-            fe.name().to_string(),
-            compile_force(fe, &frames, &index, &mut inputs)?,
-        ));
-    }
-
-    Ok(Model {
-        name: desc.name.clone(),
-        gravity: Vector3::from(desc.gravity),
-        bodies,
-        frames,
-        forces,
-        inputs,
-        nq,
-        nv,
-        description: desc,
-    })
+    Ok((bodies, frames, nq, nv))
 }
 
 fn unique_names(desc: &ModelDescription) -> Result<HashMap<&str, usize>> {
