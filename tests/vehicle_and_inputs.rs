@@ -45,10 +45,9 @@ fn paper_vehicle_has_the_papers_structure_and_mass_properties() {
         let q = model.neutral_configuration();
         forward_kinematics(model, &mut data, &q, &DVector::zeros(model.nv));
         crba(model, &mut data);
-        for i in 1..=4 {
-            let b = model.joint_body(&format!("rotor{i}_spin")).unwrap();
-            let j = data.mass_matrix[(model.bodies[b].idx_v, model.bodies[b].idx_v)];
-            assert!((j - 6e-5).abs() < 1e-15, "rotor {i}: J = {j}");
+        for (i, r) in built.layout.rotors.iter().enumerate() {
+            let j = data.mass_matrix[(r.idx_v, r.idx_v)];
+            assert!((j - 6e-5).abs() < 1e-15, "rotor {}: J = {j}", i + 1);
         }
         // The pitch inertia about STR's centre is (44) I_yy + d²(M_S1 + M_S3), plus the rotors'
         // own transverse inertia, which (44) neglects.

@@ -21,8 +21,7 @@
 //! formats; those live in the other crates.
 //!
 //! ```
-//! use quadsim_core::scenario::{run::NoRecorder, Scenario};
-//! use quadsim_core::scenario::Prepared;
+//! use quadsim_core::scenario::{NoRecorder, Prepared, Scenario};
 //!
 //! // The paper's rigid quadrotor hovering for 0.2 s with the simple aerodynamics.
 //! let mut s = Scenario::paper();
@@ -31,6 +30,8 @@
 //! s.simulation.duration = 0.2;
 //! let metrics = Prepared::new(&s).unwrap().run(&mut NoRecorder, &mut |_| {});
 //! assert!(metrics.rms_error.iter().all(|e| *e < 1e-6));
+//! // Per-rotor metrics are sized by the vehicle's layout.
+//! assert_eq!(metrics.max_torque.len(), 4);
 //! ```
 
 pub mod analysis;

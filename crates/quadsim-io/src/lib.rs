@@ -1,5 +1,24 @@
-//! quadsim's file formats, shared by the command line and the Python module: scenario files
-//! (TOML), model export (URDF, JSON), linear models (JSON, MATLAB .mat).
+//! quadsim's file formats and application layer, shared by the command line and the Python
+//! module.
+//!
+//! - [`app`]: what both front ends do (scenario or default, the default sweep, the job count,
+//!   the linear-model files).
+//! - [`scenario_file`]: scenario TOML with file, line, key and range in every error.
+//! - [`sweep`]: sweep files, run ids, parallel resumable sweeps and their summary.
+//! - [`metric_table`]: the one table of summary metrics, their units and meanings.
+//! - [`recorders`]: MCAP (Foxglove schemas) and CSV recorders; [`run_files`]: one run's files.
+//! - [`urdf`], [`model_json`]: model export; [`linear_export`], [`mat5`]: linear models as JSON and
+//!   MATLAB v5 .mat.
+//!
+//! ```
+//! // The built-in default sweep: 108 runs with stable ids.
+//! let sweep = quadsim_io::app::sweep_or_default(None).unwrap();
+//! assert_eq!(sweep.runs.len(), 108);
+//! assert!(sweep.metrics.iter().any(|m| m == "torque_osc_4_Nm"));
+//! // A scenario with a value out of range names the key and its line.
+//! let e = quadsim_io::scenario_file::parse("[vehicle]\narm_length = -1.0\n", "inline").unwrap_err();
+//! assert!(e.to_string().contains("line 2") && e.to_string().contains("vehicle.arm_length"));
+//! ```
 
 pub mod app;
 pub mod linear_export;
