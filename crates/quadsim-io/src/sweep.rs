@@ -746,12 +746,13 @@ fn existing_rows(path: &Path, keys: &[String], names: &Arc<[String]>) -> Result<
             break; // torn by a kill: redo that run
         }
         let f = split_csv(line.trim_end_matches('\n'));
-        if f.len() != n {
+        // A malformed line ends the readable part (issue 10 will move such lines aside).
+        let Some(status) = (f.len() == n).then(|| RowStatus::parse(&f[1])).flatten() else {
             break;
-        }
+        };
         rows.push(Row {
             id: f[0].clone(),
-            status: RowStatus::parse(&f[1]).unwrap_or(RowStatus::Failed),
+            status,
             reason: f[2].clone(),
             values: f[3..3 + keys.len()].to_vec(),
             metrics: f[3 + keys.len()..n - 1].to_vec(),
@@ -962,7 +963,8 @@ range = { from = 0.001, to = 0.01, count = 3, scale = "log" }
         assert_eq!(v[3].0, "0.5");
         // Log spacing: the middle point is the geometric mean.
         assert!((v[1].1 - (0.001f64 * 0.01).sqrt()).abs() < 1e-15);
-        assert!((s.runs[4].scenario.aero.structure_drag - v[4].1).abs() == 0.0);
+        // The axis value is what the run's scenario gets, bit for bit.
+        assert_eq!(s.runs[4].scenario.aero.structure_drag, v[4].1);
     }
 
     fn sampled(mode: &str, count: usize, seed: u64) -> Vec<f64> {

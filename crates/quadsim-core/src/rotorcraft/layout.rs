@@ -6,6 +6,7 @@
 //! no code outside the builder and the exporters reads structure out of a body name, and every
 //! per-rotor quantity is sized by [`VehicleLayout::rotors`], for any number of rotors and blades.
 
+use crate::analysis::linearize::CoordinateLabels;
 use crate::math::spatial::Pose;
 use nalgebra::Vector3;
 
@@ -108,10 +109,13 @@ impl VehicleLayout {
     pub fn hinge_count(&self) -> usize {
         self.blades.iter().map(|b| b.hinges.len()).sum()
     }
+}
 
-    /// A readable label of velocity coordinate `i` of the model this layout belongs to, for
-    /// linear models and modes: "rigid-body roll", "rotor 2 spin", "flap blade 1.2 hinge 3".
-    pub fn coordinate_label(&self, i: usize) -> String {
+/// Mode labels from the layout: the structure's rigid-body motions, rotor spins (cyclic) and
+/// flap hinges.
+impl CoordinateLabels for VehicleLayout {
+    /// "rigid-body roll", "rotor 2 spin", "flap blade 1.2 hinge 3".
+    fn label(&self, i: usize) -> String {
         let s = &self.structure;
         if (s.idx_v..s.idx_v + 6).contains(&i) {
             const WHAT: [&str; 6] = [
@@ -140,8 +144,7 @@ impl VehicleLayout {
         format!("coordinate {i}")
     }
 
-    /// Whether velocity coordinate `i` is a rotor spin, whose angle is cyclic.
-    pub fn is_rotor_coordinate(&self, i: usize) -> bool {
+    fn is_cyclic(&self, i: usize) -> bool {
         self.rotors.iter().any(|r| r.idx_v == i)
     }
 }

@@ -1,11 +1,10 @@
-//! What a vehicle's linear model observes, and how its coordinates are labelled, from its
-//! [`VehicleLayout`]: the structure's position (world), attitude (roll, pitch, yaw, Z-Y-X), body
+//! What a vehicle's linear model observes, from its [`VehicleLayout`]: the structure's position (world), attitude (roll, pitch, yaw, Z-Y-X), body
 //! rates, world linear acceleration and body angular acceleration, each rotor's speed and each
 //! flap angle.
 
 use nalgebra::{DVector, UnitQuaternion};
 
-use crate::analysis::linearize::{CoordinateLabels, Observation};
+use crate::analysis::linearize::Observation;
 use crate::multibody::dynamics::frame_kinematics;
 use crate::multibody::model::Model;
 use crate::multibody::system::{Loads, System};
@@ -78,15 +77,5 @@ impl<L: Loads> Observation<L> for VehicleObservation<'_> {
         out.extend_from_slice(&[alpha.x, alpha.y, alpha.z]);
         out.extend(self.layout.rotors.iter().map(|r| v[r.idx_v]));
         out.extend(self.layout.hinges().map(|h| q[h.idx_q]));
-    }
-}
-
-impl CoordinateLabels for VehicleLayout {
-    fn label(&self, i: usize) -> String {
-        self.coordinate_label(i)
-    }
-
-    fn is_cyclic(&self, i: usize) -> bool {
-        self.is_rotor_coordinate(i)
     }
 }

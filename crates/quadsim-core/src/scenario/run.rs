@@ -251,7 +251,7 @@ impl<'a> Run<'a> {
                 self.control(&q, &v, &reference);
             }
             // Record.
-            self.record(k % log_every == 0, t, &q, &v, &reference, dt_c, recorder);
+            self.record(k % log_every == 0, t, (&q, &v), &reference, recorder);
             if let Some(reason) = divergence(&self.truth, &reference, s.simulation.divergence_limit)
             {
                 status = Status::Diverged { time: t, reason };
@@ -338,18 +338,16 @@ impl<'a> Run<'a> {
 
     /// Adds the instant to the torque history and the metrics, and sends it to the recorder
     /// when `log` is set.
-    #[allow(clippy::too_many_arguments)]
     fn record(
         &mut self,
         log: bool,
         t: f64,
-        q: &DVector<f64>,
-        v: &DVector<f64>,
+        (q, v): (&DVector<f64>, &DVector<f64>),
         reference: &RefSample,
-        dt_c: f64,
         recorder: &mut dyn Recorder,
     ) {
         let p = self.p;
+        let dt_c = 1.0 / p.scenario.controller.rate_hz;
         for (h, x) in self.torque_history.iter_mut().zip(&self.torques.total) {
             h.push(*x);
         }
