@@ -131,7 +131,7 @@ fn bad_aero_values_name_their_key() {
         ("[aero]\nair_density = -1.2\n", "aero.air_density = -1.2"),
         ("[aero]\nstall_angle = 0.0\n", "aero.stall_angle = 0"),
         ("[aero]\ngauss_points = 0\n", "aero.gauss_points = 0"),
-        ("[vehicle]\nblade_structure = { type = \"rigid\" }\n[aero]\nmodel = \"elastic_complete\"\n", "aero.model"),
+        ("[vehicle]\nblade_structure = { type = \"rigid\" }\n[aero]\nmodel = \"elastic_complete\"\n", "line 4: aero.model = \"elastic_complete\" is not allowed; it needs elastic blades"),
         ("[aero]\nmodel = \"vortex\"\n", "unknown variant `vortex`"),
         ("[controller]\nrate_hz = 1000.0\n[controller.gains]\nk1_theta = 0.5\nk2_theta = nan\n", "line 5: controller.gains.k2_theta = NaN"),
         ("[controller.gains]\nk1_thta = 0.5\n", "unknown field `k1_thta`"),
@@ -140,7 +140,7 @@ fn bad_aero_values_name_their_key() {
         ("[simulation]\nduration = -1.0\n", "line 2: simulation.duration = -1"),
         ("[simulation]\ndt = 0.01\n", "simulation.dt = 0.01 is not allowed; it must not exceed the control period"),
         ("[reference.path]\ntype = \"helix\"\ncenter = [0.0, 0.0, 0.0]\nradius = 3.0\nclimb = 50.0\nturns = 2.0\nduration = 0.0\n", "line 7: reference.path.duration = 0"),
-        ("[output]\nname = \"a/b\"\n", "output.name"),
+        ("[output]\nname = \"a/b\"\n", "line 2: output.name = \"a/b\" is not allowed"),
     ] {
         let f = dir.join("a.toml");
         std::fs::write(&f, text).unwrap();

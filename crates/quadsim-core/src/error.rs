@@ -92,6 +92,16 @@ pub enum Error {
         /// The allowed range, in words.
         allowed: String,
     },
+    /// A non-numeric value (a name, a model choice) is not allowed here.
+    #[error("{key} = {value} is not allowed; {allowed}")]
+    NotAllowed {
+        /// Which value, as a dotted key.
+        key: String,
+        /// The value given, as written in a scenario.
+        value: String,
+        /// What is allowed, in words.
+        allowed: String,
+    },
     /// A state or input vector has the wrong length.
     #[error("{what} has length {got}; the model needs {expected}")]
     DimensionMismatch {
@@ -112,6 +122,16 @@ pub enum Error {
         /// Comma-separated list of known names.
         known: String,
     },
+}
+
+impl Error {
+    /// The dotted scenario key a validation error names, if it names one.
+    pub fn key(&self) -> Option<&str> {
+        match self {
+            Error::OutOfRange { key, .. } | Error::NotAllowed { key, .. } => Some(key),
+            _ => None,
+        }
+    }
 }
 
 /// Shorthand for results in the core.

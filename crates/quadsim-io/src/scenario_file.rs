@@ -17,10 +17,7 @@ pub fn parse(text: &str, origin: &str) -> Result<Scenario, IoError> {
     })?;
     scenario.validate().map_err(|error| IoError::Invalid {
         origin: origin.to_string(),
-        line: match &error {
-            quadsim_core::Error::OutOfRange { key, .. } => line_of(text, key),
-            _ => None,
-        },
+        line: error.key().and_then(|key| line_of(text, key)),
         error: Box::new(error),
     })?;
     Ok(scenario)

@@ -75,7 +75,7 @@ fn io_err(e: IoError) -> PyErr {
 fn core_err(e: quadsim_core::Error) -> PyErr {
     use quadsim_core::Error as E;
     match e {
-        E::OutOfRange { .. } => InvalidValueError::new_err(e.to_string()),
+        E::OutOfRange { .. } | E::NotAllowed { .. } => InvalidValueError::new_err(e.to_string()),
         E::DimensionMismatch { .. } => DimensionError::new_err(e.to_string()),
         _ => ModelError::new_err(e.to_string()),
     }

@@ -82,13 +82,10 @@ impl Scenario {
         self.simulation
             .validate("simulation", self.controller.rate_hz)?;
         if self.output.name.is_empty() || self.output.name.contains(['/', '\\']) {
-            return Err(crate::error::Error::OutOfRange {
+            return Err(crate::error::Error::NotAllowed {
                 key: "output.name".into(),
-                value: 0.0,
-                allowed: format!(
-                    "'{}' must be a non-empty file name without directory separators",
-                    self.output.name
-                ),
+                value: format!("\"{}\"", self.output.name),
+                allowed: "it must be a non-empty file name without directory separators".into(),
             });
         }
         Ok(())

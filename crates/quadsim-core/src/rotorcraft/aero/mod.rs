@@ -192,10 +192,10 @@ impl AeroParams {
         if self.model == AeroModelKind::ElasticComplete
             && vehicle.blade_structure == BladeStructure::Rigid
         {
-            return Err(Error::OutOfRange {
+            return Err(Error::NotAllowed {
                 key: key("model"),
-                value: 0.0,
-                allowed: "\"elastic_complete\" needs elastic blades (vehicle.blade_structure = { type = \"elastic\", ... }); use \"complete\" for rigid blades".into(),
+                value: "\"elastic_complete\"".into(),
+                allowed: "it needs elastic blades (vehicle.blade_structure = { type = \"elastic\", ... }); use \"complete\" for rigid blades".into(),
             });
         }
         Ok(())
