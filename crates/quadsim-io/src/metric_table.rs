@@ -63,19 +63,19 @@ const BEFORE_ROTORS: [Scalar; 11] = [
     Scalar {
         name: "max_x_m",
         unit: "m",
-        meaning: "largest |error| along x",
+        meaning: "largest absolute error along x",
         value: |m| m.max_error[0],
     },
     Scalar {
         name: "max_y_m",
         unit: "m",
-        meaning: "largest |error| along y",
+        meaning: "largest absolute error along y",
         value: |m| m.max_error[1],
     },
     Scalar {
         name: "max_z_m",
         unit: "m",
-        meaning: "largest |error| along z",
+        meaning: "largest absolute error along z",
         value: |m| m.max_error[2],
     },
     Scalar {
@@ -93,7 +93,7 @@ const BEFORE_ROTORS: [Scalar; 11] = [
     Scalar {
         name: "max_torque_Nm",
         unit: "N m",
-        meaning: "largest |rotor torque| over rotors and time",
+        meaning: "largest absolute rotor torque over rotors and time",
         value: |m| max_of(&m.max_torque),
     },
     Scalar {
@@ -121,7 +121,7 @@ const AFTER_ROTORS: [Scalar; 5] = [
     Scalar {
         name: "max_flap_angle_rad",
         unit: "rad",
-        meaning: "largest |flap angle|",
+        meaning: "largest absolute flap angle",
         value: |m| m.max_flap_angle,
     },
     Scalar {
@@ -175,7 +175,8 @@ pub fn metric_values(m: &Metrics, rotors: usize) -> Vec<f64> {
         .collect()
 }
 
-/// The table as Markdown, for the docs.
+/// The table as Markdown, for the docs (the README's list is checked against it). The
+/// per-rotor rows are shown for a vehicle of `rotors` rotors.
 pub fn markdown(rotors: usize) -> String {
     let mut s = String::from("| metric | unit | meaning |\n|---|---|---|\n");
     for c in metric_columns(rotors) {
@@ -203,6 +204,29 @@ mod tests {
             ]
         );
         assert_eq!(names[19], "simulated_time_s");
+    }
+
+    /// The README's metric list is this table (regenerate it with
+    /// `QUADSIM_WRITE_README=1 cargo test -p quadsim-io readme`).
+    #[test]
+    fn the_readme_lists_the_metric_table() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../README.md");
+        let readme = std::fs::read_to_string(&path).unwrap();
+        let (begin, end) = (
+            "<!-- metric table: begin -->\n",
+            "<!-- metric table: end -->",
+        );
+        let a = readme
+            .find(begin)
+            .expect("README has the metric table markers")
+            + begin.len();
+        let b = readme.find(end).expect("README has the end marker");
+        let table = markdown(4);
+        if std::env::var_os("QUADSIM_WRITE_README").is_some() {
+            std::fs::write(&path, format!("{}{table}{}", &readme[..a], &readme[b..])).unwrap();
+            return;
+        }
+        assert_eq!(&readme[a..b], table, "README's metric table is stale");
     }
 
     #[test]
