@@ -328,18 +328,12 @@ fn dopri5_and_rk4_fly_the_same_closed_loop() {
     );
 }
 
-/// The shipped hexacopter (`scenarios/vehicles/hexacopter.toml`: six rotors, three CFRP blades)
-/// under the PVA controller, whose lift-keeping pairs are opposite rotors. Its blades are made
-/// rigid here: the four-segment CFRP blades are stiffer than explicit RK4 at dt = 1e-4 s can
-/// follow (they diverge within 1 ms, a stability limit of the integrator, not of the
-/// controller; the stiff-integration issue owns that).
+/// The shipped hexacopter (`scenarios/vehicles/hexacopter.toml`: six rotors, three CFRP blades
+/// of four segments each, PVA control), as shipped.
 fn hexacopter_under_pva() -> Scenario {
-    let path =
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/vehicles/hexacopter.toml");
-    let (mut s, _) = quadsim_io::scenario_file::load(Some(&path)).unwrap();
-    s.controller.kind = quadsim_core::control::ControllerKind::Pva;
-    s.vehicle.blade_structure = BladeStructure::Rigid;
-    s
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("scenarios/vehicles/hexacopter.toml");
+    quadsim_io::scenario_file::load(Some(&path)).unwrap().0
 }
 
 #[test]
@@ -355,8 +349,8 @@ fn the_hexacopter_flies_the_one_metre_x_displacement_and_reports_six_rotors() {
     assert_eq!(m.max_torque.len(), 6);
     assert_eq!(m.torque_oscillation_rms.len(), 6);
     assert!(m.max_torque.iter().all(|t| *t > 0.0 && *t < 0.11));
-    // It arrives: within 2 cm of the target at the end, and no sideways or vertical drift
-    // beyond a centimetre.
+    // It arrives: within 2 cm of the target at the end (the rigid-simple quadrotor's bound in
+    // papers_one_metre_x_displacement_settles_below_cm_max), on every axis.
     assert!(
         last.pos[0] > 0.98 && last.pos[0] < 1.02,
         "x = {}",
