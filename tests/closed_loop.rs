@@ -331,8 +331,8 @@ fn dopri5_and_rk4_fly_the_same_closed_loop() {
 /// The shipped hexacopter (`scenarios/vehicles/hexacopter.toml`: six rotors, three CFRP blades
 /// of four segments each, PVA control), as shipped.
 fn hexacopter_under_pva() -> Scenario {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("scenarios/vehicles/hexacopter.toml");
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/vehicles/hexacopter.toml");
     quadsim_io::scenario_file::load(Some(&path)).unwrap().0
 }
 

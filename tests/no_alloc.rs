@@ -50,6 +50,7 @@ fn integrating_the_elastic_quadrotor_allocates_nothing() {
     let mut system = sim::System::with_loads(model, &aero, tau, inputs).unwrap();
     for config in [
         IntegratorConfig::Rk4 { dt: 1e-4 },
+        IntegratorConfig::Ros2 { dt: 5e-4 },
         IntegratorConfig::Dopri5 {
             rtol: 1e-8,
             atol: 1e-8,

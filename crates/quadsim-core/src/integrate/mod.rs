@@ -9,14 +9,17 @@
 //! keeps its classical order on SO(3), the quaternion stays unit to rounding (it is renormalised
 //! after each `⊕`), and no constraint drift needs correcting.
 //!
-//! Two methods share this machinery, chosen per scenario by [`IntegratorConfig`]:
+//! Three methods share this machinery, chosen per scenario by [`IntegratorConfig`]:
 //! - classical fixed-step RK4 (order 4);
 //! - Dormand-Prince 5(4) with embedded error estimate, FSAL, and step-size control
-//!   (Hairer, Nørsett & Wanner, *Solving ODEs I*, §II.4-5).
+//!   (Hairer, Nørsett & Wanner, *Solving ODEs I*, §II.4-5);
+//! - ROS2, fixed-step, linearly implicit in the joint spring-dampers (order 2, L-stable;
+//!   [`rosenbrock`]), for stiff flap hinges.
 
 use nalgebra::{DVector, Quaternion, UnitQuaternion, Vector3};
 
 pub mod passive;
+pub mod rosenbrock;
 
 use crate::math::spatial::{dexp_inv, quat_exp};
 use crate::multibody::dynamics::joint_pose;
@@ -42,6 +45,11 @@ pub enum IntegratorConfig {
         /// Smallest step allowed before the run is declared failed (s).
         dt_min: f64,
     },
+    /// Fixed-step ROS2, implicit in the joint spring-dampers ([`rosenbrock`]).
+    Ros2 {
+        /// Step (s).
+        dt: f64,
+    },
 }
 
 /// The accelerations of a system: `q̈ = f(t, q, q̇)`.
@@ -56,6 +64,13 @@ pub enum IntegrationError {
     /// The state became NaN or infinite.
     #[error("state became non-finite at t = {t} s")]
     NonFinite {
+        /// Time of the failing step (s).
+        t: f64,
+    },
+    /// The implicit step's matrix M + γhC + γ²h²K lost positive definiteness (a non-physical
+    /// mass matrix or negative spring).
+    #[error("the implicit step's iteration matrix is not positive definite at t = {t} s")]
+    NotPositiveDefinite {
         /// Time of the failing step (s).
         t: f64,
     },
@@ -217,7 +232,10 @@ pub fn tangent_rate(
 /// An integrator with its preallocated stage storage. One per run; reused for every step.
 pub struct Integrator {
     config: IntegratorConfig,
-    tableau: &'static Tableau,
+    /// The explicit method's tableau; `None` for ROS2.
+    tableau: Option<&'static Tableau>,
+    /// ROS2's scratch.
+    ros2: Option<rosenbrock::Ros2>,
     k_q: Vec<DVector<f64>>,
     k_v: Vec<DVector<f64>>,
     theta: DVector<f64>,
@@ -238,18 +256,21 @@ impl Integrator {
     /// Allocates an integrator for `model`.
     pub fn new(model: &Model, config: IntegratorConfig) -> Self {
         let tableau = match config {
-            IntegratorConfig::Rk4 { .. } => &RK4,
-            IntegratorConfig::Dopri5 { .. } => &DOPRI5,
+            IntegratorConfig::Rk4 { .. } => Some(&RK4),
+            IntegratorConfig::Dopri5 { .. } => Some(&DOPRI5),
+            IntegratorConfig::Ros2 { .. } => None,
         };
-        let s = tableau.c.len();
+        let s = tableau.map_or(0, |t| t.c.len());
         let (nq, nv) = (model.nq, model.nv);
         let h_next = match config {
-            IntegratorConfig::Rk4 { dt } => dt,
+            IntegratorConfig::Rk4 { dt } | IntegratorConfig::Ros2 { dt } => dt,
             IntegratorConfig::Dopri5 { dt_max, .. } => (1e-4f64).min(dt_max),
         };
         Self {
             config,
             tableau,
+            ros2: matches!(config, IntegratorConfig::Ros2 { .. })
+                .then(|| rosenbrock::Ros2::new(model)),
             k_q: vec![DVector::zeros(nv); s],
             k_v: vec![DVector::zeros(nv); s],
             theta: DVector::zeros(nv),
@@ -270,7 +291,7 @@ impl Integrator {
 
     /// Advances `(q, v)` from `t` to `t_end`, returning `t_end`.
     ///
-    /// RK4 takes steps of `dt`, the last one shortened to land on `t_end`. DOPRI5 adapts its step
+    /// RK4 and ROS2 take steps of `dt`, the last one shortened to land on `t_end`. DOPRI5 adapts its step
     /// and never steps past `t_end`. Callers that hold inputs constant over an interval (a
     /// zero-order-hold controller) call this once per interval; the FSAL cache is dropped at each
     /// call because the dynamics may have changed.
@@ -284,6 +305,9 @@ impl Integrator {
         t_end: f64,
     ) -> Result<f64, IntegrationError> {
         self.k0_valid = false;
+        if let Some(r) = self.ros2.as_mut() {
+            r.refresh();
+        }
         let mut t = t;
         // Steps shorter than this fraction of the nominal are rounding remainders: absorb them.
         let eps = 1e-9;
@@ -296,6 +320,30 @@ impl Integrator {
                         dt
                     };
                     self.attempt(model, dynamics, t, q, v, h);
+                    self.accept(q, v, t + h)?;
+                    t += h;
+                }
+            }
+            IntegratorConfig::Ros2 { dt } => {
+                while t < t_end - eps * dt {
+                    let h = if t + dt > t_end - eps * dt {
+                        t_end - t
+                    } else {
+                        dt
+                    };
+                    let ros2 = self.ros2.as_mut().expect("built for ROS2");
+                    self.stats.evaluations += ros2
+                        .step(
+                            model,
+                            dynamics,
+                            t,
+                            q,
+                            v,
+                            h,
+                            &mut self.q_new,
+                            &mut self.v_new,
+                        )
+                        .map_err(|_| IntegrationError::NotPositiveDefinite { t })?;
                     self.accept(q, v, t + h)?;
                     t += h;
                 }
@@ -314,19 +362,21 @@ impl Integrator {
                     }
                     self.attempt(model, dynamics, t, q, v, h);
                     let err = self.error_norm(v, rtol, atol);
+                    let order = self.tableau.expect("explicit method").error_order;
                     let factor = if err.is_finite() {
-                        (0.9 * err.powf(-1.0 / (self.tableau.error_order + 1.0))).clamp(0.2, 5.0)
+                        (0.9 * err.powf(-1.0 / (order + 1.0))).clamp(0.2, 5.0)
                     } else {
                         0.2
                     };
                     if err <= 1.0 {
                         self.accept(q, v, t + h)?;
                         t = if last { t_end } else { t + h };
-                        if self.tableau.fsal {
+                        let fsal = self.tableau.expect("explicit method").fsal;
+                        if fsal {
                             let (first, rest) = self.k_v.split_at_mut(1);
                             first[0].copy_from(rest.last().expect("FSAL tableau has stages"));
                         }
-                        self.k0_valid = self.tableau.fsal;
+                        self.k0_valid = fsal;
                         // Keep the proposal from a shortened final step from shrinking the next.
                         self.h_next = if last {
                             self.h_next.max(h * factor)
@@ -359,7 +409,7 @@ impl Integrator {
         v: &DVector<f64>,
         h: f64,
     ) {
-        let tab = self.tableau;
+        let tab = self.tableau.expect("explicit method");
         let stages = tab.c.len();
         for s in 0..stages {
             if s == 0 && self.k0_valid {

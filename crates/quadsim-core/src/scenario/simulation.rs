@@ -13,15 +13,21 @@ pub enum IntegratorKind {
     Rk4,
     /// Adaptive Dormand-Prince 5(4) with `rtol`, `atol`, at most `dt`.
     Dopri5,
+    /// Fixed-step ROS2 at `dt`, implicit in the flap hinges' springs and dampers: stable at
+    /// steps where RK4 is not (see [`crate::integrate::rosenbrock`]).
+    Ros2,
 }
 
 /// The `[simulation]` section.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SimulationParams {
-    /// Integrator.
+    /// Integrator. Default ROS2: the fastest that meets the accuracy bounds of
+    /// `docs/performance.md` (position ≤ 1 mm, flap angle ≤ 1e-3 rad, torque-oscillation metric
+    /// within 2 % of an RK4 dt = 1e-5 s reference) on the 1 m X and helix cases.
     pub integrator: IntegratorKind,
-    /// Step (RK4) or largest step (DOPRI5) (s).
+    /// Step (RK4, ROS2) or largest step (DOPRI5) (s). Default 5e-4 s, two steps per control
+    /// period: with ROS2 the helix's oscillation metric is 2.8 % off at 1e-3 s and 0.8 % at 5e-4 s.
     pub dt: f64,
     /// DOPRI5 relative tolerance.
     pub rtol: f64,
@@ -43,8 +49,8 @@ pub struct SimulationParams {
 impl Default for SimulationParams {
     fn default() -> Self {
         Self {
-            integrator: IntegratorKind::Rk4,
-            dt: 1e-4,
+            integrator: IntegratorKind::Ros2,
+            dt: 5e-4,
             rtol: 1e-7,
             atol: 1e-9,
             duration: 8.0,
@@ -89,6 +95,7 @@ impl SimulationParams {
     pub fn integrator_config(&self) -> IntegratorConfig {
         match self.integrator {
             IntegratorKind::Rk4 => IntegratorConfig::Rk4 { dt: self.dt },
+            IntegratorKind::Ros2 => IntegratorConfig::Ros2 { dt: self.dt },
             IntegratorKind::Dopri5 => IntegratorConfig::Dopri5 {
                 rtol: self.rtol,
                 atol: self.atol,

@@ -1,0 +1,194 @@
+//! ROS2, a linearly implicit (Rosenbrock-W) method that is stable under stiff joint
+//! spring-dampers, in the same Runge-Kutta–Munthe-Kaas form as the explicit methods.
+//!
+//! **Why.** The paper's flap damper makes the second flap mode of the elastic blade overdamped,
+//! with a real eigenvalue near −2.5·10⁴ /s. Explicit RK4 is then bound to dt ≈ 1e-4 s by stability,
+//! while the motion of interest is below 1 kHz. Treating the hinge springs and dampers implicitly
+//! removes that bound; the rest of the dynamics (rotor spin, aerodynamics, the rigid body) stays
+//! explicit.
+//!
+//! **Method** (Verwer, Spee, Blom & Hundsdorfer, SIAM J. Sci. Comput. 20, 1999, "ROS2"), for
+//! `x' = F(x)` with x the tangent coordinates Θ and the velocities v, and W = I − γhJ:
+//!
+//! ```text
+//! W k₁ = F(xₙ)
+//! W k₂ = F(xₙ + h k₁) − 2 k₁
+//! xₙ₊₁ = xₙ + (3/2) h k₁ + (1/2) h k₂,      γ = 1 − 1/√2
+//! ```
+//!
+//! It is second order for *any* matrix J (a W-method), and L-stable when J is the Jacobian of
+//! the stiff part, so J may be an approximation. Its stability function is
+//! `R(z) = (1 + (1−2γ)z + (γ²−2γ+½)z²) / (1−γz)²`; both roots γ = 1 ± 1/√2 of γ²−2γ+½ = 0 make it
+//! L-stable (R(∞) = 0), and γ ≥ ¼ makes it A-stable. Verwer et al. take the larger root for
+//! positivity in PDE work; quadsim takes the smaller, whose error constant is smaller: on the
+//! paper's 1 m X case at dt = 1e-3 s the error of the torque-oscillation metric falls from 17 %
+//! to 1.2 % (docs/performance.md). With no sprung joint (rigid blades) W = I and the method is
+//! Heun's explicit trapezoidal rule. quadsim takes J as the Jacobian of the joint
+//! spring-dampers alone, with the mass matrix frozen at the step's start:
+//! `∂Θ̇ₕ/∂vₕ = 1`, `∂v̇/∂Θₕ = −M⁻¹ kₕ eₕ`, `∂v̇/∂vₕ = −M⁻¹ cₕ eₕ` for every sprung joint h (the flap
+//! hinges). Eliminating Θ from `W [dΘ; dv] = [rΘ; rv]` leaves one symmetric positive-definite
+//! system per solve,
+//!
+//! ```text
+//! (M + γh C + γ²h² K) dv = M rv − γh K rΘ,      dΘ = rΘ + γh P dv
+//! ```
+//!
+//! (K, C diagonal on the sprung joints, P the selector of their coordinates), factored by
+//! Cholesky. Since any W keeps the order, the matrix is factored once per call of
+//! [`super::Integrator::advance_to`] (one control interval: the mass matrix changes little over
+//! a millisecond) and again only if the step changes; a step then costs two evaluations of the
+//! dynamics and four triangular solves, and allocates nothing.
+//!
+//! The configuration is updated as `q₀ ⊕ Θ` exactly as in the explicit methods
+//! ([`super::integrate_configuration`]), so the attitude stays on SO(3).
+
+use nalgebra::{DMatrix, DVector};
+
+use super::{integrate_configuration, tangent_rate, Dynamics};
+use crate::math::dense::{cholesky_in_place, cholesky_solve_in_place};
+use crate::multibody::data::Data;
+use crate::multibody::dynamics::{crba, forward_kinematics};
+use crate::multibody::model::Model;
+
+/// ROS2's γ = 1 − 1/√2 (L-stable, the smaller error constant of the two roots).
+const GAMMA: f64 = 1.0 - std::f64::consts::FRAC_1_SQRT_2;
+
+/// ROS2's scratch, allocated once per run.
+pub(super) struct Ros2 {
+    /// Sprung joints: (velocity index, stiffness, damping).
+    springs: Vec<(usize, f64, f64)>,
+    data: Data,
+    /// The iteration matrix, factored in place, and the mass matrix it was made from.
+    w: DMatrix<f64>,
+    mass: DMatrix<f64>,
+    /// The step `w` is factored for; NaN when it must be refactored.
+    w_step: f64,
+    k1_theta: DVector<f64>,
+    k1_v: DVector<f64>,
+    k2_theta: DVector<f64>,
+    k2_v: DVector<f64>,
+    theta: DVector<f64>,
+    q_stage: DVector<f64>,
+    v_stage: DVector<f64>,
+    rhs: DVector<f64>,
+}
+
+/// Why a ROS2 step could not be taken.
+pub(super) struct NotPositiveDefinite;
+
+impl Ros2 {
+    pub(super) fn new(model: &Model) -> Self {
+        let nv = model.nv;
+        let springs = model
+            .bodies
+            .iter()
+            .filter_map(|b| b.spring.map(|s| (b.idx_v, s.stiffness, s.damping)))
+            .collect();
+        let z = || DVector::zeros(nv);
+        Self {
+            springs,
+            data: Data::new(model),
+            w: DMatrix::zeros(nv, nv),
+            mass: DMatrix::zeros(nv, nv),
+            w_step: f64::NAN,
+            k1_theta: z(),
+            k1_v: z(),
+            k2_theta: z(),
+            k2_v: z(),
+            theta: z(),
+            q_stage: DVector::zeros(model.nq),
+            v_stage: z(),
+            rhs: z(),
+        }
+    }
+
+    /// Marks the iteration matrix for refactoring at the next step (at a new control interval).
+    pub(super) fn refresh(&mut self) {
+        self.w_step = f64::NAN;
+    }
+
+    /// One step of size `h` from `(q, v)` into `(q_new, v_new)`; returns the number of
+    /// dynamics evaluations (2).
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn step(
+        &mut self,
+        model: &Model,
+        dynamics: &mut impl Dynamics,
+        t: f64,
+        q: &DVector<f64>,
+        v: &DVector<f64>,
+        h: f64,
+        q_new: &mut DVector<f64>,
+        v_new: &mut DVector<f64>,
+    ) -> Result<u64, NotPositiveDefinite> {
+        let gh = GAMMA * h;
+        if self.w_step != h {
+            // W at this step's start: M(q) + γh C + (γh)² K on the sprung joints.
+            forward_kinematics(model, &mut self.data, q, v);
+            crba(model, &mut self.data);
+            self.mass.copy_from(&self.data.mass_matrix);
+            self.w.copy_from(&self.mass);
+            for &(i, k, c) in &self.springs {
+                self.w[(i, i)] += gh * c + gh * gh * k;
+            }
+            if !cholesky_in_place(&mut self.w) {
+                return Err(NotPositiveDefinite);
+            }
+            self.w_step = h;
+        }
+        // Stage 1: W k₁ = F(xₙ).
+        self.theta.fill(0.0);
+        tangent_rate(model, q, &self.theta, v, &mut self.k1_theta);
+        dynamics.acceleration(t, q, v, &mut self.k1_v);
+        self.solve(gh, Stage::One);
+        // Stage 2: W k₂ = F(xₙ + h k₁) − 2 k₁.
+        self.theta.copy_from(&self.k1_theta);
+        self.theta *= h;
+        self.v_stage.copy_from(v);
+        self.v_stage.axpy(h, &self.k1_v, 1.0);
+        integrate_configuration(model, q, &self.theta, &mut self.q_stage);
+        dynamics.acceleration(t + h, &self.q_stage, &self.v_stage, &mut self.k2_v);
+        tangent_rate(
+            model,
+            &self.q_stage,
+            &self.theta,
+            &self.v_stage,
+            &mut self.k2_theta,
+        );
+        self.k2_theta.axpy(-2.0, &self.k1_theta, 1.0);
+        self.k2_v.axpy(-2.0, &self.k1_v, 1.0);
+        self.solve(gh, Stage::Two);
+        // xₙ₊₁ = xₙ + (3/2) h k₁ + (1/2) h k₂.
+        self.theta.copy_from(&self.k1_theta);
+        self.theta *= 1.5 * h;
+        self.theta.axpy(0.5 * h, &self.k2_theta, 1.0);
+        v_new.copy_from(v);
+        v_new.axpy(1.5 * h, &self.k1_v, 1.0);
+        v_new.axpy(0.5 * h, &self.k2_v, 1.0);
+        integrate_configuration(model, q, &self.theta, q_new);
+        Ok(2)
+    }
+
+    /// Replaces the stage's right-hand side (rΘ, rv) by W⁻¹ (rΘ, rv).
+    fn solve(&mut self, gh: f64, stage: Stage) {
+        let (r_theta, r_v) = match stage {
+            Stage::One => (&mut self.k1_theta, &mut self.k1_v),
+            Stage::Two => (&mut self.k2_theta, &mut self.k2_v),
+        };
+        self.rhs.gemv(1.0, &self.mass, r_v, 0.0);
+        for &(i, k, _) in &self.springs {
+            self.rhs[i] -= gh * k * r_theta[i];
+        }
+        cholesky_solve_in_place(&self.w, &mut self.rhs);
+        r_v.copy_from(&self.rhs);
+        for &(i, _, _) in &self.springs {
+            r_theta[i] += gh * r_v[i];
+        }
+    }
+}
+
+#[derive(Clone, Copy)]
+enum Stage {
+    One,
+    Two,
+}

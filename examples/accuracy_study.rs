@@ -1,0 +1,196 @@
+//! The integrator accuracy study of `docs/performance.md`: each integrator and step against a
+//! reference (RK4 at dt = 1e-5 s) on the paper's 1 m X case (elastic complete, paper dampers,
+//! adaptive correction; Figs. 13-14), on the first 20 s of the helix (Figs. 17 and 19), and on
+//! the rigid simple 1 m X case (Fig. 11), where no joint is sprung.
+//!
+//! ```sh
+//! cargo run --release --example accuracy_study -- docs/accuracy.csv
+//! ```
+//!
+//! Prints a Markdown table and writes the same rows as CSV. Per run: the largest position error
+//! and flap-angle error against the reference at the control instants, the RMS of the
+//! control-torque difference, the relative error of the torque-oscillation metric (largest over
+//! rotors), the observed order of the flap-angle error from the previous (twice larger) step of
+//! the same method, the wall time and the real-time factor. Runs go in parallel, so wall times
+//! are indicative only; `cargo bench` measures speed.
+
+use std::path::Path;
+use std::time::Instant;
+
+use quadsim_core::scenario::{IntegratorKind, Metrics, Prepared, Recorder, Sample, Scenario};
+use quadsim_io::scenario_file;
+use rayon::prelude::*;
+
+/// The time series the study compares, at every control instant.
+#[derive(Default)]
+struct Series {
+    pos: Vec<[f64; 3]>,
+    flap: Vec<Vec<f64>>,
+    torque: Vec<Vec<f64>>,
+}
+
+impl Recorder for Series {
+    fn record(&mut self, s: &Sample) {
+        let p = s.measurement.pos;
+        self.pos.push([p.x, p.y, p.z]);
+        self.flap
+            .push(s.layout.hinges().map(|h| s.q[h.idx_q]).collect());
+        self.torque.push(s.torques.total.clone());
+    }
+}
+
+struct Outcome {
+    series: Series,
+    metrics: Metrics,
+    wall: f64,
+}
+
+fn simulate(s: &Scenario) -> Outcome {
+    let p = Prepared::new(s).expect("study scenarios are valid");
+    let mut series = Series::default();
+    let started = Instant::now();
+    let metrics = p.run(&mut series, &mut |_| {});
+    Outcome {
+        series,
+        metrics,
+        wall: started.elapsed().as_secs_f64(),
+    }
+}
+
+fn with(s: &Scenario, kind: IntegratorKind, dt: f64, rtol: f64) -> Scenario {
+    let mut s = s.clone();
+    s.simulation.integrator = kind;
+    s.simulation.dt = dt;
+    if kind == IntegratorKind::Dopri5 {
+        s.simulation.rtol = rtol;
+        s.simulation.atol = rtol;
+    }
+    // Every control instant is compared.
+    s.simulation.log_rate_hz = s.controller.rate_hz;
+    s
+}
+
+fn case(file: &str, duration: Option<f64>) -> Scenario {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("scenarios/paper")
+        .join(file);
+    let (mut s, _) = scenario_file::load(Some(&path)).expect("paper scenario");
+    if let Some(d) = duration {
+        s.simulation.duration = d;
+    }
+    s
+}
+
+/// Largest |a − b| over matching samples.
+fn max_diff<T: AsRef<[f64]>>(a: &[T], b: &[T]) -> f64 {
+    a.iter()
+        .zip(b)
+        .flat_map(|(x, y)| {
+            x.as_ref()
+                .iter()
+                .zip(y.as_ref())
+                .map(|(p, q)| (p - q).abs())
+        })
+        .fold(0.0, f64::max)
+}
+
+fn rms_diff(a: &[Vec<f64>], b: &[Vec<f64>]) -> f64 {
+    let (mut sum, mut n) = (0.0, 0usize);
+    for (x, y) in a.iter().zip(b) {
+        for (p, q) in x.iter().zip(y) {
+            sum += (p - q).powi(2);
+            n += 1;
+        }
+    }
+    (sum / n.max(1) as f64).sqrt()
+}
+
+fn main() {
+    let csv_path = std::env::args().nth(1);
+    let cases = [
+        (
+            "1 m X (Figs. 13-14)",
+            case("fig13_elastic_corrected.toml", None),
+        ),
+        (
+            "helix, first 20 s (Figs. 17, 19)",
+            case("fig17_helix.toml", Some(20.0)),
+        ),
+        (
+            "1 m X, rigid simple (Fig. 11)",
+            case("fig11_rigid_simple.toml", None),
+        ),
+    ];
+    let variants: Vec<(String, IntegratorKind, f64, f64)> = [
+        ("RK4", IntegratorKind::Rk4, 1e-4, 0.0),
+        ("RK4", IntegratorKind::Rk4, 5e-5, 0.0),
+        ("DOPRI5 rtol 1e-6", IntegratorKind::Dopri5, 1e-3, 1e-6),
+        ("ROS2", IntegratorKind::Ros2, 1e-3, 0.0),
+        ("ROS2", IntegratorKind::Ros2, 5e-4, 0.0),
+        ("ROS2", IntegratorKind::Ros2, 2.5e-4, 0.0),
+        ("ROS2", IntegratorKind::Ros2, 1.25e-4, 0.0),
+        ("ROS2", IntegratorKind::Ros2, 6.25e-5, 0.0),
+    ]
+    .into_iter()
+    .map(|(n, k, dt, r)| (n.to_string(), k, dt, r))
+    .collect();
+    let mut csv = String::from(
+        "case,integrator,dt_s,max_position_error_m,max_flap_error_rad,torque_rms_error_Nm,oscillation_rel_error,observed_order_flap,wall_s,real_time_factor\n",
+    );
+    println!("| case | integrator | dt (s) | max position error (m) | max flap error (rad) | torque RMS error (N m) | oscillation error | observed order (flap) | wall (s) | × real time |");
+    println!("|---|---|---|---|---|---|---|---|---|---|");
+    for (name, base) in &cases {
+        let mut jobs: Vec<Scenario> = vec![with(base, IntegratorKind::Rk4, 1e-5, 0.0)];
+        jobs.extend(variants.iter().map(|(_, k, dt, r)| with(base, *k, *dt, *r)));
+        let out: Vec<Outcome> = jobs.par_iter().with_max_len(1).map(simulate).collect();
+        let reference = &out[0];
+        let osc_ref = &reference.metrics.torque_oscillation_rms;
+        let mut previous: Option<(&str, f64, f64)> = None;
+        for ((label, _, dt, _), o) in variants.iter().zip(&out[1..]) {
+            let osc = o
+                .metrics
+                .torque_oscillation_rms
+                .iter()
+                .zip(osc_ref)
+                .map(|(a, b)| ((a - b) / b).abs())
+                .fold(0.0, f64::max);
+            let row = (
+                max_diff(&o.series.pos, &reference.series.pos),
+                max_diff(&o.series.flap, &reference.series.flap),
+                rms_diff(&o.series.torque, &reference.series.torque),
+                osc,
+                o.wall,
+                o.metrics.simulated_time / o.wall,
+            );
+            // Order from the previous row when it is the same method at twice the step.
+            let order = match previous {
+                Some((l, d, e)) if l == label && (d / dt - 2.0).abs() < 1e-9 && row.1 > 0.0 => {
+                    format!("{:.2}", (e / row.1).log2())
+                }
+                _ => String::new(),
+            };
+            previous = Some((label, *dt, row.1));
+            let status = if o.metrics.simulated_time < base.simulation.duration - 1e-9 {
+                " (diverged)"
+            } else {
+                ""
+            };
+            println!(
+                "| {name} | {label}{status} | {dt:.3e} | {:.2e} | {:.2e} | {:.2e} | {:.2}% | {order} | {:.2} | {:.1} |",
+                row.0, row.1, row.2, 100.0 * row.3, row.4, row.5
+            );
+            csv.push_str(&format!(
+                "{name},{label},{dt},{},{},{},{},{order},{},{}\n",
+                row.0, row.1, row.2, row.3, row.4, row.5
+            ));
+        }
+        println!(
+            "| {name} | reference: RK4 | 1.000e-5 | | | | | | {:.2} | {:.2} |",
+            reference.wall,
+            reference.metrics.simulated_time / reference.wall
+        );
+    }
+    if let Some(p) = csv_path {
+        std::fs::write(&p, csv).expect("CSV written");
+    }
+}
