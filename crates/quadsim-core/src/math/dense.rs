@@ -13,7 +13,8 @@ pub fn cholesky_in_place(a: &mut DMatrix<f64>) -> bool {
         for k in 0..j {
             d -= a[(j, k)] * a[(j, k)];
         }
-        if !(d > 0.0) {
+        // Written so that NaN, too, is "not positive definite".
+        if d.is_nan() || d <= 0.0 {
             return false;
         }
         let d = d.sqrt();
