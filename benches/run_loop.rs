@@ -1,6 +1,8 @@
-//! One simulated second of the paper's 1 m X case (PVA at 1 kHz, RK4 at 1e-4 s) for the rigid
-//! simple, rigid complete and elastic complete models; and the elastic complete run with and
-//! without MCAP + CSV logging at the default 100 Hz, whose ratio is the cost of logging.
+//! One simulated second of the paper's 1 m X case (PVA at 1 kHz, the default ROS2 at 5e-4 s) for
+//! the rigid simple, rigid complete and elastic complete models; the elastic complete run with
+//! the former default, RK4 at 1e-4 s, whose ratio to the ROS2 run is what the stiff integrator
+//! gains; and the elastic complete run with and without MCAP + CSV logging at the default
+//! 100 Hz, whose ratio is the cost of logging.
 
 // criterion_group! generates an undocumented function.
 #![allow(missing_docs)]
@@ -8,7 +10,7 @@
 use criterion::{criterion_group, criterion_main, Criterion};
 use quadsim_core::rotorcraft::aero::AeroModelKind;
 use quadsim_core::rotorcraft::vehicle::BladeStructure;
-use quadsim_core::scenario::Scenario;
+use quadsim_core::scenario::{IntegratorKind, Scenario};
 use quadsim_core::scenario::{NoRecorder, Prepared, Recorder};
 use quadsim_io::recorders::{CsvRecorder, McapRecorder, Tee};
 
@@ -29,6 +31,12 @@ fn bench_models(c: &mut Criterion) {
         ("rigid_simple", scenario(true, AeroModelKind::Simple)),
         ("rigid_complete", scenario(true, AeroModelKind::Complete)),
         ("elastic_complete", scenario(false, AeroModelKind::Complete)),
+        ("elastic_complete_rk4_1e-4", {
+            let mut s = scenario(false, AeroModelKind::Complete);
+            s.simulation.integrator = IntegratorKind::Rk4;
+            s.simulation.dt = 1e-4;
+            s
+        }),
     ] {
         let p = Prepared::new(&s).unwrap();
         g.bench_function(name, |b| b.iter(|| p.run(&mut NoRecorder, &mut |_| {})));

@@ -180,7 +180,7 @@ fn main() {
                 row.0, row.1, row.2, 100.0 * row.3, row.4, row.5
             );
             csv.push_str(&format!(
-                "{name},{label},{dt},{},{},{},{},{order},{},{}\n",
+                "\"{name}\",{label},{dt},{},{},{},{},{order},{},{}\n",
                 row.0, row.1, row.2, row.3, row.4, row.5
             ));
         }

@@ -121,8 +121,12 @@ impl Ros2 {
         q_new: &mut DVector<f64>,
         v_new: &mut DVector<f64>,
     ) -> Result<u64, NotPositiveDefinite> {
-        let gh = GAMMA * h;
-        if self.w_step != h {
+        // A step that differs from the factored one only by the rounding of the interval's end
+        // keeps W: any W keeps the order, and this one is within 1e-6 of its own.
+        // (w_step is NaN when a refresh is due, and NaN compares unequal.)
+        let reuse = (h - self.w_step).abs() <= 1e-6 * h;
+        if !reuse {
+            let gh = GAMMA * h;
             // W at this step's start: M(q) + γh C + (γh)² K on the sprung joints.
             forward_kinematics(model, &mut self.data, q, v);
             crba(model, &mut self.data);
@@ -136,6 +140,8 @@ impl Ros2 {
             }
             self.w_step = h;
         }
+        // The solves use the γh that W was factored with.
+        let gh = GAMMA * self.w_step;
         // Stage 1: W k₁ = F(xₙ).
         self.theta.fill(0.0);
         tangent_rate(model, q, &self.theta, v, &mut self.k1_theta);
