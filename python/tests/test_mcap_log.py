@@ -24,13 +24,15 @@ def test_mcap_log_has_foxglove_schemas_ordered_times_and_matches_the_csv(tmp_pat
         reader = make_reader(f, validate_crcs=True)
         summary = reader.get_summary()
         schemas = {s.name for s in summary.schemas.values()}
-        assert {"foxglove.FrameTransform", "foxglove.SceneUpdate", "foxglove.PoseInFrame", "quadsim.State", "quadsim.Control", "quadsim.Aero"} <= schemas
+        assert {"foxglove.FrameTransforms", "foxglove.SceneUpdate", "foxglove.PoseInFrame", "quadsim.State", "quadsim.Control", "quadsim.Aero"} <= schemas
         topics = {c.topic: c for c in summary.channels.values()}
         assert set(topics) == {"/tf", "/scene", "/reference", "/state", "/control", "/aero"}
         counts = summary.statistics.channel_message_counts
         samples = 51  # 0..1 s at 50 Hz
         assert counts[topics["/state"].id] == samples
-        assert counts[topics["/tf"].id] == 29 * samples  # every frame of the elastic vehicle
+        assert counts[topics["/tf"].id] == samples  # one FrameTransforms per sample
+        # Chunks are zstd-compressed (the reader above decompressed and CRC-checked them).
+        assert {c.compression for c in summary.chunk_indexes} == {"zstd"}
         assert counts[topics["/scene"].id] == 1
         last = -1
         state = []
@@ -39,6 +41,9 @@ def test_mcap_log_has_foxglove_schemas_ordered_times_and_matches_the_csv(tmp_pat
             last = message.log_time
             if channel.topic == "/state":
                 state.append(json.loads(message.data))
+            if channel.topic == "/tf":
+                # Every frame of the elastic vehicle in each message.
+                assert len(json.loads(message.data)["transforms"]) == 29
         attachments = list(reader.iter_attachments())
         assert [a.name for a in attachments] == ["scenario.toml"]
         assert b"[vehicle]" in attachments[0].data

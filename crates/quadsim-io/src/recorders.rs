@@ -1,8 +1,9 @@
 //! Run recorders: an MCAP log that Foxglove opens, and a CSV of the main time series.
 //!
-//! **MCAP** (JSON message encoding, JSON-Schema schemas, log time = simulated time in ns):
-//! - `/tf` — `foxglove.FrameTransform`: `world → <frame>` for the structure and every rotor and
-//!   blade segment, at each sample;
+//! **MCAP** (JSON message encoding, JSON-Schema schemas, log time = simulated time in ns, chunks
+//! compressed with zstd):
+//! - `/tf` — `foxglove.FrameTransforms`: one message per sample holding `world → <frame>` for
+//!   the structure and every rotor and blade segment;
 //! - `/scene` — `foxglove.SceneUpdate`, once: arms, hubs and blades as frame-locked cubes and
 //!   cylinders, so the 3D panel draws the vehicle moving;
 //! - `/reference` — `foxglove.PoseInFrame`: the reference position and yaw in `world`;
@@ -53,9 +54,9 @@ fn pose_schema() -> String {
     format!(r#"{{"type":"object","properties":{{"position":{VEC3},"orientation":{QUAT}}}}}"#)
 }
 
-fn frame_transform_schema() -> String {
+fn frame_transforms_schema() -> String {
     format!(
-        r#"{{"title":"foxglove.FrameTransform","type":"object","properties":{{"timestamp":{TIME},"parent_frame_id":{{"type":"string"}},"child_frame_id":{{"type":"string"}},"translation":{VEC3},"rotation":{QUAT}}}}}"#
+        r#"{{"title":"foxglove.FrameTransforms","type":"object","properties":{{"transforms":{{"type":"array","items":{{"title":"foxglove.FrameTransform","type":"object","properties":{{"timestamp":{TIME},"parent_frame_id":{{"type":"string"}},"child_frame_id":{{"type":"string"}},"translation":{VEC3},"rotation":{QUAT}}}}}}}}}}}"#
     )
 }
 
@@ -135,7 +136,14 @@ impl McapRecorder {
             path: path.display().to_string(),
             error,
         })?;
-        let mut w = mcap::Writer::new(BufWriter::new(file)).map_err(|e| log_error(path, e))?;
+        // zstd chunks at zstd's default level: the JSON messages repeat their keys every tick and
+        // compress about 4x; levels 6-12 gain under 10 % more for up to twice the cost.
+        let mut w = mcap::WriteOptions::new()
+            .compression(Some(mcap::Compression::Zstd))
+            // One thread: a sweep already runs one run per core.
+            .compression_threads(0)
+            .create(BufWriter::new(file))
+            .map_err(|e| log_error(path, e))?;
         let meta = BTreeMap::new();
         let channel = |w: &mut mcap::Writer<BufWriter<File>>,
                        topic: &str,
@@ -149,7 +157,7 @@ impl McapRecorder {
                 .map_err(|e| log_error(path, e))
         };
         let channels = Channels {
-            tf: channel(&mut w, "/tf", "foxglove.FrameTransform", frame_transform_schema())?,
+            tf: channel(&mut w, "/tf", "foxglove.FrameTransforms", frame_transforms_schema())?,
             scene: channel(&mut w, "/scene", "foxglove.SceneUpdate", scene_update_schema())?,
             reference: channel(&mut w, "/reference", "foxglove.PoseInFrame", pose_in_frame_schema())?,
             state: channel(&mut w, "/state", "quadsim.State", free_schema("quadsim.State", "Structure state: world position/velocity/acceleration (m, m/s, m/s^2), Z-Y-X Euler angles/rates/accelerations (rad), body rates (rad/s), rotor speeds signed about +Z (rad/s), flap angles (rad, tip up positive)"))?,
@@ -271,18 +279,24 @@ impl Recorder for McapRecorder {
             self.scene(s.model, s.layout, s.t);
             self.scene_written = true;
         }
-        for f in &s.model.frames {
-            let pose = match f.body {
-                Some(b) => s.data.world_from_body[b].compose(&f.body_from_frame),
-                None => f.body_from_frame,
-            };
-            let msg = json!({
-                "timestamp": time(s.t), "parent_frame_id": "world", "child_frame_id": f.name,
-                "translation": v3(&pose.pos), "rotation": quat_json(&pose.rot),
-            });
-            let c = self.channels.tf;
-            self.write(c, s.t, &msg);
-        }
+        // Every frame's world pose in one message per tick.
+        let transforms: Vec<Value> = s
+            .model
+            .frames
+            .iter()
+            .map(|f| {
+                let pose = match f.body {
+                    Some(b) => s.data.world_from_body[b].compose(&f.body_from_frame),
+                    None => f.body_from_frame,
+                };
+                json!({
+                    "timestamp": time(s.t), "parent_frame_id": "world", "child_frame_id": f.name,
+                    "translation": v3(&pose.pos), "rotation": quat_json(&pose.rot),
+                })
+            })
+            .collect();
+        let c = self.channels.tf;
+        self.write(c, s.t, &json!({ "transforms": transforms }));
         let r = s.reference;
         let yaw_q = UnitQuaternion::from_quaternion(Quaternion::new(
             (0.5 * r.yaw[0]).cos(),
