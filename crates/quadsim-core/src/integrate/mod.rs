@@ -229,6 +229,19 @@ pub fn tangent_rate(
     }
 }
 
+/// The next fixed step from `t` toward `t_end`: `dt`, or the shortened last step that lands on
+/// `t_end`; `None` once `t_end` is reached (remainders below `eps·dt` are rounding and are
+/// absorbed).
+fn fixed_step(t: f64, t_end: f64, dt: f64, eps: f64) -> Option<f64> {
+    if t >= t_end - eps * dt {
+        None
+    } else if t + dt > t_end - eps * dt {
+        Some(t_end - t)
+    } else {
+        Some(dt)
+    }
+}
+
 /// An integrator with its preallocated stage storage. One per run; reused for every step.
 pub struct Integrator {
     config: IntegratorConfig,
@@ -313,24 +326,14 @@ impl Integrator {
         let eps = 1e-9;
         match self.config {
             IntegratorConfig::Rk4 { dt } => {
-                while t < t_end - eps * dt {
-                    let h = if t + dt > t_end - eps * dt {
-                        t_end - t
-                    } else {
-                        dt
-                    };
+                while let Some(h) = fixed_step(t, t_end, dt, eps) {
                     self.attempt(model, dynamics, t, q, v, h);
                     self.accept(q, v, t + h)?;
                     t += h;
                 }
             }
             IntegratorConfig::Ros2 { dt } => {
-                while t < t_end - eps * dt {
-                    let h = if t + dt > t_end - eps * dt {
-                        t_end - t
-                    } else {
-                        dt
-                    };
+                while let Some(h) = fixed_step(t, t_end, dt, eps) {
                     let ros2 = self.ros2.as_mut().expect("built for ROS2");
                     self.stats.evaluations += ros2
                         .step(
