@@ -102,10 +102,17 @@ impl<'a, L: Loads> System<'a, L> {
     /// Evaluates the accelerations at `(q, v)` into [`Data::qdd`] (and every body's kinematics
     /// and loads into `data`, `loads_out`).
     pub fn evaluate(&mut self, q: &DVector<f64>, v: &DVector<f64>) {
+        self.evaluate_loads(q, v);
+        aba(self.model, &mut self.data);
+    }
+
+    /// Evaluates only the kinematics and the loads at `(q, v)` (into `data` and `loads_out`),
+    /// not the accelerations: for callers that need what the loads report, such as the
+    /// counter-drag moments, and not the motion.
+    pub fn evaluate_loads(&mut self, q: &DVector<f64>, v: &DVector<f64>) {
         forward_kinematics(self.model, &mut self.data, q, v);
         apply_force_elements(self.model, &mut self.data, q, v, &self.tau, &self.inputs);
         self.loads.apply(&mut self.data, v, &mut self.loads_out);
-        aba(self.model, &mut self.data);
     }
 }
 

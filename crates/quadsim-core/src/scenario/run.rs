@@ -322,7 +322,8 @@ impl<'a> Run<'a> {
             for r in &p.vehicle.layout.rotors {
                 cd.v_hover[r.idx_v] = r.spin_sign * p.hover_speed;
             }
-            cd.system.evaluate(q, &cd.v_hover);
+            // Only the drag moments are read: no accelerations needed.
+            cd.system.evaluate_loads(q, &cd.v_hover);
             for (m, d) in cd
                 .moments
                 .iter_mut()
