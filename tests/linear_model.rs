@@ -191,7 +191,7 @@ fn modes_at_rest(
         &DVector::zeros(model.nv),
         &[0.0; 4],
     );
-    let all = modes(&lin, &built.layout);
+    let all = modes(&lin, &built.layout).unwrap();
     // Zero eigenvalues of A come in Jordan pairs, which rounding splits into ±√ε ≈ 1e-5;
     // 1e-3 rad/s is far below any physical frequency here (the lowest flap mode is 233 rad/s).
     let rigid = lin

@@ -57,7 +57,7 @@ enum ModelAction {
     },
     /// Linearise about hover (or rest): A, B, C, D with named signals, as FILE.json and FILE.mat.
     Linearize {
-        /// Output path without extension (a .json or .mat extension is replaced).
+        /// Output path; .json and .mat are appended (a .json or .mat extension is replaced).
         #[arg(long, short, default_value = "linear")]
         out: PathBuf,
         /// Operating point.
@@ -92,9 +92,11 @@ pub enum Format {
     Json,
 }
 
+/// Exit codes: 0 done, 1 an input or file error, 2 a usage error (clap), 3 a run that diverged
+/// (`quadsim run`), 130 a sweep interrupted by Ctrl-C (resume it by running it again).
 fn main() -> std::process::ExitCode {
     match run(Cli::parse()) {
-        Ok(()) => std::process::ExitCode::SUCCESS,
+        Ok(code) => code,
         Err(e) => {
             eprintln!("error: {e:#}");
             std::process::ExitCode::FAILURE
@@ -102,11 +104,17 @@ fn main() -> std::process::ExitCode {
     }
 }
 
-fn run(cli: Cli) -> Result<()> {
+fn run(cli: Cli) -> Result<std::process::ExitCode> {
     match cli.command {
         Command::Sweep(args) => commands::sweep::sweep(args),
         Command::Run { scenario, out } => commands::run::run(scenario.as_deref(), &out),
-        Command::Model { action } => match action {
+        Command::Model { action } => model(action).map(|()| std::process::ExitCode::SUCCESS),
+    }
+}
+
+fn model(action: ModelAction) -> Result<()> {
+    {
+        match action {
             ModelAction::Info { scenario } => commands::model::info(scenario.as_deref()),
             ModelAction::Export {
                 format,
@@ -117,6 +125,6 @@ fn run(cli: Cli) -> Result<()> {
                 commands::model::linearize(scenario.as_deref(), at, &out)
             }
             ModelAction::Modes { scenario } => commands::model::modes(scenario.as_deref()),
-        },
+        }
     }
 }

@@ -250,9 +250,10 @@ fn ctrl_c_finishes_the_runs_in_flight_and_the_sweep_resumes() {
         .success());
     let output = child.wait_with_output().unwrap();
     let text = String::from_utf8_lossy(&output.stdout);
-    assert!(
-        output.status.success(),
-        "an interrupted sweep exits cleanly"
+    assert_eq!(
+        output.status.code(),
+        Some(130),
+        "an interrupted sweep exits with SIGINT's shell code"
     );
     assert!(text.contains("INTERRUPTED"), "{text}");
     let done = rows(&out).len();

@@ -112,6 +112,14 @@ pub enum Error {
         /// Length required.
         expected: usize,
     },
+    /// A numerical method did not converge or met a singular case.
+    #[error("computing {what} failed: {reason}")]
+    Numerical {
+        /// What was being computed.
+        what: String,
+        /// Why it failed.
+        reason: String,
+    },
     /// A name used to look something up is unknown.
     #[error("unknown {what} '{name}'; known: {known}")]
     UnknownName {

@@ -87,8 +87,9 @@ pub struct LinearFiles {
     pub mat: PathBuf,
 }
 
-/// Linearises `scenario` about `point` and writes `out`.json and `out`.mat (any extension of
-/// `out` is replaced).
+/// Linearises `scenario` about `point` and writes `out`.json and `out`.mat. A `.json` or `.mat`
+/// extension of `out` is replaced; anything else after a dot is part of the name
+/// (`run_1.5ms` gives `run_1.5ms.json`).
 pub fn write_linear_model(
     scenario: &Scenario,
     point: OperatingPoint,
@@ -99,8 +100,16 @@ pub fn write_linear_model(
         line: None,
         error: Box::new(e),
     })?;
-    let base = out.with_extension("");
-    let (json, mat) = (base.with_extension("json"), base.with_extension("mat"));
+    let base = match out.extension().and_then(|e| e.to_str()) {
+        Some("json" | "mat") => out.with_extension(""),
+        _ => out.to_path_buf(),
+    };
+    let with_extension = |ext: &str| {
+        let mut name = base.clone().into_os_string();
+        name.push(format!(".{ext}"));
+        PathBuf::from(name)
+    };
+    let (json, mat) = (with_extension("json"), with_extension("mat"));
     let write = |p: &Path, bytes: &[u8]| {
         std::fs::write(p, bytes).map_err(|error| IoError::File {
             path: p.display().to_string(),
@@ -113,4 +122,74 @@ pub fn write_linear_model(
     )?;
     write(&mat, &linear_mat(&model.linear))?;
     Ok(LinearFiles { model, json, mat })
+}
+
+/// A scenario setting as the scenario file writes it: `"elastic_complete"` for a model choice,
+/// `adaptive (tolerance = 0.05, max_weight = 0.9)` for a tagged table, rather than Rust's
+/// `Debug` text, so that a summary reads in the user's own words.
+pub fn setting_text<T: serde::Serialize>(x: &T) -> String {
+    fn text(v: &serde_json::Value) -> String {
+        match v {
+            serde_json::Value::String(s) => s.clone(),
+            serde_json::Value::Object(m) => {
+                let fields: Vec<String> = m
+                    .iter()
+                    .filter(|(k, _)| k.as_str() != "type")
+                    .map(|(k, v)| format!("{k} = {}", text(v)))
+                    .collect();
+                match (m.get("type"), fields.is_empty()) {
+                    (Some(t), true) => text(t),
+                    (Some(t), false) => format!("{} ({})", text(t), fields.join(", ")),
+                    (None, _) => format!("{{ {} }}", fields.join(", ")),
+                }
+            }
+            other => other.to_string(),
+        }
+    }
+    serde_json::to_value(x)
+        .map(|v| text(&v))
+        .unwrap_or_else(|e| format!("<{e}>"))
+}
+
+/// Things in a valid scenario that are probably not what the user meant.
+pub fn scenario_warnings(s: &Scenario) -> Vec<String> {
+    let mut out = Vec::new();
+    let end = s.reference.end_time();
+    if end > s.simulation.duration {
+        out.push(format!(
+            "the reference comes to rest at t = {end} s, after the run ends (simulation.duration = {} s): the run stops before the manoeuvre is over",
+            s.simulation.duration
+        ));
+    }
+    out
+}
+
+/// Why a run diverged, as far as can be told, for the user: a divergence in the first control
+/// periods is most often a step too large for the model's fastest mode (for RK4 the bound is
+/// estimated from the hover linearisation's fastest eigenvalue: RK4 is stable for |λ| dt up to
+/// about 2.78 on the negative real axis); a later one most often the controller.
+pub fn divergence_hint(s: &Scenario, time: f64) -> String {
+    use quadsim_core::scenario::IntegratorKind;
+    let early = time <= 20.0 / s.controller.rate_hz;
+    if !early {
+        return format!("it ran for {time} s first, so the step is probably not the cause: most likely the controller cannot hold this reference (check controller.gains, controller.max_torque and the reference's speed), or the model is unstable at this state");
+    }
+    let mut hint = format!("it diverged within the first {} control periods: most likely simulation.dt = {} s is too large for the model's fastest mode (stiff flap hinges)", (time * s.controller.rate_hz).round(), s.simulation.dt);
+    if s.simulation.integrator == IntegratorKind::Rk4 {
+        let fastest = linearize_scenario(s, OperatingPoint::Hover)
+            .ok()
+            .and_then(|l| l.modes().ok())
+            .and_then(|m| m.iter().map(|m| m.natural_frequency).reduce(f64::max));
+        if let Some(w) = fastest {
+            let bound = 2.78 / w;
+            hint += &format!(
+                "; the fastest mode at hover has |lambda| = {w:.4e} /s, so RK4 is stable for dt below about {bound:.3e} s{}",
+                if s.simulation.dt > bound { " (this dt is above it)" } else { "" }
+            );
+        }
+        hint += "; or use simulation.integrator = \"ros2\", which is implicit in the hinges";
+    } else {
+        hint += "; try a smaller simulation.dt";
+    }
+    hint
 }

@@ -7,28 +7,23 @@ use std::path::{Path, PathBuf};
 use quadsim_core::scenario::Scenario;
 use quadsim_core::scenario::{Metrics, NoRecorder, Prepared, Recorder};
 
+use crate::app::setting_text;
 use crate::recorders::{CsvRecorder, McapRecorder, Tee};
 use crate::IoError;
 
 /// Key parameters of a run, for the MCAP metadata.
 pub fn parameters(s: &Scenario) -> BTreeMap<String, String> {
     let mut p = BTreeMap::new();
-    p.insert(
-        "aero.model".into(),
-        format!("{:?}", s.aero.model).to_lowercase(),
-    );
+    p.insert("aero.model".into(), setting_text(&s.aero.model));
     p.insert(
         "vehicle.blade_structure".into(),
-        format!("{:?}", s.vehicle.blade_structure),
+        setting_text(&s.vehicle.blade_structure),
     );
     p.insert("vehicle.material".into(), s.vehicle.material.name.clone());
-    p.insert(
-        "controller.kind".into(),
-        format!("{:?}", s.controller.kind).to_lowercase(),
-    );
+    p.insert("controller.kind".into(), setting_text(&s.controller.kind));
     p.insert(
         "controller.acceleration_feedback".into(),
-        format!("{:?}", s.controller.acceleration_feedback),
+        setting_text(&s.controller.acceleration_feedback),
     );
     for (k, v) in s.controller.gains.entries() {
         p.insert(format!("controller.gains.{k}"), v.to_string());
@@ -59,7 +54,8 @@ fn file_error(path: &Path, error: std::io::Error) -> IoError {
 }
 
 /// Runs `prepared` and writes its files into `out` (created if needed); `source` names the
-/// scenario in the metrics file.
+/// scenario in the metrics file. The files appear together at the end (written as `.partial`
+/// and renamed).
 pub fn run_to_dir(
     prepared: &Prepared,
     source: &str,
@@ -73,18 +69,29 @@ pub fn run_to_dir(
         what: format!("the scenario of {source}"),
         message: e.to_string(),
     })?;
-    let mut files = Vec::new();
+    // Every file is written as NAME.EXT.partial and renamed once all are complete, so a run
+    // killed midway leaves .partial files beside the previous run's, never a mix of two runs.
+    let finals: Vec<PathBuf> = [
+        scenario.output.mcap.then_some("mcap"),
+        scenario.output.csv.then_some("csv"),
+        Some("metrics.json"),
+    ]
+    .into_iter()
+    .flatten()
+    .map(|ext| out.join(format!("{name}.{ext}")))
+    .collect();
+    let partial = |p: &Path| {
+        let mut s = p.as_os_str().to_owned();
+        s.push(".partial");
+        PathBuf::from(s)
+    };
     let mut mcap = if scenario.output.mcap {
-        let p = out.join(format!("{name}.mcap"));
-        files.push(p.clone());
-        Some(McapRecorder::create(&p, &resolved)?)
+        Some(McapRecorder::create(&partial(&finals[0]), &resolved)?)
     } else {
         None
     };
     let mut csv = if scenario.output.csv {
-        let p = out.join(format!("{name}.csv"));
-        files.push(p.clone());
-        Some(CsvRecorder::create(&p)?)
+        Some(CsvRecorder::create(&partial(&finals[finals.len() - 2]))?)
     } else {
         None
     };
@@ -105,15 +112,18 @@ pub fn run_to_dir(
     if let Some(c) = csv {
         c.finish()?;
     }
-    let metrics_path = out.join(format!("{name}.metrics.json"));
+    let metrics_path = &finals[finals.len() - 1];
     let json =
         serde_json::json!({ "scenario": source, "wall_time_s": wall_time, "metrics": metrics });
     std::fs::write(
-        &metrics_path,
+        partial(metrics_path),
         serde_json::to_string_pretty(&json).expect("metrics serialise") + "\n",
     )
-    .map_err(|e| file_error(&metrics_path, e))?;
-    files.push(metrics_path);
+    .map_err(|e| file_error(metrics_path, e))?;
+    for f in &finals {
+        std::fs::rename(partial(f), f).map_err(|e| file_error(f, e))?;
+    }
+    let files = finals;
     Ok(RunFiles {
         metrics,
         wall_time,

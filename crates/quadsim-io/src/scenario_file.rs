@@ -15,9 +15,35 @@ pub fn parse(text: &str, origin: &str) -> Result<Scenario, IoError> {
         origin: origin.to_string(),
         message: e.to_string().trim_end().to_string(),
     })?;
+    validated(scenario, origin, &|key| line_of(text, key))
+}
+
+/// Reads and validates a scenario from a TOML value built in memory (a sweep's `[base]` table
+/// with a run's axis values set). `locate` gives the line, in the user's own file, that an
+/// invalid key comes from; errors never cite lines of the value re-serialised as text, which
+/// the user has never seen.
+pub fn from_value(
+    value: toml::Value,
+    origin: &str,
+    locate: &dyn Fn(&str) -> Option<usize>,
+) -> Result<Scenario, IoError> {
+    let scenario: Scenario = value
+        .try_into()
+        .map_err(|e: toml::de::Error| IoError::Parse {
+            origin: origin.to_string(),
+            message: e.message().trim_end().to_string(),
+        })?;
+    validated(scenario, origin, locate)
+}
+
+fn validated(
+    scenario: Scenario,
+    origin: &str,
+    locate: &dyn Fn(&str) -> Option<usize>,
+) -> Result<Scenario, IoError> {
     scenario.validate().map_err(|error| IoError::Invalid {
         origin: origin.to_string(),
-        line: error.key().and_then(|key| line_of(text, key)),
+        line: error.key().and_then(locate),
         error: Box::new(error),
     })?;
     Ok(scenario)

@@ -28,8 +28,12 @@
 //!
 //! **Resume.** Each finished run's row is appended to `summary.csv` and synced to disk at once.
 //! On start, the rows already there (and, with `--mcap all`, their complete MCAP files) mark
-//! the runs to skip; a torn last line from a kill or power loss is dropped. MCAP files are
-//! written as `.partial` and renamed when complete.
+//! the runs to skip. A line that is not a well-formed row (torn by a kill or power loss, or
+//! edited by hand) is moved to `summary.rejected.csv` with a warning and its run redone; CRLF
+//! line ends are read. Rows of another sweep with the same columns (another base, other values)
+//! are kept in the file but are not part of this sweep's report. MCAP files are written as
+//! `.partial` and renamed when complete. An advisory lock on the folder refuses a second sweep
+//! into it while one runs.
 
 use std::collections::{BTreeMap, HashSet};
 use std::fs::OpenOptions;
@@ -232,13 +236,13 @@ fn scenario_with(
     keys: &[String],
     values: &[Value],
     origin: &str,
+    locate: &dyn Fn(&str) -> Option<usize>,
 ) -> Result<Scenario, IoError> {
     let mut v = base.clone();
     for (k, x) in keys.iter().zip(values) {
         set_key(&mut v, k, x.clone());
     }
-    let text = toml::to_string(&v).map_err(|e| err(origin, e.to_string()))?;
-    crate::scenario_file::parse(&text, origin)
+    crate::scenario_file::from_value(v, origin, locate)
 }
 
 fn fnv1a(s: &str) -> String {
@@ -281,11 +285,25 @@ impl Sweep {
     pub fn parse(text: &str, origin: &str, dir: &Path) -> Result<Self, IoError> {
         let file: SweepFile =
             toml::from_str(text).map_err(|e| err(origin, e.to_string().trim_end()))?;
-        let base = base_table(file.base, origin, dir)?;
+        let base = base_table(file.base, origin, dir, text)?;
         if file.axis.is_empty() {
             return Err(err(origin, "a sweep needs at least one [[axis]]"));
         }
         let keys: Vec<String> = file.axis.iter().map(|a| a.key.clone()).collect();
+        for (i, k) in keys.iter().enumerate() {
+            if keys[..i].contains(k) {
+                return Err(err(
+                    origin,
+                    format!("axis key '{k}' appears twice; each key may be one axis only (put all its values in one `values` list)"),
+                ));
+            }
+        }
+        if file.mode == Mode::Grid && file.count.is_some() {
+            return Err(err(
+                origin,
+                "count is not allowed with mode = \"grid\" (a grid runs every combination of the axes); remove it, or set mode = \"random\" or \"latin_hypercube\"",
+            ));
+        }
         for a in &file.axis {
             check_axis(&base, a, origin)?;
         }
@@ -309,7 +327,17 @@ impl Sweep {
             Mode::Grid => grid_assignments(&file.axis),
             mode => sampled_assignments(&file.axis, mode, file.count, file.seed, origin)?,
         };
-        let runs = identified_runs(&base, &keys, assignments, origin)?;
+        // A run's invalid value is cited at its axis in the sweep file, else in [base].
+        let locate = |key: &str| {
+            let within = |k: &String| {
+                key == k || key.starts_with(&format!("{k}.")) || key.starts_with(&format!("{k}["))
+            };
+            match keys.iter().position(within) {
+                Some(i) => crate::scenario_file::line_of(text, &format!("axis[{i}].key")),
+                None => crate::scenario_file::line_of(text, &format!("base.{key}")),
+            }
+        };
+        let runs = identified_runs(&base, &keys, assignments, origin, &locate)?;
         let rotors = runs
             .iter()
             .map(|r| r.scenario.vehicle.rotor_count)
@@ -327,13 +355,14 @@ impl Sweep {
 
 /// The base scenario as a complete TOML table (defaults filled in), so that every scenario key
 /// can be an axis, not only the ones the base file happens to set.
-fn base_table(base: Option<Value>, origin: &str, dir: &Path) -> Result<Value, IoError> {
+fn base_table(base: Option<Value>, origin: &str, dir: &Path, text: &str) -> Result<Value, IoError> {
     let base_scenario = match base {
         None => Scenario::paper(),
         Some(Value::String(p)) => crate::scenario_file::load(Some(&dir.join(&p)))?.0,
         Some(v @ Value::Table(_)) => {
-            let text = toml::to_string(&v).map_err(|e| err(origin, e.to_string()))?;
-            crate::scenario_file::parse(&text, &format!("{origin} [base]"))?
+            crate::scenario_file::from_value(v, &format!("{origin} [base]"), &|key| {
+                crate::scenario_file::line_of(text, &format!("base.{key}"))
+            })?
         }
         Some(other) => {
             return Err(err(
@@ -372,9 +401,8 @@ fn check_axis(base: &Value, a: &Axis, origin: &str) -> Result<(), IoError> {
     };
     let mut probe_table = base.clone();
     set_key(&mut probe_table, &a.key, probe);
-    let text = toml::to_string(&probe_table).map_err(|e| err(origin, e.to_string()))?;
-    if let Err(e) = toml::from_str::<Scenario>(&text) {
-        let msg = e.to_string();
+    if let Err(e) = probe_table.try_into::<Scenario>() {
+        let msg = e.message().to_string();
         if msg.contains("unknown field")
             || msg.contains("unknown variant") && !a.key.contains("model")
         {
@@ -479,6 +507,7 @@ fn identified_runs(
     keys: &[String],
     assignments: Vec<Vec<Value>>,
     origin: &str,
+    locate: &dyn Fn(&str) -> Option<usize>,
 ) -> Result<Vec<RunSpec>, IoError> {
     let mut runs = Vec::with_capacity(assignments.len());
     let mut seen = HashSet::new();
@@ -498,6 +527,7 @@ fn identified_runs(
             keys,
             &values,
             &format!("{origin} (run {})", canon.join(", ")),
+            locate,
         )?;
         runs.push(RunSpec {
             id,
@@ -552,6 +582,9 @@ pub enum RunError {
     /// Its MCAP log could not be written.
     #[error(transparent)]
     Files(#[from] IoError),
+    /// The run panicked: a bug in quadsim, caught so that the sweep goes on.
+    #[error("the run panicked: {0} (a quadsim bug: please report it with this run's scenario)")]
+    Panic(String),
 }
 
 /// One finished run's summary row.
@@ -575,11 +608,13 @@ pub struct Row {
 
 impl Row {
     fn csv(&self) -> String {
+        // One row is one line: line breaks inside a reason (a panic message) become spaces.
         let quote = |s: &str| {
-            if s.contains([',', '"', '\n']) {
+            let s = s.replace(['\n', '\r'], " ");
+            if s.contains([',', '"']) {
                 format!("\"{}\"", s.replace('"', "\"\""))
             } else {
-                s.to_string()
+                s
             }
         };
         let mut f = vec![
@@ -658,8 +693,15 @@ pub struct SweepOptions {
 
 /// What a sweep did.
 pub struct SweepReport {
-    /// Every row in the summary (resumed and new).
+    /// This sweep's rows, one per run of [`Sweep::runs`] that has finished (resumed and new).
     pub rows: Vec<Row>,
+    /// Rows of other sweeps (another base or other axis values) kept in the same summary, not
+    /// part of [`Self::rows`].
+    pub other_rows: usize,
+    /// Problems met while resuming (lines moved aside), for the user to read.
+    pub warnings: Vec<String>,
+    /// Worker threads used: `jobs`, at most the number of runs to do.
+    pub threads: usize,
     /// Runs skipped because they were already complete.
     pub skipped: usize,
     /// Runs done now.
@@ -718,47 +760,112 @@ fn run_one(spec: &RunSpec, out: &Path, with_mcap: bool) -> Result<(Metrics, f64)
     Ok((metrics, started.elapsed().as_secs_f64()))
 }
 
-/// Reads the rows already in `summary.csv` (dropping a torn last line) and rewrites the file
-/// with exactly those, so appends continue from a clean line.
-fn existing_rows(path: &Path, keys: &[String], names: &Arc<[String]>) -> Result<Vec<Row>, IoError> {
+/// The rows read back from an existing `summary.csv`, and what was wrong with the rest.
+struct Resumed {
+    rows: Vec<Row>,
+    warnings: Vec<String>,
+}
+
+/// One summary line as a row, if it is a well-formed one: the column count, a status word, a
+/// 16-hex-digit id, and numbers (or NaN) in the metric and wall-time columns.
+fn parse_row(line: &str, keys: &[String], names: &Arc<[String]>) -> Option<Row> {
+    let n = 3 + keys.len() + names.len() + 1;
+    let f = split_csv(line);
+    let number = |x: &str| x.parse::<f64>().ok();
+    let ok = f.len() == n
+        && f[0].len() == 16
+        && f[0].bytes().all(|b| b.is_ascii_hexdigit())
+        && f[3 + keys.len()..].iter().all(|x| number(x).is_some());
+    if !ok {
+        return None;
+    }
+    Some(Row {
+        id: f[0].clone(),
+        status: RowStatus::parse(&f[1])?,
+        reason: f[2].clone(),
+        values: f[3..3 + keys.len()].to_vec(),
+        metrics: f[3 + keys.len()..n - 1].to_vec(),
+        wall_time: number(&f[n - 1])?,
+        metric_names: names.clone(),
+    })
+}
+
+/// The file next to `summary` that takes the lines it cannot read.
+pub fn rejected_path(summary: &Path) -> PathBuf {
+    summary.with_file_name("summary.rejected.csv")
+}
+
+/// Reads the rows already in `summary.csv` and rewrites the file with exactly those, so appends
+/// continue from a clean line. CRLF line ends are read. A line that is not a well-formed row
+/// (edited by hand, or torn by a kill mid-write) is moved to `summary.rejected.csv` with a
+/// warning, and its run is redone; every well-formed row is kept, also those of other sweeps
+/// (another base or other axis values) that share the columns.
+fn existing_rows(path: &Path, keys: &[String], names: &Arc<[String]>) -> Result<Resumed, IoError> {
     let head = header(keys, names);
+    let file_error = |error| IoError::File {
+        path: path.display().to_string(),
+        error,
+    };
     let text = match std::fs::read_to_string(path) {
         Ok(t) => t,
-        Err(_) => {
-            std::fs::write(path, &head).map_err(|error| IoError::File {
-                path: path.display().to_string(),
-                error,
-            })?;
-            return Ok(Vec::new());
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+            std::fs::write(path, &head).map_err(file_error)?;
+            return Ok(Resumed {
+                rows: Vec::new(),
+                warnings: Vec::new(),
+            });
         }
+        Err(e) => return Err(file_error(e)),
     };
     let mut lines = text.split_inclusive('\n');
-    if lines.next() != Some(head.as_str()) {
+    let first = lines.next().unwrap_or("").trim_end_matches(['\n', '\r']);
+    if first != head.trim_end() {
+        let shown: String = first.chars().take(120).collect();
         return Err(err(
             &path.display().to_string(),
-            "summary.csv has another sweep's columns; use another --out directory",
+            format!("summary.csv has another sweep's columns (its first line is '{shown}', this sweep's would be '{}'); use another --out directory", head.trim_end()),
         ));
     }
-    let n = 3 + keys.len() + names.len() + 1;
-    let mut rows = Vec::new();
-    for line in lines {
-        if !line.ends_with('\n') {
-            break; // torn by a kill: redo that run
+    let (mut rows, mut rejected, mut warnings) = (Vec::new(), Vec::new(), Vec::new());
+    for (i, line) in lines.enumerate() {
+        let body = line.trim_end_matches('\n').trim_end_matches('\r');
+        if body.is_empty() {
+            continue;
         }
-        let f = split_csv(line.trim_end_matches('\n'));
-        // A malformed line ends the readable part (issue 10 will move such lines aside).
-        let Some(status) = (f.len() == n).then(|| RowStatus::parse(&f[1])).flatten() else {
-            break;
-        };
-        rows.push(Row {
-            id: f[0].clone(),
-            status,
-            reason: f[2].clone(),
-            values: f[3..3 + keys.len()].to_vec(),
-            metrics: f[3 + keys.len()..n - 1].to_vec(),
-            wall_time: f[n - 1].parse().unwrap_or(0.0),
-            metric_names: names.clone(),
-        });
+        match parse_row(body, keys, names).filter(|_| line.ends_with('\n')) {
+            Some(r) => rows.push(r),
+            None => rejected.push((i + 2, body)),
+        }
+    }
+    if !rejected.is_empty() {
+        let aside = rejected_path(path);
+        let mut out = OpenOptions::new()
+            .create(true)
+            .append(true)
+            .open(&aside)
+            .map_err(|error| IoError::File {
+                path: aside.display().to_string(),
+                error,
+            })?;
+        let mut text = String::new();
+        for (_, body) in &rejected {
+            text.push_str(body);
+            text.push('\n');
+        }
+        out.write_all(text.as_bytes())
+            .and_then(|_| out.sync_data())
+            .map_err(|error| IoError::File {
+                path: aside.display().to_string(),
+                error,
+            })?;
+        let numbers: Vec<String> = rejected.iter().map(|(n, _)| n.to_string()).collect();
+        warnings.push(format!(
+            "{}: {} line(s) that are not well-formed rows (line {}; a hand edit, or a line cut short by a kill) moved to {}; their runs are redone",
+            path.display(),
+            rejected.len(),
+            numbers.join(", "),
+            aside.display()
+        ));
     }
     // A run redone (its MCAP was missing) has a newer row: keep the last one of each id.
     let mut last = std::collections::HashMap::new();
@@ -778,11 +885,48 @@ fn existing_rows(path: &Path, keys: &[String], names: &Arc<[String]>) -> Result<
     let tmp = path.with_extension("csv.tmp");
     std::fs::write(&tmp, clean)
         .and_then(|_| std::fs::rename(&tmp, path))
+        .map_err(file_error)?;
+    Ok(Resumed { rows, warnings })
+}
+
+/// Holds an exclusive advisory lock on `out/.quadsim-sweep.lock` for the sweep's lifetime, so a
+/// second sweep into the same folder is refused instead of appending to a summary the first
+/// one rewrites. The OS drops the lock when the process ends, also on a kill.
+fn lock_output(out: &Path) -> Result<std::fs::File, IoError> {
+    let path = out.join(".quadsim-sweep.lock");
+    let file = OpenOptions::new()
+        .create(true)
+        .truncate(false)
+        .write(true)
+        .open(&path)
         .map_err(|error| IoError::File {
             path: path.display().to_string(),
             error,
         })?;
-    Ok(rows)
+    match file.try_lock() {
+        Ok(()) => Ok(file),
+        Err(std::fs::TryLockError::WouldBlock) => Err(err(
+            &out.display().to_string(),
+            format!("another quadsim sweep is writing into this folder (it holds {}); wait for it to finish, or give another --out", path.display()),
+        )),
+        Err(std::fs::TryLockError::Error(error)) => Err(IoError::File {
+            path: path.display().to_string(),
+            error,
+        }),
+    }
+}
+
+/// Turns a panic inside one run into that run's error: the last line of defence, so that a bug
+/// met by one parameter set fails its row and the sweep goes on.
+fn guarded<T>(f: impl FnOnce() -> Result<T, RunError>) -> Result<T, RunError> {
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)).unwrap_or_else(|payload| {
+        let message = payload
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| payload.downcast_ref::<String>().cloned())
+            .unwrap_or_else(|| "no message".into());
+        Err(RunError::Panic(message))
+    })
 }
 
 /// Runs the sweep with `opts`, calling `on_row` as each run finishes.
@@ -805,10 +949,20 @@ pub fn run_sweep(
         path: opts.out.display().to_string(),
         error,
     })?;
+    let _lock = lock_output(&opts.out)?;
     let summary_path = opts.out.join("summary.csv");
-    let previous = existing_rows(&summary_path, &sweep.keys, &sweep.metrics)?;
+    let Resumed {
+        rows: previous,
+        warnings,
+    } = existing_rows(&summary_path, &sweep.keys, &sweep.metrics)?;
+    let ours: HashSet<&str> = sweep.runs.iter().map(|r| r.id.as_str()).collect();
+    let other_rows = previous
+        .iter()
+        .filter(|r| !ours.contains(r.id.as_str()))
+        .count();
     let done: HashSet<String> = previous
         .iter()
+        .filter(|r| ours.contains(r.id.as_str()))
         .filter(|r| opts.mcap != McapPolicy::All || mcap_path(&opts.out, &r.id).exists())
         .map(|r| r.id.clone())
         .collect();
@@ -831,8 +985,10 @@ pub fn run_sweep(
         })?;
     let sink = Mutex::new((file, Vec::<Row>::new()));
     let ran = AtomicUsize::new(0);
+    // More threads than runs would only be started and joined.
+    let threads = opts.jobs.min(todo.len()).max(1);
     let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(opts.jobs.max(1))
+        .num_threads(threads)
         .build()
         .map_err(|e| err("--jobs", e.to_string()))?;
     let write_error: Mutex<Option<IoError>> = Mutex::new(None);
@@ -842,7 +998,7 @@ pub fn run_sweep(
                 return;
             }
             let with_mcap = opts.mcap == McapPolicy::All;
-            let mut row = match run_one(spec, &opts.out, with_mcap) {
+            let mut row = match guarded(|| run_one(spec, &opts.out, with_mcap)) {
                 Ok((m, wall)) => metrics_row(&spec.id, &spec.values, &m, wall, &sweep.metrics),
                 Err(error) => Row {
                     id: spec.id.clone(),
@@ -855,7 +1011,7 @@ pub fn run_sweep(
                 },
             };
             if opts.mcap == McapPolicy::Failed && row.status != RowStatus::Completed {
-                if let Err(e) = run_one(spec, &opts.out, true) {
+                if let Err(e) = guarded(|| run_one(spec, &opts.out, true)) {
                     row.reason.push_str(&format!(" (MCAP not written: {e})"));
                 }
             }
@@ -889,13 +1045,17 @@ pub fn run_sweep(
         for row in ranked(&rows, &opts.rank_by).into_iter().take(k) {
             if let Some(spec) = sweep.runs.iter().find(|s| s.id == row.id) {
                 if !mcap_path(&opts.out, &spec.id).exists() {
-                    run_one(spec, &opts.out, true).map_err(|e| err(&spec.id, e.to_string()))?;
+                    guarded(|| run_one(spec, &opts.out, true))
+                        .map_err(|e| err(&spec.id, e.to_string()))?;
                 }
             }
         }
     }
     Ok(SweepReport {
         rows,
+        other_rows,
+        warnings,
+        threads,
         skipped,
         ran,
         interrupted,
@@ -1073,10 +1233,70 @@ range = { from = 0.001, to = 0.01, count = 3, scale = "log" }
         text.push_str(&rows[0].csv()[..20]); // killed mid-write
         std::fs::write(&path, text).unwrap();
         let back = existing_rows(&path, &s.keys, &s.metrics).unwrap();
-        assert_eq!(back, rows);
-        assert_eq!(back[1].metric("rms_x_m"), Some(0.1));
-        // The file is rewritten with exactly the complete rows, so appends start on a clean line.
+        assert_eq!(back.rows, rows);
+        assert_eq!(back.rows[1].metric("rms_x_m"), Some(0.1));
+        // The file is rewritten with exactly the complete rows, so appends start on a clean line,
+        // and the torn fragment is kept aside with a warning naming it.
         assert_eq!(std::fs::read_to_string(&path).unwrap(), complete);
+        let aside = std::fs::read_to_string(rejected_path(&path)).unwrap();
+        assert_eq!(aside, format!("{}\n", &rows[0].csv()[..20]));
+        assert!(
+            back.warnings[0].contains("summary.rejected.csv"),
+            "{:?}",
+            back.warnings
+        );
+
+        // A malformed line in the middle (an extra column) and CRLF line ends: that line moves
+        // aside, every well-formed row around it is kept.
+        let mut rows3: Vec<Row> = s.runs[..3]
+            .iter()
+            .map(|r| metrics_row(&r.id, &r.values, &metrics, 1.5, &s.metrics))
+            .collect();
+        let mut text = header(&s.keys, &s.metrics).replace('\n', "\r\n");
+        for (i, r) in rows3.iter().enumerate() {
+            let line = r.csv();
+            let line = if i == 0 {
+                line.replace('\n', ",extra\n")
+            } else {
+                line
+            };
+            text.push_str(&line.replace('\n', "\r\n"));
+        }
+        std::fs::write(&path, text).unwrap();
+        let back = existing_rows(&path, &s.keys, &s.metrics).unwrap();
+        rows3.remove(0);
+        assert_eq!(back.rows, rows3);
+        assert!(back.warnings[0].contains("line 2"), "{:?}", back.warnings);
+        let aside = std::fs::read_to_string(rejected_path(&path)).unwrap();
+        assert!(aside.lines().last().unwrap().ends_with(",extra"), "{aside}");
         std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn repeated_axis_keys_and_a_grid_count_are_refused() {
+        let twice = "[[axis]]\nkey = \"controller.gains.k1_z\"\nvalues = [0.1, 0.2]\n[[axis]]\nkey = \"controller.gains.k1_z\"\nvalues = [0.3, 0.4]\n";
+        let e = Sweep::parse(twice, "<t>", Path::new("."))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("appears twice"), "{e}");
+        let counted = "count = 5\n[[axis]]\nkey = \"controller.gains.k1_z\"\nvalues = [0.1, 0.2]\n";
+        let e = Sweep::parse(counted, "<t>", Path::new("."))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("not allowed with mode = \"grid\""), "{e}");
+    }
+
+    #[test]
+    fn huge_counts_are_refused_before_anything_is_built() {
+        for text in [
+            "[[axis]]\nkey = \"aero.structure_drag\"\nrange = { from = 0.0, to = 1.0, count = 1000000000 }\n",
+            "mode = \"random\"\ncount = 1000000000\n[[axis]]\nkey = \"aero.structure_drag\"\nrange = { from = 0.0, to = 1.0, count = 2 }\n",
+        ] {
+            let started = std::time::Instant::now();
+            let e = Sweep::parse(text, "<t>", Path::new(".")).unwrap_err().to_string();
+            assert!(e.contains("at most 1000000"), "{e}");
+            // Not a timing assertion on speed: a hang would never return at all.
+            assert!(started.elapsed().as_secs() < 60);
+        }
     }
 }

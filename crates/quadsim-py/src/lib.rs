@@ -6,10 +6,12 @@
 //! out of range), `ModelError` (a bad body tree) and its `DimensionError`, `LogError`. OS
 //! errors are `OSError`. Results cross as Python objects built directly, never as JSON text.
 
+use std::sync::atomic::{AtomicBool, Ordering};
+
 use nalgebra::DVector;
-use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1};
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayDyn, PyArrayMethods};
 use pyo3::create_exception;
-use pyo3::exceptions::{PyOSError, PyValueError};
+use pyo3::exceptions::{PyOSError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use quadsim_core::multibody::dynamics::{crba, forward_dynamics, forward_kinematics};
@@ -123,24 +125,53 @@ struct Model {
     model: CoreModel,
 }
 
-fn vector(
-    name: &'static str,
-    a: Option<PyReadonlyArray1<'_, f64>>,
-    len: usize,
-) -> PyResult<DVector<f64>> {
-    match a {
-        None => Ok(DVector::zeros(len)),
-        Some(a) => {
-            let s = a.as_slice()?;
-            if s.len() != len {
-                return Err(DimensionError::new_err(format!(
-                    "{name} has length {}; the model needs {len}",
-                    s.len()
-                )));
-            }
-            Ok(DVector::from_column_slice(s))
-        }
+/// A vector argument as float64: anything `numpy.asarray(x, dtype=float64)` accepts (lists,
+/// float32 or int64 arrays, views) of length `len`, finite throughout; `None` gives zeros. The
+/// errors name the argument, the expected shape and dtype, and a bad entry.
+fn vector(name: &'static str, a: Option<&Bound<'_, PyAny>>, len: usize) -> PyResult<DVector<f64>> {
+    let Some(a) = a.filter(|a| !a.is_none()) else {
+        return Ok(DVector::zeros(len));
+    };
+    let py = a.py();
+    let wanted = format!("{name} must be a 1-D array of {len} float64 numbers (shape ({len},); a list, or any array NumPy converts to float64)");
+    let kwargs = PyDict::new(py);
+    kwargs.set_item("dtype", "float64")?;
+    let converted = py
+        .import("numpy")?
+        .call_method("asarray", (a,), Some(&kwargs))
+        .map_err(|e| PyTypeError::new_err(format!("{wanted}; it cannot be converted: {e}")))?;
+    let array = converted
+        .downcast::<PyArrayDyn<f64>>()
+        .map_err(|_| PyTypeError::new_err(wanted.clone()))?
+        .readonly();
+    let view = array.as_array();
+    if view.shape() != [len] {
+        return Err(DimensionError::new_err(format!(
+            "{wanted}; got shape {:?}",
+            view.shape()
+        )));
     }
+    if let Some((i, x)) = view.iter().enumerate().find(|(_, x)| !x.is_finite()) {
+        return Err(InvalidValueError::new_err(format!(
+            "{name}[{i}] = {x} is not allowed; {name} must be finite"
+        )));
+    }
+    Ok(DVector::from_iterator(len, view.iter().copied()))
+}
+
+/// Runs `f`, turning a panic (a quadsim bug) into a `QuadsimError` that `except Exception`
+/// catches, instead of pyo3's `PanicException`, which derives from `BaseException`.
+fn no_panic<T>(f: impl FnOnce() -> PyResult<T>) -> PyResult<T> {
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)).unwrap_or_else(|payload| {
+        let message = payload
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| payload.downcast_ref::<String>().cloned())
+            .unwrap_or_else(|| "no message".into());
+        Err(QuadsimError::new_err(format!(
+            "internal error (a quadsim bug; please report it with the scenario): {message}"
+        )))
+    })
 }
 
 #[pymethods]
@@ -219,10 +250,10 @@ impl Model {
     fn forward_dynamics<'py>(
         &self,
         py: Python<'py>,
-        q: PyReadonlyArray1<'py, f64>,
-        v: PyReadonlyArray1<'py, f64>,
-        tau: Option<PyReadonlyArray1<'py, f64>>,
-        inputs: Option<PyReadonlyArray1<'py, f64>>,
+        q: &Bound<'py, PyAny>,
+        v: &Bound<'py, PyAny>,
+        tau: Option<&Bound<'py, PyAny>>,
+        inputs: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<ArrayPair<'py>> {
         let m = &self.model;
         let (q, v) = (vector("q", Some(q), m.nq)?, vector("v", Some(v), m.nv)?);
@@ -241,7 +272,7 @@ impl Model {
     fn mass_matrix<'py>(
         &self,
         py: Python<'py>,
-        q: PyReadonlyArray1<'py, f64>,
+        q: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let m = &self.model;
         let q = vector("q", Some(q), m.nq)?;
@@ -307,11 +338,12 @@ fn write_linear_model(
 fn run(py: Python<'_>, out: std::path::PathBuf, toml: Option<&str>) -> PyResult<PyObject> {
     let scenario = scenario_or_default(toml, "<string>").map_err(io_err)?;
     let prepared = quadsim_core::scenario::Prepared::new(&scenario).map_err(core_err)?;
-    let written = py
-        .allow_threads(|| {
+    let written = py.allow_threads(|| {
+        no_panic(|| {
             quadsim_io::run_files::run_to_dir(&prepared, "<python>", &out, &mut |_| {})
+                .map_err(io_err)
         })
-        .map_err(io_err)?;
+    })?;
     let mut value =
         serde_json::to_value(&written.metrics).map_err(|e| ModelError::new_err(e.to_string()))?;
     value["files"] = serde_json::json!(written
@@ -323,11 +355,13 @@ fn run(py: Python<'_>, out: std::path::PathBuf, toml: Option<&str>) -> PyResult<
     to_py(py, &value)
 }
 
-static SWEEP_STOP: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+static SWEEP_STOP: AtomicBool = AtomicBool::new(false);
 
 /// Runs the sweep given as TOML text (the built-in default sweep if None) in parallel on `jobs`
 /// threads (0: every core), into `out` (resumable, as `quadsim sweep`). Returns one dict per
-/// run: id, status, reason, params (axis key -> value text) and metrics (column -> float).
+/// run of this sweep (rows of other sweeps in the same summary are not returned): id, status,
+/// reason, params (axis key -> value text) and metrics (column -> float). Ctrl-C stops it
+/// after the runs in flight, which are recorded, and raises KeyboardInterrupt.
 #[pyfunction]
 #[pyo3(signature = (out, toml=None, jobs=0))]
 fn sweep(
@@ -345,9 +379,43 @@ fn sweep(
         rank_by: "rms_norm_m".into(),
         stop: &SWEEP_STOP,
     };
-    let report = py
-        .allow_threads(|| run_sweep(&sweep, &opts, &|_| {}))
-        .map_err(io_err)?;
+    // The sweep runs on a worker thread while this one checks for Ctrl-C every 50 ms: on
+    // KeyboardInterrupt the runs in flight finish and are recorded (the sweep resumes), then
+    // the interrupt is raised.
+    SWEEP_STOP.store(false, Ordering::SeqCst);
+    let mut interrupt = None;
+    let report = py.allow_threads(|| {
+        std::thread::scope(|scope| {
+            let worker = scope.spawn(|| run_sweep(&sweep, &opts, &|_| {}));
+            while !worker.is_finished() {
+                std::thread::sleep(std::time::Duration::from_millis(50));
+                if interrupt.is_none() {
+                    if let Err(e) = Python::with_gil(|py| py.check_signals()) {
+                        SWEEP_STOP.store(true, Ordering::SeqCst);
+                        interrupt = Some(e);
+                    }
+                }
+            }
+            worker.join()
+        })
+    });
+    let report = match report {
+        Ok(r) => r.map_err(io_err)?,
+        Err(_) => {
+            return Err(QuadsimError::new_err(
+                "internal error: the sweep thread panicked",
+            ))
+        }
+    };
+    if let Some(e) = interrupt {
+        return Err(e);
+    }
+    if !report.warnings.is_empty() {
+        let warnings = py.import("warnings")?;
+        for w in &report.warnings {
+            warnings.call_method1("warn", (w.as_str(),))?;
+        }
+    }
     let rows = PyList::empty(py);
     for r in &report.rows {
         let params = PyDict::new(py);

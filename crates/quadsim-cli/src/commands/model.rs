@@ -98,7 +98,7 @@ pub fn info(scenario: Option<&Path>) -> Result<()> {
         representative_radius(p.blade_root_radius, p.blade_root_radius + p.blade_length),
         pressure_centre_radius(p.blade_root_radius, p.blade_root_radius + p.blade_length)
     );
-    print!("{out}");
+    super::emit(&out);
     Ok(())
 }
 
@@ -196,7 +196,7 @@ pub fn linearize(scenario: Option<&Path>, at: Point, out: &Path) -> Result<()> {
     let files = write_linear_model(&scenario, point, out)
         .with_context(|| format!("linearising {source} about {name}"))?;
     let lin = &files.model.linear;
-    println!(
+    super::outln!(
         "linear model about {name}: {} states, {} inputs, {} outputs; finite-difference error estimate {:.1e}\nwrote {} and {}",
         lin.a.nrows(),
         lin.b.ncols(),
@@ -216,7 +216,7 @@ pub fn modes(scenario: Option<&Path>) -> Result<()> {
         let (point, name) = operating_point(at);
         let all = linearize_scenario(&scenario, point)
             .with_context(|| format!("linearising about {name}"))?
-            .modes();
+            .modes()?;
         // Free degrees of freedom give zero eigenvalues, split by rounding into ±1e-5.
         let (zero, rest): (Vec<_>, Vec<_>) = all.iter().partition(|m| m.natural_frequency < 1e-3);
         out += &format!(
@@ -252,6 +252,8 @@ pub fn modes(scenario: Option<&Path>) -> Result<()> {
             );
         }
         out += "  (a negative damping ratio or an unstable rate is open-loop instability: hover without control is unstable)\n";
+        // Each operating point as it is done: an error at hover keeps the modes at rest.
+        super::emit(&std::mem::take(&mut out));
     }
     let v = &scenario.vehicle;
     if matches!(v.blade_structure, BladeStructure::Elastic { .. }) {
@@ -274,6 +276,6 @@ pub fn modes(scenario: Option<&Path>) -> Result<()> {
         let (w0, k, misfit) = southwell_fit(v, &[0.0, 100.0, 200.0, 300.0, 400.0, 500.0])?;
         out += &format!("  centrifugal stiffening: omega^2 = omega0^2 + K Omega^2 with omega0 = {w0:.2} rad/s, K = {k:.4} (fit within {:.1e})\n", misfit);
     }
-    print!("{out}");
+    super::emit(&out);
     Ok(())
 }

@@ -2,16 +2,26 @@
 
 use std::io::IsTerminal;
 use std::path::Path;
+use std::process::ExitCode;
 
 use anyhow::{Context, Result};
 use quadsim_core::scenario::Scenario;
 use quadsim_core::scenario::{Metrics, Prepared, Status};
+use quadsim_io::app::{divergence_hint, scenario_warnings, setting_text};
 use quadsim_io::run_files::run_to_dir;
 use quadsim_io::scenario_file;
 
-/// Runs the scenario at `path` (or the default) writing into `out`.
-pub fn run(path: Option<&Path>, out: &Path) -> Result<()> {
+/// Exit code of a run that diverged: distinct from an input error (1) and from clap's usage
+/// error (2), so that scripts can tell a finished-but-diverged run from a rejected one.
+pub const EXIT_DIVERGED: u8 = 3;
+
+/// Runs the scenario at `path` (or the default) writing into `out`; a diverged run exits
+/// [`EXIT_DIVERGED`] after its files are written.
+pub fn run(path: Option<&Path>, out: &Path) -> Result<ExitCode> {
     let (scenario, source) = scenario_file::load(path)?;
+    for w in scenario_warnings(&scenario) {
+        eprintln!("warning: {source}: {w}");
+    }
     let prepared = Prepared::new(&scenario).with_context(|| format!("preparing {source}"))?;
     let duration = scenario.simulation.duration;
     let bar = std::io::stderr().is_terminal().then(|| {
@@ -32,20 +42,24 @@ pub fn run(path: Option<&Path>, out: &Path) -> Result<()> {
     if let Some(b) = bar {
         b.finish_and_clear();
     }
-    print!(
-        "{}",
-        summary(
-            &source,
-            &scenario,
-            &written.metrics,
-            written.wall_time,
-            prepared.hover_speed()
-        )
-    );
+    super::emit(&summary(
+        &source,
+        &scenario,
+        &written.metrics,
+        written.wall_time,
+        prepared.hover_speed(),
+    ));
     for f in &written.files {
-        println!("wrote {}", f.display());
+        super::outln!("wrote {}", f.display());
     }
-    Ok(())
+    if let Status::Diverged { time, .. } = written.metrics.status {
+        eprintln!(
+            "error: the run diverged at t = {time} s; {}",
+            divergence_hint(&scenario, time)
+        );
+        return Ok(ExitCode::from(EXIT_DIVERGED));
+    }
+    Ok(ExitCode::SUCCESS)
 }
 
 /// The one-screen summary.
@@ -61,15 +75,15 @@ pub fn summary(source: &str, s: &Scenario, m: &Metrics, wall: f64, hover_speed: 
             .join(" ")
     };
     format!(
-        "quadsim run: {source}\n  model: {:?} aerodynamics, {} blades of {}, controller {:?} ({:?})\n  status: {status}, {:.2} s simulated in {wall:.2} s wall ({} steps)\n  tracking error x y z: rms [{}] m, max [{}] m, final [{}] m; settling {}\n  torques: max |CM| [{}] N m (CM_max {}), saturated [{}] s\n  torque oscillation above {:.1} Hz (half the hover rotor frequency, Omega0 = {hover_speed:.1} rad/s): rms [{}] N m\n  blades: max tip deflection {:.3e} m, max flap angle {:.4} rad, stall fraction {:.4}\n",
-        s.aero.model,
+        "quadsim run: {source}\n  model: {} aerodynamics, {} blades of {}, controller {} (acceleration feedback {})\n  status: {status}, {:.4} s simulated in {wall:.2} s wall ({} steps)\n  tracking error x y z: rms [{}] m, max [{}] m, final [{}] m; settling {}\n  torques: max |CM| [{}] N m (CM_max {}), saturated [{}] s\n  torque oscillation above {:.1} Hz (half the hover rotor frequency, Omega0 = {hover_speed:.1} rad/s): rms [{}] N m\n  blades: max tip deflection {:.3e} m, max flap angle {:.4} rad, stall fraction {:.4}\n",
+        setting_text(&s.aero.model),
         match s.vehicle.blade_structure {
             quadsim_core::rotorcraft::vehicle::BladeStructure::Rigid => "rigid",
             quadsim_core::rotorcraft::vehicle::BladeStructure::Elastic { .. } => "elastic",
         },
         s.vehicle.material.name,
-        s.controller.kind,
-        s.controller.acceleration_feedback,
+        setting_text(&s.controller.kind),
+        setting_text(&s.controller.acceleration_feedback),
         m.simulated_time,
         m.steps,
         f(&m.rms_error),

@@ -1,6 +1,7 @@
 //! `quadsim sweep`: parallel, resumable parameter sweeps.
 
 use std::path::PathBuf;
+use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 use anyhow::{bail, Context, Result};
@@ -55,20 +56,28 @@ pub struct Args {
     pub dry_run: bool,
 }
 
-/// Runs the command.
-pub fn sweep(a: Args) -> Result<()> {
+/// Runs the command; exits 130 when interrupted.
+pub fn sweep(a: Args) -> Result<ExitCode> {
     let sweep = sweep_or_default(a.file.as_deref())?;
     if a.dry_run {
-        return list_runs(&sweep);
+        list_runs(&sweep)?;
+        return Ok(ExitCode::SUCCESS);
     }
     let jobs = resolve_jobs(a.jobs);
     let started = std::time::Instant::now();
     let report = run_with_progress(&sweep, &a, jobs)?;
-    let bad = print_report(&sweep, &a, &report, jobs, started.elapsed().as_secs_f64());
+    for w in &report.warnings {
+        eprintln!("warning: {w}");
+    }
+    let bad = print_report(&sweep, &a, &report, started.elapsed().as_secs_f64());
+    if report.interrupted {
+        // The shell's code for a stop by SIGINT, so that scripts see the sweep is unfinished.
+        return Ok(ExitCode::from(130));
+    }
     if a.fail_on_diverged && bad > 0 {
         bail!("{bad} runs diverged or failed (--fail-on-diverged)");
     }
-    Ok(())
+    Ok(ExitCode::SUCCESS)
 }
 
 /// `--dry-run`: lists the runs and their ids.
@@ -87,11 +96,8 @@ fn list_runs(sweep: &Sweep) -> Result<()> {
             .collect();
         text += &format!("  {}  {}\n", r.id, vals.join("  "));
     }
-    // A closed pipe (`| head`) is not an error of the sweep.
-    match std::io::Write::write_all(&mut std::io::stdout().lock(), text.as_bytes()) {
-        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(e.into()),
-        _ => Ok(()),
-    }
+    super::emit(&text);
+    Ok(())
 }
 
 /// Runs the sweep with a progress bar on a terminal; Ctrl-C finishes the runs in flight.
@@ -142,22 +148,29 @@ fn run_with_progress(sweep: &Sweep, a: &Args, jobs: usize) -> Result<SweepReport
 }
 
 /// Prints the totals and the best runs.
-fn print_report(sweep: &Sweep, a: &Args, report: &SweepReport, jobs: usize, wall: f64) -> usize {
+fn print_report(sweep: &Sweep, a: &Args, report: &SweepReport, wall: f64) -> usize {
     let total = sweep.runs.len();
     let bad = report
         .rows
         .iter()
         .filter(|r| r.status != RowStatus::Completed)
         .count();
-    println!(
-        "sweep: {} runs ({} done now in {wall:.1} s on {jobs} threads, {} already complete), {bad} diverged or failed{}",
+    super::outln!(
+        "sweep: {} runs ({} done now in {wall:.1} s on {} threads, {} already complete), {bad} diverged or failed{}",
         total,
         report.ran,
+        report.threads,
         report.skipped,
         if report.interrupted { "; INTERRUPTED: run the same command again to resume" } else { "" }
     );
-    println!("summary: {}", a.out.join("summary.csv").display());
-    println!(
+    super::outln!("summary: {}", a.out.join("summary.csv").display());
+    if report.other_rows > 0 {
+        super::outln!(
+            "  it also holds {} rows of other sweeps (another base or other axis values), kept and not ranked here",
+            report.other_rows
+        );
+    }
+    super::outln!(
         "best {} by {} (lower is better):",
         a.top.min(report.rows.len()),
         a.rank_by
@@ -171,7 +184,7 @@ fn print_report(sweep: &Sweep, a: &Args, report: &SweepReport, jobs: usize, wall
             .into_iter()
             .map(|(k, v)| format!("{}={v}", k.rsplit('.').next().unwrap_or(&k)))
             .collect();
-        println!(
+        super::outln!(
             "  {:>2}. {} {:<9} {} = {:<12} {}",
             i + 1,
             r.id,

@@ -22,6 +22,7 @@
 
 use nalgebra::{Complex, DMatrix, DVector};
 
+use crate::error::{Error, Result};
 use crate::integrate::{integrate_configuration, tangent_rate};
 use crate::multibody::model::{JointType, Model};
 use crate::multibody::system::{Loads, System};
@@ -227,18 +228,31 @@ pub struct Mode {
 /// Eigenvalues of `lin.a` with the state that dominates each, sorted by natural frequency: one
 /// entry per complex-conjugate pair (the one with Im λ > 0), and one per real eigenvalue (a free
 /// rigid-body or spin degree of freedom gives a double zero, an overdamped mode two real roots).
-pub fn modes(lin: &LinearModel, labels: &dyn CoordinateLabels) -> Vec<Mode> {
+///
+/// The eigenvalues come from faer's Hessenberg-QR, which reports non-convergence as an error
+/// (nalgebra's Schur iteration loops without bound on the at-rest matrices of some rotor
+/// counts, whose many exact zeros and repeated blocks defeat its shifts).
+pub fn modes(lin: &LinearModel, labels: &dyn CoordinateLabels) -> Result<Vec<Mode>> {
     let n = lin.a.nrows();
     let nv = n / 2;
-    let eig = lin.a.clone().complex_eigenvalues();
+    let eig = faer::Mat::<f64>::from_fn(n, n, |i, j| lin.a[(i, j)])
+        .eigenvalues()
+        .map_err(|e| Error::Numerical {
+            what: "the eigenvalues of the linear model's A".into(),
+            reason: format!("{e:?}"),
+        })?;
     let ac: DMatrix<Complex<f64>> = lin.a.map(|x| Complex::new(x, 0.0));
     let mut out = Vec::new();
     let is_real = |l: &Complex<f64>| l.im.abs() <= 1e-9 * l.norm().max(1.0);
-    for lambda in eig.iter().filter(|l| l.im > 0.0 || is_real(l)) {
-        let lambda = &if is_real(lambda) {
+    for lambda in eig
+        .iter()
+        .map(|l| Complex::new(l.re, l.im))
+        .filter(|l| l.im > 0.0 || is_real(l))
+    {
+        let lambda = &if is_real(&lambda) {
             Complex::new(lambda.re, 0.0)
         } else {
-            *lambda
+            lambda
         };
         // One step of inverse iteration from a generic start gives the eigenvector.
         let shift =
@@ -281,5 +295,5 @@ pub fn modes(lin: &LinearModel, labels: &dyn CoordinateLabels) -> Vec<Mode> {
         });
     }
     out.sort_by(|a, b| a.natural_frequency.total_cmp(&b.natural_frequency));
-    out
+    Ok(out)
 }

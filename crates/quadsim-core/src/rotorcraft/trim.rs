@@ -106,10 +106,12 @@ pub fn hover_trim(
             let (rm, _) = residual(&mut system, &xm);
             jac.set_column(c, &((rp - rm) / (2.0 * h)));
         }
-        let dx = jac.lu().solve(&(-&r)).ok_or_else(|| Error::OutOfRange {
-            key: "hover trim".into(),
-            value: x[0],
-            allowed: "the trim Jacobian is singular at this rotor speed".into(),
+        let dx = jac.lu().solve(&(-&r)).ok_or_else(|| Error::Numerical {
+            what: "the hover trim".into(),
+            reason: format!(
+                "its Jacobian is singular at the rotor speed {:.4} rad/s",
+                x[0]
+            ),
         })?;
         x += &dx;
         if dx[0].abs() < 1e-12 * x[0].abs() && dx.rows(1, dx.len() - 1).amax() < 1e-14 {
@@ -119,10 +121,9 @@ pub fn hover_trim(
     let (_, max_residual) = residual(&mut system, &x);
     // Accelerations at trim should be rounding noise next to g.
     if max_residual.is_nan() || max_residual >= 1e-6 {
-        return Err(Error::OutOfRange {
-            key: "hover trim".into(),
-            value: max_residual,
-            allowed: "no symmetric hover: some acceleration stays non-zero (an odd number of alternating rotors leaves a yaw moment)".into(),
+        return Err(Error::Numerical {
+            what: "the hover trim".into(),
+            reason: format!("an acceleration stays at {max_residual:.3e} (m/s² or rad/s²) after Newton's iterations: this vehicle has no hover with every rotor at one speed (an odd number of alternating rotors leaves a yaw moment), and a run with aerodynamics starts trimmed; use aero.model = \"none\" to start it at rest"),
         });
     }
     let (q, v, inputs) = build(&x);

@@ -15,7 +15,8 @@ use crate::scenario::Scenario;
 /// Where to linearise a scenario's vehicle.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum OperatingPoint {
-    /// Hover trim ([`crate::rotorcraft::trim::hover_trim`]) with the scenario's aerodynamics and gravity.
+    /// Hover trim ([`crate::rotorcraft::trim::hover_trim`]) with the scenario's aerodynamics and
+    /// gravity, in still air.
     Hover,
     /// At rest and not rotating, in vacuum and without gravity: the structural modes.
     Rest,
@@ -32,7 +33,7 @@ pub struct LinearizedVehicle {
 
 impl LinearizedVehicle {
     /// The modes of the linear model, labelled by the vehicle's layout.
-    pub fn modes(&self) -> Vec<Mode> {
+    pub fn modes(&self) -> Result<Vec<Mode>> {
         modes(&self.linear, &self.vehicle.layout)
     }
 }
@@ -41,7 +42,15 @@ impl LinearizedVehicle {
 pub fn linearize_scenario(scenario: &Scenario, point: OperatingPoint) -> Result<LinearizedVehicle> {
     scenario.validate()?;
     let (vehicle, aero_params) = match point {
-        OperatingPoint::Hover => (scenario.vehicle.clone(), scenario.aero.clone()),
+        // In still air, as a run starts (docs/physics.md §3): a horizontal wind has no level
+        // hover to linearise about.
+        OperatingPoint::Hover => (
+            scenario.vehicle.clone(),
+            AeroParams {
+                wind: [0.0; 3],
+                ..scenario.aero.clone()
+            },
+        ),
         OperatingPoint::Rest => (
             VehicleParams {
                 gravity: 0.0,

@@ -81,11 +81,64 @@ impl Scenario {
         self.reference.validate("reference")?;
         self.simulation
             .validate("simulation", self.controller.rate_hz)?;
+        self.check_hover_exists()?;
         if self.output.name.is_empty() || self.output.name.contains(['/', '\\']) {
             return Err(crate::error::Error::NotAllowed {
                 key: "output.name".into(),
                 value: format!("\"{}\"", self.output.name),
                 allowed: "it must be a non-empty file name without directory separators".into(),
+            });
+        }
+        Ok(())
+    }
+
+    /// A run with aerodynamics starts trimmed in hover, and the PVA controller's counter-drag
+    /// (33) needs the hover speed Ω0 and drag moment CDM_0: both need weight, air and a positive
+    /// hover lift coefficient C_L(α_s). Without them Ω0 is 0, infinite or NaN, and the first
+    /// evaluation would see a non-finite state; so these are refused here, naming the key.
+    fn check_hover_exists(&self) -> Result<()> {
+        use crate::control::ControllerKind;
+        use crate::error::Error;
+        use crate::rotorcraft::aero::AeroModelKind;
+        let with_aero = self.aero.model != AeroModelKind::None;
+        let why = if with_aero {
+            "with aerodynamics (aero.model other than \"none\") the run starts trimmed in hover"
+        } else if self.controller.kind == ControllerKind::Pva {
+            "the PVA controller's counter-drag (33) needs the hover speed and drag moment"
+        } else {
+            return Ok(());
+        };
+        let positive = |key: &str, value: f64, what: &str| {
+            if value > 0.0 && value.is_finite() {
+                Ok(())
+            } else {
+                Err(Error::OutOfRange {
+                    key: key.into(),
+                    value,
+                    allowed: format!(
+                        "it must be > 0: {why}, and {what}; for a run without weight or air use aero.model = \"none\" and controller.kind = \"none\""
+                    ),
+                })
+            }
+        };
+        positive(
+            "vehicle.gravity",
+            self.vehicle.gravity,
+            "without weight the hover speed is 0",
+        )?;
+        positive(
+            "aero.air_density",
+            self.aero.air_density,
+            "without air no rotor speed gives lift",
+        )?;
+        let cl = self.aero.hover_lift_coefficient(&self.vehicle);
+        if !(cl.is_finite() && cl > 0.0) {
+            return Err(Error::OutOfRange {
+                key: "vehicle.blade_pitch".into(),
+                value: self.vehicle.blade_pitch,
+                allowed: format!(
+                    "it must give a positive hover lift coefficient C_L(α_s) = aero.lift_coefficient_zero + aero.lift_slope · blade_pitch (here {cl:.4}): {why}, and the blades give no lift at this pitch"
+                ),
             });
         }
         Ok(())

@@ -1,8 +1,9 @@
 //! One closed-loop run of a scenario: trim, control at a fixed rate with zero-order hold,
 //! integration, logging through [`Recorder`]s, and the run's [`Metrics`].
 //!
-//! The vehicle starts trimmed in hover ([`crate::rotorcraft::trim`]) at the reference's initial position
-//! (at rest if the scenario has no aerodynamics). At each control instant the system is
+//! The vehicle starts trimmed in hover ([`crate::rotorcraft::trim`]) in still air at the
+//! reference's initial position (at rest if the scenario has no aerodynamics); a scenario's wind
+//! acts from t = 0. At each control instant the system is
 //! evaluated at the current state with the torques held since the last instant; that gives the
 //! measured accelerations; the controller then sets the torques for the next interval, and the
 //! integrator advances to the next instant. A run that produces a non-finite state, a position
@@ -59,7 +60,14 @@ impl Prepared {
         let aero = Aerodynamics::new(&vehicle.layout, &scenario.vehicle, &scenario.aero)?;
         let model = &vehicle.model;
         let (mut q0, v0, u0) = if scenario.aero.model != AeroModelKind::None {
-            let trim = hover_trim(&vehicle, &scenario.vehicle, &scenario.aero)?;
+            // Trimmed in still air: a horizontal wind has no hover with the structure level, so
+            // the wind acts from t = 0 on a vehicle trimmed without it, like a gust front
+            // arriving as the run starts (docs/physics.md §5).
+            let still_air = AeroParams {
+                wind: [0.0; 3],
+                ..scenario.aero.clone()
+            };
+            let trim = hover_trim(&vehicle, &scenario.vehicle, &still_air)?;
             (trim.q, trim.v, trim.motor_torques)
         } else {
             (
@@ -162,7 +170,7 @@ impl<'a> Run<'a> {
         let s = &p.scenario;
         let (model, layout) = (&p.vehicle.model, &p.vehicle.layout);
         let n_rotors = layout.rotors.len();
-        let n_ctrl = (s.simulation.duration * s.controller.rate_hz).round() as usize;
+        let n_ctrl = control_instants(s);
         let system = System::with_loads(model, &p.aero, DVector::zeros(model.nv), p.u0.clone())
             .expect("trim inputs fit the model");
         let rigid = p.rigid.as_ref().map(|(rv, ra)| RigidModel {
@@ -228,12 +236,13 @@ impl<'a> Run<'a> {
         let (mut q, mut v) = (p.q0.clone(), p.v0.clone());
         let rate = s.controller.rate_hz;
         let dt_c = 1.0 / rate;
-        let n_ctrl = (s.simulation.duration * rate).round() as usize;
+        let n_ctrl = control_instants(s);
+        let duration = s.simulation.duration;
         let log_every = ((rate / s.simulation.log_rate_hz).round() as usize).max(1);
         let mut status = Status::Completed;
         let mut t = 0.0;
         for k in 0..=n_ctrl {
-            t = k as f64 * dt_c;
+            t = (k as f64 * dt_c).min(duration);
             // Measure: the system at the current state with the torques held so far.
             self.system.evaluate(&q, &v);
             let layout = &p.vehicle.layout;
@@ -266,10 +275,14 @@ impl<'a> Run<'a> {
             // Integrate to the next control instant under the held torques.
             self.system.inputs.copy_from_slice(&self.held);
             let model = &p.vehicle.model;
-            if let Err(e) =
-                self.stepper
-                    .advance_to(model, &mut self.system, t, &mut q, &mut v, t + dt_c)
-            {
+            if let Err(e) = self.stepper.advance_to(
+                model,
+                &mut self.system,
+                t,
+                &mut q,
+                &mut v,
+                (t + dt_c).min(duration),
+            ) {
                 status = Status::Diverged {
                     time: t,
                     reason: e.to_string(),
@@ -381,6 +394,13 @@ impl<'a> Run<'a> {
             });
         }
     }
+}
+
+/// The index of the last control instant: instants are at k / rate_hz, and the last at exactly
+/// `duration` (a shortened last interval when the duration is not a whole number of periods;
+/// the 1e-9 absorbs the rounding of durations that are).
+fn control_instants(s: &Scenario) -> usize {
+    (s.simulation.duration * s.controller.rate_hz - 1e-9).ceil() as usize
 }
 
 /// Writes the structure's measurement from the last evaluation into `out`: position, velocity

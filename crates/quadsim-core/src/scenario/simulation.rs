@@ -5,6 +5,10 @@ use serde::{Deserialize, Serialize};
 use crate::error::{check_min, Error, Result};
 use crate::integrate::IntegratorConfig;
 
+/// The longest run, in control periods (`duration × controller.rate_hz`): 1e7 is 2.8 h of flight
+/// at the default 1 kHz, and 320 MB of torque history for a quadrotor.
+pub const MAX_CONTROL_PERIODS: f64 = 1e7;
+
 /// Integrator choice of a scenario.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -33,9 +37,11 @@ pub struct SimulationParams {
     pub rtol: f64,
     /// DOPRI5 absolute tolerance.
     pub atol: f64,
-    /// Simulated time (s).
+    /// Simulated time (s), exactly: when it is not a whole number of control periods the last
+    /// interval is shortened. At least one control period, at most [`MAX_CONTROL_PERIODS`].
     pub duration: f64,
-    /// Logging rate (Hz).
+    /// Logging rate (Hz), at most the control rate; samples are taken at every
+    /// round(rate_hz / log_rate_hz)-th control instant.
     pub log_rate_hz: f64,
     /// A run whose position error exceeds this is declared diverged (m).
     pub divergence_limit: f64,
@@ -80,7 +86,28 @@ impl SimulationParams {
         check_min(key("rtol"), self.rtol, 0.0, true)?;
         check_min(key("atol"), self.atol, 0.0, true)?;
         check_min(key("duration"), self.duration, 0.0, true)?;
+        let periods = self.duration * control_rate_hz;
+        if !(1.0 - 1e-9..=MAX_CONTROL_PERIODS).contains(&periods) {
+            return Err(Error::OutOfRange {
+                key: key("duration"),
+                value: self.duration,
+                allowed: format!(
+                    "it must span from one control period 1/controller.rate_hz = {} s up to {MAX_CONTROL_PERIODS:e} periods ({} s at this rate): the torque-oscillation metric keeps the whole control-torque history in memory",
+                    1.0 / control_rate_hz,
+                    MAX_CONTROL_PERIODS / control_rate_hz
+                ),
+            });
+        }
         check_min(key("log_rate_hz"), self.log_rate_hz, 0.0, true)?;
+        if self.log_rate_hz > control_rate_hz {
+            return Err(Error::OutOfRange {
+                key: key("log_rate_hz"),
+                value: self.log_rate_hz,
+                allowed: format!(
+                    "it must not exceed controller.rate_hz = {control_rate_hz} Hz: samples are logged at control instants"
+                ),
+            });
+        }
         check_min(key("divergence_limit"), self.divergence_limit, 0.0, true)?;
         check_min(key("settle_band"), self.settle_band, 0.0, true)?;
         if let Some(f) = self.oscillation_cutoff_hz {

@@ -28,7 +28,8 @@ use crate::multibody::model::{JointType, Model};
 ///
 /// Solves `H(q) q̈ = τ + Jᵀ f_ext − C(q, q̇)` without forming H. A free (root) joint takes the
 /// 6×6 articulated inertia's Cholesky factorisation (positive definite for positive masses);
-/// revolute joints take the scalar `D = sᵀ Iᴬ s`. No heap allocation.
+/// revolute joints take the scalar `D = sᵀ Iᴬ s`. No heap allocation, and no panic: a
+/// non-finite state gives non-finite accelerations.
 pub fn aba(model: &Model, data: &mut Data) {
     // Pass 1: root-axes poses, velocities, bias accelerations, rigid inertias and bias forces.
     for (i, b) in model.bodies.iter().enumerate() {
@@ -73,10 +74,13 @@ pub fn aba(model: &Model, data: &mut Data) {
             }
             JointType::Free => {
                 let tau6 = Vector6::from_column_slice(&data.tau.as_slice()[b.idx_v..b.idx_v + 6]);
-                let chol = ia.cholesky().expect(
-                    "articulated inertia of a body with positive mass is positive definite",
-                );
-                data.free_acc[i] = chol.solve(&(tau6 - pa.to_vector()));
+                // Positive definite for positive masses and a finite state; a non-finite state
+                // (a run already diverging) is the only way to lose that, and it gets NaN
+                // accelerations, which the caller reports as a non-finite state, not a panic.
+                data.free_acc[i] = match ia.cholesky() {
+                    Some(chol) => chol.solve(&(tau6 - pa.to_vector())),
+                    None => Vector6::repeat(f64::NAN),
+                };
                 debug_assert!(
                     b.parent.is_none(),
                     "free joints are roots (checked on compile)"

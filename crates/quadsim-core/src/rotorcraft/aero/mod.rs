@@ -175,14 +175,18 @@ impl AeroParams {
         match self.induced_drag {
             InducedDrag::FromHoverMoment(m) => {
                 check_min(key("induced_drag.from_hover_moment"), m, 0.0, true)?;
+                let omega0 = hover_speed(self, vehicle);
+                // Without a hover (no weight, air or lift) k is undefined; the scenario's hover
+                // check names the cause instead.
                 let k = self.induced_drag_factor(vehicle);
-                if k < 0.0 {
+                if omega0 > 0.0 && omega0.is_finite() && k < 0.0 {
+                    let profile = self.profile_drag * self.hover_moment_per_cd(vehicle);
+                    let mass = vehicle.total_mass();
                     return Err(Error::OutOfRange {
                         key: key("induced_drag.from_hover_moment"),
                         value: m,
                         allowed: format!(
-                            "it must be at least the profile-drag moment {:.6e} N m (k would be {k:.4} < 0)",
-                            m - k * self.hover_lift_coefficient(vehicle).powi(2) * self.hover_moment_per_cd(vehicle)
+                            "at this vehicle's hover speed Omega0 = {omega0:.1} rad/s (set by its total mass {mass:.3} kg, gravity and blades) the profile drag alone gives a hover drag moment of {profile:.4e} N m, more than this, so the induced-drag factor k would be {k:.4} < 0; set from_hover_moment above {profile:.4e} N m, or give aero.induced_drag = {{ factor = ... }} (the default 0.0561 N m is the paper's CDM_0, for the paper's vehicle)"
                         ),
                     });
                 }
