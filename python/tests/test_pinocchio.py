@@ -104,7 +104,7 @@ def test_motor_inputs_are_spin_joint_torques():
 
 def test_bad_inputs_raise_errors_that_say_what_is_wrong():
     model = quadsim.Model()
-    with pytest.raises(quadsim.DimensionError, match="q has length 3; the model needs 27"):
+    with pytest.raises(quadsim.DimensionError, match=r"q must be a 1-D array of 27 float64.*got shape \(3,\)"):
         model.forward_dynamics(np.zeros(3), np.zeros(model.nv))
     with pytest.raises(quadsim.InvalidValueError, match="quaternion"):
         model.forward_dynamics(np.zeros(model.nq), np.zeros(model.nv))

@@ -30,11 +30,28 @@ enum Command {
         #[arg(long, short, default_value = "quadsim-out")]
         out: PathBuf,
     },
+    /// Show a scenario fully resolved, or list every scenario key.
+    Scenario {
+        #[command(subcommand)]
+        action: ScenarioAction,
+    },
     /// Build the vehicle's body tree and inspect or export it.
     Model {
         #[command(subcommand)]
         action: ModelAction,
     },
+}
+
+#[derive(Subcommand)]
+enum ScenarioAction {
+    /// Print the scenario with every key resolved, as TOML that runs as is, each value with its
+    /// meaning, unit and allowed values as a comment.
+    Show {
+        /// Scenario file (TOML); the built-in default if omitted.
+        scenario: Option<PathBuf>,
+    },
+    /// List every scenario key with its unit, allowed values and meaning.
+    Keys,
 }
 
 #[derive(Subcommand)]
@@ -109,6 +126,16 @@ fn run(cli: Cli) -> Result<std::process::ExitCode> {
         Command::Sweep(args) => commands::sweep::sweep(args),
         Command::Run { scenario, out } => commands::run::run(scenario.as_deref(), &out),
         Command::Model { action } => model(action).map(|()| std::process::ExitCode::SUCCESS),
+        Command::Scenario { action } => {
+            match action {
+                ScenarioAction::Show { scenario } => {
+                    let (s, source) = quadsim_io::scenario_file::load(scenario.as_deref())?;
+                    commands::emit(&quadsim_io::scenario_keys::annotated(&s, &source));
+                }
+                ScenarioAction::Keys => commands::emit(&quadsim_io::scenario_keys::key_list()),
+            }
+            Ok(std::process::ExitCode::SUCCESS)
+        }
     }
 }
 

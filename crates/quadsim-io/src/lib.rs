@@ -27,6 +27,7 @@ pub mod metric_table;
 pub mod recorders;
 pub mod run_files;
 pub mod scenario_file;
+pub mod scenario_keys;
 pub mod sweep;
 pub mod urdf;
 

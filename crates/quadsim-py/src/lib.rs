@@ -146,9 +146,13 @@ fn vector(name: &'static str, a: Option<&Bound<'_, PyAny>>, len: usize) -> PyRes
         .readonly();
     let view = array.as_array();
     if view.shape() != [len] {
+        let dims: Vec<String> = view.shape().iter().map(|d| d.to_string()).collect();
+        let shape = match dims.len() {
+            1 => format!("({},)", dims[0]),
+            _ => format!("({})", dims.join(", ")),
+        };
         return Err(DimensionError::new_err(format!(
-            "{wanted}; got shape {:?}",
-            view.shape()
+            "{wanted}; got shape {shape}"
         )));
     }
     if let Some((i, x)) = view.iter().enumerate().find(|(_, x)| !x.is_finite()) {

@@ -1,6 +1,7 @@
 //! One module per `quadsim` subcommand.
 
 pub mod model;
+pub mod progress;
 pub mod run;
 pub mod sweep;
 

@@ -1,6 +1,5 @@
 //! `quadsim run`: one scenario, with its MCAP log, CSV, metrics JSON and a summary.
 
-use std::io::IsTerminal;
 use std::path::Path;
 use std::process::ExitCode;
 
@@ -10,6 +9,8 @@ use quadsim_core::scenario::{Metrics, Prepared, Status};
 use quadsim_io::app::{divergence_hint, scenario_warnings, setting_text};
 use quadsim_io::run_files::run_to_dir;
 use quadsim_io::scenario_file;
+
+use super::progress::Progress;
 
 /// Exit code of a run that diverged: distinct from an input error (1) and from clap's usage
 /// error (2), so that scripts can tell a finished-but-diverged run from a rejected one.
@@ -24,24 +25,15 @@ pub fn run(path: Option<&Path>, out: &Path) -> Result<ExitCode> {
     }
     let prepared = Prepared::new(&scenario).with_context(|| format!("preparing {source}"))?;
     let duration = scenario.simulation.duration;
-    let bar = std::io::stderr().is_terminal().then(|| {
-        let b = indicatif::ProgressBar::new((duration * 1000.0) as u64);
-        b.set_style(
-            indicatif::ProgressStyle::with_template(
-                "{bar:40} {pos}/{len} ms simulated, {elapsed} elapsed, eta {eta}",
-            )
-            .expect("valid template"),
-        );
-        b
-    });
+    let progress = Progress::new(
+        (duration * 1000.0) as u64,
+        "ms simulated",
+        "{bar:40} {pos}/{len} ms simulated, {elapsed} elapsed, eta {eta}",
+    );
     let written = run_to_dir(&prepared, &source, out, &mut |t| {
-        if let Some(b) = &bar {
-            b.set_position((t * 1000.0) as u64);
-        }
+        progress.set((t * 1000.0) as u64, "")
     })?;
-    if let Some(b) = bar {
-        b.finish_and_clear();
-    }
+    progress.finish();
     super::emit(&summary(
         &source,
         &scenario,

@@ -4,6 +4,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
+use super::progress::Progress;
 use anyhow::{bail, Context, Result};
 use quadsim_io::app::{resolve_jobs, sweep_or_default};
 use quadsim_io::sweep::{
@@ -109,17 +110,12 @@ fn run_with_progress(sweep: &Sweep, a: &Args, jobs: usize) -> Result<SweepReport
         eprintln!("\ninterrupted: finishing the runs in flight (Ctrl-C again to quit now)");
     })
     .context("installing the Ctrl-C handler")?;
-    let total = sweep.runs.len();
-    let bar = std::io::IsTerminal::is_terminal(&std::io::stderr()).then(|| {
-        let b = indicatif::ProgressBar::new(total as u64);
-        b.set_style(
-            indicatif::ProgressStyle::with_template(
-                "{bar:40} {pos}/{len} runs, {msg} {per_sec} eta {eta}",
-            )
-            .expect("valid template"),
-        );
-        b
-    });
+    let progress = Progress::new(
+        sweep.runs.len() as u64,
+        "runs",
+        "{bar:40} {pos}/{len} runs, {msg} {per_sec} eta {eta}",
+    );
+    let finished = AtomicUsize::new(0);
     let failed = AtomicUsize::new(0);
     let opts = SweepOptions {
         out: a.out.clone(),
@@ -132,18 +128,15 @@ fn run_with_progress(sweep: &Sweep, a: &Args, jobs: usize) -> Result<SweepReport
         if r.status != RowStatus::Completed {
             failed.fetch_add(1, Ordering::SeqCst);
         }
-        if let Some(b) = &bar {
-            b.inc(1);
-            b.set_message(format!("{} failed,", failed.load(Ordering::SeqCst)));
-        }
+        let n = finished.fetch_add(1, Ordering::SeqCst) + 1;
+        progress.set(
+            n as u64,
+            &format!("{} failed,", failed.load(Ordering::SeqCst)),
+        );
     };
-    if let Some(b) = &bar {
-        b.set_message("0 failed,");
-    }
+    progress.set(0, "0 failed,");
     let report = run_sweep(sweep, &opts, &on_row)?;
-    if let Some(b) = bar {
-        b.finish_and_clear();
-    }
+    progress.finish();
     Ok(report)
 }
 
