@@ -247,19 +247,16 @@ mod tests {
     use super::*;
 
     fn leaves(v: &toml::Value, prefix: &str, out: &mut Vec<String>) {
-        match v {
-            toml::Value::Table(t) => {
-                for (k, x) in t {
-                    let key = if prefix.is_empty() {
-                        k.clone()
-                    } else {
-                        format!("{prefix}.{k}")
-                    };
-                    out.push(key.clone());
-                    leaves(x, &key, out);
-                }
+        if let toml::Value::Table(t) = v {
+            for (k, x) in t {
+                let key = if prefix.is_empty() {
+                    k.clone()
+                } else {
+                    format!("{prefix}.{k}")
+                };
+                out.push(key.clone());
+                leaves(x, &key, out);
             }
-            _ => {}
         }
     }
 
