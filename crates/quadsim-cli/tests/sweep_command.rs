@@ -266,3 +266,51 @@ fn ctrl_c_finishes_the_runs_in_flight_and_the_sweep_resumes() {
     );
     assert_eq!(rows(&out).len(), 12);
 }
+
+#[test]
+fn twenty_kills_at_random_moments_lose_and_duplicate_no_row() {
+    let dir = temp("kill20");
+    let f = sweep_file(&dir, 40, 5.0, "");
+    let reference = dir.join("reference");
+    assert!(quadsim(&["sweep", &f, "--out", &reference.display().to_string()]).0);
+    let out = dir.join("killed");
+    let mut state: u64 = 0x2545_F491_4F6C_DD1D;
+    let mut mid_sweep = 0;
+    for _ in 0..20 {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_quadsim"))
+            .args([
+                "sweep",
+                &f,
+                "--out",
+                &out.display().to_string(),
+                "--jobs",
+                "2",
+            ])
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap();
+        // xorshift: reproducible "random" moments between 5 and 205 ms.
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        std::thread::sleep(std::time::Duration::from_millis(5 + state % 200));
+        let _ = child.kill(); // SIGKILL; harmless if it already finished
+        child.wait().unwrap();
+        if !out.join("summary.csv").exists() {
+            continue; // killed before it started writing
+        }
+        // Every row in the file is whole and appears once.
+        let r = rows(&out);
+        if r.len() < 80 {
+            mid_sweep += 1;
+        }
+        let mut ids: Vec<&str> = r.iter().map(|l| l.split(',').next().unwrap()).collect();
+        ids.dedup();
+        assert_eq!(ids.len(), r.len(), "a duplicated row");
+    }
+    assert!(mid_sweep >= 10, "only {mid_sweep} kills fell mid-sweep");
+    let (ok, _, err) = quadsim(&["sweep", &f, "--out", &out.display().to_string()]);
+    assert!(ok, "{err}");
+    assert_eq!(rows(&out), rows(&reference));
+}
