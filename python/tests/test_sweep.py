@@ -44,7 +44,7 @@ def test_ctrl_c_stops_a_sweep_between_runs_and_it_resumes(tmp_path):
     import threading
 
     many = SWEEP.replace("values = [0.4, 0.5]", "values = [0.3, 0.35, 0.4, 0.45, 0.5, 0.55, 0.6, 0.65]").replace(
-        "duration = 1.0", "duration = 3.0"
+        "duration = 1.0", "duration = 20.0"
     )
     threading.Timer(0.5, _thread.interrupt_main).start()
     try:
