@@ -373,3 +373,40 @@ fn an_odd_rotor_count_is_refused_by_the_pva_controller() {
         "{e}"
     );
 }
+
+/// The run loop is the stepping API driven by the built-in controller: stepping by hand gives
+/// the same metrics bit for bit, and holding the controller's own torques from outside gives the
+/// same states bit for bit (the path a user's own controller takes), for the elastic model with
+/// the adaptive correction.
+#[test]
+fn stepping_by_hand_and_with_given_torques_is_the_run() {
+    let mut s = Scenario::paper();
+    s.aero.model = AeroModelKind::ElasticComplete;
+    s.controller.acceleration_feedback = AccelerationFeedback::Adaptive {
+        tolerance: 0.05,
+        max_weight: 0.9,
+    };
+    s.simulation.duration = 1.2;
+    let p = Prepared::new(&s).unwrap();
+    let whole = p.run(&mut quadsim_core::scenario::NoRecorder, &mut |_| {});
+    let mut builtin = p.simulation();
+    let mut own = p.simulation();
+    let mut none = quadsim_core::scenario::NoRecorder;
+    loop {
+        let more = builtin.step(None, &mut none).unwrap();
+        let torques = builtin.torques().total.clone();
+        own.step(Some(&torques), &mut none).unwrap();
+        assert_eq!(own.state(), builtin.state(), "t = {}", builtin.time());
+        if !more {
+            break;
+        }
+    }
+    assert_eq!(format!("{:?}", builtin.metrics()), format!("{whole:?}"));
+    assert!(matches!(own.status(), Some(Status::Completed)));
+    // Wrong torques are named errors.
+    let mut sim = p.simulation();
+    assert!(sim.step(Some(&[0.0; 3]), &mut none).is_err());
+    assert!(sim
+        .step(Some(&[0.0, f64::NAN, 0.0, 0.0]), &mut none)
+        .is_err());
+}

@@ -187,10 +187,7 @@ fn case(rng: &mut SplitMix64) -> Value {
         0.004
     };
     set(&mut s, "simulation.duration", Value::Float(duration));
-    if !matches!(s.get("simulation").and_then(|t| t.get("dt")), Some(_))
-        && rate.is_finite()
-        && rate > 0.0
-    {
+    if s.get("simulation").and_then(|t| t.get("dt")).is_none() && rate.is_finite() && rate > 0.0 {
         set(
             &mut s,
             "simulation.dt",

@@ -11,11 +11,14 @@ from quadsim._core import (
     Model,
     ModelError,
     QuadsimError,
+    Scenario,
     ScenarioError,
+    Simulator,
     __version__,
     run,
+    simulate,
     sweep,
     write_linear_model,
 )
 
-__all__ = ["DimensionError", "InvalidValueError", "LogError", "Model", "ModelError", "QuadsimError", "ScenarioError", "__version__", "run", "sweep", "write_linear_model", "load_csv", "plot_run"]
+__all__ = ["DimensionError", "InvalidValueError", "LogError", "Model", "ModelError", "QuadsimError", "Scenario", "ScenarioError", "Simulator", "__version__", "run", "simulate", "sweep", "write_linear_model", "load_csv", "plot_run"]

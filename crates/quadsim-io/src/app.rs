@@ -8,7 +8,7 @@ use quadsim_core::scenario::Scenario;
 
 use crate::linear_export::{linear_json, linear_mat};
 use crate::sweep::Sweep;
-use crate::{scenario_file, IoError};
+use crate::IoError;
 
 /// The built-in default sweep (`scenarios/sweeps/default.toml`): the paper quadrotor's pitch
 /// gains × blade material on the 1 m X displacement.
@@ -16,14 +16,6 @@ pub const DEFAULT_SWEEP: &str = include_str!("../../../scenarios/sweeps/default.
 
 /// Where [`DEFAULT_SWEEP`] comes from, for messages.
 pub const DEFAULT_SWEEP_ORIGIN: &str = "built-in default sweep (scenarios/sweeps/default.toml)";
-
-/// The scenario in TOML `text` (named `origin` in errors), or the paper's default scenario.
-pub fn scenario_or_default(text: Option<&str>, origin: &str) -> Result<Scenario, IoError> {
-    match text {
-        Some(t) => scenario_file::parse(t, origin),
-        None => Ok(Scenario::paper()),
-    }
-}
 
 /// The sweep file at `path`, or the built-in default sweep.
 pub fn sweep_or_default(path: Option<&Path>) -> Result<Sweep, IoError> {

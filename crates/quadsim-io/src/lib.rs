@@ -21,6 +21,7 @@
 //! ```
 
 pub mod app;
+pub mod arrays;
 pub mod linear_export;
 pub mod mat5;
 pub mod metric_table;

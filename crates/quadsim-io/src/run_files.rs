@@ -5,7 +5,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use quadsim_core::scenario::Scenario;
-use quadsim_core::scenario::{Metrics, NoRecorder, Prepared, Recorder};
+use quadsim_core::scenario::{Metrics, Prepared, Recorder};
 
 use crate::app::setting_text;
 use crate::recorders::{CsvRecorder, McapRecorder, Tee};
@@ -54,13 +54,14 @@ fn file_error(path: &Path, error: std::io::Error) -> IoError {
 }
 
 /// Runs `prepared` and writes its files into `out` (created if needed); `source` names the
-/// scenario in the metrics file. The files appear together at the end (written as `.partial`
+/// scenario in the metrics file; `extra` gets every sample too. The files appear together at the end (written as `.partial`
 /// and renamed).
 pub fn run_to_dir(
     prepared: &Prepared,
     source: &str,
     out: &Path,
     progress: &mut dyn FnMut(f64),
+    extra: &mut dyn Recorder,
 ) -> Result<RunFiles, IoError> {
     let scenario = &prepared.scenario;
     std::fs::create_dir_all(out).map_err(|e| file_error(out, e))?;
@@ -95,8 +96,7 @@ pub fn run_to_dir(
     } else {
         None
     };
-    let mut none = NoRecorder;
-    let mut sinks: Vec<&mut dyn Recorder> = vec![&mut none];
+    let mut sinks: Vec<&mut dyn Recorder> = vec![extra];
     if let Some(m) = mcap.as_mut() {
         sinks.push(m);
     }

@@ -93,3 +93,21 @@ pub fn load(path: Option<&Path>) -> Result<(Scenario, String), IoError> {
     })?;
     Ok((parse(&text, &origin)?, origin))
 }
+
+/// Sets the dotted `key` of `table` to `value`, creating tables on the way.
+pub fn set_key(table: &mut toml::Value, key: &str, value: toml::Value) {
+    let mut cur = table;
+    let parts: Vec<&str> = key.split('.').collect();
+    for p in &parts[..parts.len() - 1] {
+        let t = cur.as_table_mut().expect("tables on the path");
+        cur = t
+            .entry(p.to_string())
+            .or_insert_with(|| toml::Value::Table(Default::default()));
+        if !cur.is_table() {
+            *cur = toml::Value::Table(Default::default());
+        }
+    }
+    cur.as_table_mut()
+        .expect("table")
+        .insert(parts[parts.len() - 1].to_string(), value);
+}

@@ -51,6 +51,7 @@ use serde::Deserialize;
 use toml::Value;
 
 use crate::recorders::McapRecorder;
+use crate::scenario_file::set_key;
 use crate::IoError;
 
 /// A range of values along one axis.
@@ -210,24 +211,6 @@ fn nearest_keys(key: &str) -> Vec<String> {
     keys.sort_by_key(|k| (edit_distance(key, k), k.clone()));
     keys.truncate(3);
     keys
-}
-
-/// Sets the dotted `key` of `table` to `value`, creating tables on the way.
-fn set_key(table: &mut Value, key: &str, value: Value) {
-    let mut cur = table;
-    let parts: Vec<&str> = key.split('.').collect();
-    for p in &parts[..parts.len() - 1] {
-        let t = cur.as_table_mut().expect("tables on the path");
-        cur = t
-            .entry(p.to_string())
-            .or_insert_with(|| Value::Table(Default::default()));
-        if !cur.is_table() {
-            *cur = Value::Table(Default::default());
-        }
-    }
-    cur.as_table_mut()
-        .expect("table")
-        .insert(parts[parts.len() - 1].to_string(), value);
 }
 
 /// The scenario of `base` with `assignments` applied, validated.

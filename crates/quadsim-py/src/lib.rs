@@ -6,6 +6,9 @@
 //! out of range), `ModelError` (a bad body tree) and its `DimensionError`, `LogError`. OS
 //! errors are `OSError`. Results cross as Python objects built directly, never as JSON text.
 
+mod scenario;
+mod simulate;
+
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use nalgebra::DVector;
@@ -17,9 +20,7 @@ use pyo3::types::{PyDict, PyList};
 use quadsim_core::multibody::dynamics::{crba, forward_dynamics, forward_kinematics};
 use quadsim_core::multibody::model::JointType;
 use quadsim_core::{Data, Model as CoreModel};
-use quadsim_io::app::{
-    self as app, operating_point, resolve_jobs, scenario_or_default, sweep_text_or_default,
-};
+use quadsim_io::app::{self as app, operating_point, resolve_jobs, sweep_text_or_default};
 use quadsim_io::{model_json, scenario_file, urdf, IoError};
 
 create_exception!(
@@ -180,11 +181,12 @@ fn no_panic<T>(f: impl FnOnce() -> PyResult<T>) -> PyResult<T> {
 
 #[pymethods]
 impl Model {
-    /// The model of a scenario given as TOML text; the built-in paper scenario if `toml` is None.
+    /// The model of a scenario (a `Scenario`, a path, TOML text); the built-in paper scenario
+    /// if `toml` is None.
     #[new]
     #[pyo3(signature = (toml=None))]
-    fn new(toml: Option<&str>) -> PyResult<Self> {
-        let scenario = scenario_or_default(toml, "<string>").map_err(io_err)?;
+    fn new(toml: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
+        let scenario = scenario::scenario_arg(toml)?;
         Ok(Self {
             model: scenario.vehicle.build().map_err(core_err)?.model,
         })
@@ -313,17 +315,17 @@ impl Model {
     }
 }
 
-/// Linearises the scenario given as TOML text (the built-in paper scenario if None) about
+/// Linearises the scenario (a `Scenario`, a path, TOML text; the built-in paper scenario if None) about
 /// `at` ("hover" or "rest") and writes `path`.json and `path`.mat. Returns the two paths.
 #[pyfunction]
 #[pyo3(signature = (path, toml=None, at="hover"))]
 fn write_linear_model(
     py: Python<'_>,
     path: std::path::PathBuf,
-    toml: Option<&str>,
+    toml: Option<&Bound<'_, PyAny>>,
     at: &str,
 ) -> PyResult<(String, String)> {
-    let scenario = scenario_or_default(toml, "<string>").map_err(io_err)?;
+    let scenario = scenario::scenario_arg(toml)?;
     let point = operating_point(at).map_err(io_err)?;
     let files = py
         .allow_threads(|| app::write_linear_model(&scenario, point, &path))
@@ -334,18 +336,28 @@ fn write_linear_model(
     ))
 }
 
-/// Runs the scenario given as TOML text (the built-in default if None), writing NAME.mcap,
+/// Runs the scenario (a `Scenario`, a path, TOML text; the built-in default if None), writing NAME.mcap,
 /// NAME.csv and NAME.metrics.json into `out`. Returns the metrics as a dict (the JSON of
 /// quadsim's Metrics) with the files written.
 #[pyfunction]
 #[pyo3(signature = (out, toml=None))]
-fn run(py: Python<'_>, out: std::path::PathBuf, toml: Option<&str>) -> PyResult<PyObject> {
-    let scenario = scenario_or_default(toml, "<string>").map_err(io_err)?;
+fn run(
+    py: Python<'_>,
+    out: std::path::PathBuf,
+    toml: Option<&Bound<'_, PyAny>>,
+) -> PyResult<PyObject> {
+    let scenario = scenario::scenario_arg(toml)?;
     let prepared = quadsim_core::scenario::Prepared::new(&scenario).map_err(core_err)?;
     let written = py.allow_threads(|| {
         no_panic(|| {
-            quadsim_io::run_files::run_to_dir(&prepared, "<python>", &out, &mut |_| {})
-                .map_err(io_err)
+            quadsim_io::run_files::run_to_dir(
+                &prepared,
+                "<python>",
+                &out,
+                &mut |_| {},
+                &mut quadsim_core::scenario::NoRecorder,
+            )
+            .map_err(io_err)
         })
     })?;
     let mut value =
@@ -446,6 +458,9 @@ fn sweep(
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Model>()?;
+    m.add_class::<scenario::Scenario>()?;
+    m.add_class::<simulate::Simulator>()?;
+    m.add_function(wrap_pyfunction!(simulate::simulate, m)?)?;
     m.add_function(wrap_pyfunction!(write_linear_model, m)?)?;
     m.add_function(wrap_pyfunction!(run, m)?)?;
     m.add_function(wrap_pyfunction!(sweep, m)?)?;

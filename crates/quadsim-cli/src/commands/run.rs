@@ -30,9 +30,13 @@ pub fn run(path: Option<&Path>, out: &Path) -> Result<ExitCode> {
         "ms simulated",
         "{bar:40} {pos}/{len} ms simulated, {elapsed} elapsed, eta {eta}",
     );
-    let written = run_to_dir(&prepared, &source, out, &mut |t| {
-        progress.set((t * 1000.0) as u64, "")
-    })?;
+    let written = run_to_dir(
+        &prepared,
+        &source,
+        out,
+        &mut |t| progress.set((t * 1000.0) as u64, ""),
+        &mut quadsim_core::scenario::NoRecorder,
+    )?;
     progress.finish();
     super::emit(&summary(
         &source,

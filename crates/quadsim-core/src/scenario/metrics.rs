@@ -86,7 +86,7 @@ pub(crate) fn rms_above(x: &[f64], rate: f64, cutoff: f64) -> f64 {
 
 /// Running sums for the metrics, sized for the vehicle at the start so that adding a sample
 /// does not allocate.
-#[derive(Default)]
+#[derive(Clone, Default)]
 pub(crate) struct Accumulator {
     n: usize,
     sq: [f64; 3],

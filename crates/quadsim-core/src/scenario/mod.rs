@@ -14,7 +14,7 @@ pub mod simulation;
 
 pub use metrics::{Metrics, Status};
 pub use recorder::{NoRecorder, Recorder, Sample};
-pub use run::Prepared;
+pub use run::{Prepared, Simulation};
 pub use simulation::{IntegratorKind, SimulationParams};
 
 use serde::{Deserialize, Serialize};

@@ -127,6 +127,92 @@ impl Prepared {
     pub fn run(&self, recorder: &mut dyn Recorder, progress: &mut dyn FnMut(f64)) -> Metrics {
         Run::new(self).execute(recorder, progress)
     }
+
+    /// A run to step by hand ([`Simulation::step`]).
+    pub fn simulation(&self) -> Simulation<'_> {
+        Simulation::new(self)
+    }
+}
+
+/// A run advanced one control period at a time: by its own controller, or by torques the caller
+/// gives (zero-order hold over the period). [`Prepared::run`] is this stepped to the end with
+/// the built-in controller, so both give the same numbers.
+pub struct Simulation<'a> {
+    run: Run<'a>,
+}
+
+impl<'a> Simulation<'a> {
+    /// A run at its first control instant, observed (measurement and reference at t = 0).
+    pub fn new(prepared: &'a Prepared) -> Self {
+        let mut run = Run::new(prepared);
+        run.observe();
+        Self { run }
+    }
+
+    /// One control period: `torques` (one per rotor, N m signed about +Z) held over it, or the
+    /// scenario's controller's when `None`; the current instant is recorded first. Returns
+    /// whether the run goes on (false once it has reached its duration or diverged).
+    pub fn step(&mut self, torques: Option<&[f64]>, recorder: &mut dyn Recorder) -> Result<bool> {
+        if let Some(t) = torques {
+            let n = self.run.held.len();
+            if t.len() != n {
+                return Err(crate::error::Error::DimensionMismatch {
+                    what: "torques",
+                    got: t.len(),
+                    expected: n,
+                });
+            }
+            if let Some((i, x)) = t.iter().enumerate().find(|(_, x)| !x.is_finite()) {
+                return Err(crate::error::Error::OutOfRange {
+                    key: format!("torques[{i}]"),
+                    value: *x,
+                    allowed: "torques must be finite".into(),
+                });
+            }
+        }
+        Ok(self.run.advance(torques, recorder))
+    }
+
+    /// Time of the current control instant (s).
+    pub fn time(&self) -> f64 {
+        self.run.t
+    }
+
+    /// Index of the current control instant.
+    pub fn instant(&self) -> usize {
+        self.run.k
+    }
+
+    /// The state (q, v) at the current instant.
+    pub fn state(&self) -> (&DVector<f64>, &DVector<f64>) {
+        (&self.run.q, &self.run.v)
+    }
+
+    /// What the vehicle truly does at the current instant (before sensor noise).
+    pub fn measurement(&self) -> &Measurement {
+        &self.run.truth
+    }
+
+    /// The reference at the current instant.
+    pub fn reference(&self) -> &RefSample {
+        &self.run.reference
+    }
+
+    /// The torques of the last step (the controller's breakdown, or the given torques as total).
+    pub fn torques(&self) -> &TorqueBreakdown {
+        &self.run.torques
+    }
+
+    /// How the run ended, once it has.
+    pub fn status(&self) -> Option<&Status> {
+        self.run.status.as_ref()
+    }
+
+    /// The run's metrics up to the current instant (a run stopped before its end counts as
+    /// completed so far).
+    pub fn metrics(&self) -> Metrics {
+        self.run.finish()
+    }
 }
 
 /// The adaptive correction's rigid-simple model, evaluated at the elastic vehicle's state.
@@ -163,6 +249,18 @@ struct Run<'a> {
     held: Vec<f64>,
     torque_history: Vec<Vec<f64>>,
     metrics: Accumulator,
+    /// The state, the control instant k and its time, and the reference there.
+    q: DVector<f64>,
+    v: DVector<f64>,
+    k: usize,
+    t: f64,
+    reference: RefSample,
+    /// Control instants (the last index), period, and instants per logged sample.
+    n_ctrl: usize,
+    dt_c: f64,
+    log_every: usize,
+    /// How the run ended, once it has.
+    status: Option<Status>,
 }
 
 impl<'a> Run<'a> {
@@ -227,70 +325,116 @@ impl<'a> Run<'a> {
             held,
             torque_history: vec![Vec::with_capacity(n_ctrl + 1); n_rotors],
             metrics: Accumulator::new(n_rotors, s.simulation.settle_band),
+            q: p.q0.clone(),
+            v: p.v0.clone(),
+            k: 0,
+            t: 0.0,
+            reference: RefSample::default(),
+            n_ctrl,
+            dt_c: 1.0 / s.controller.rate_hz,
+            log_every: ((s.controller.rate_hz / s.simulation.log_rate_hz).round() as usize).max(1),
+            status: None,
         }
     }
 
     fn execute(mut self, recorder: &mut dyn Recorder, progress: &mut dyn FnMut(f64)) -> Metrics {
-        let p = self.p;
-        let s = &p.scenario;
-        let (mut q, mut v) = (p.q0.clone(), p.v0.clone());
-        let rate = s.controller.rate_hz;
-        let dt_c = 1.0 / rate;
-        let n_ctrl = control_instants(s);
-        let duration = s.simulation.duration;
-        let log_every = ((rate / s.simulation.log_rate_hz).round() as usize).max(1);
-        let mut status = Status::Completed;
-        let mut t = 0.0;
-        for k in 0..=n_ctrl {
-            t = (k as f64 * dt_c).min(duration);
-            // Measure: the system at the current state with the torques held so far.
-            self.system.evaluate(&q, &v);
-            let layout = &p.vehicle.layout;
-            measure(
-                &p.vehicle.model,
-                &layout.structure,
-                &layout.rotors,
-                &self.system.data,
-                &v,
-                &mut self.truth,
-            );
-            let reference = s.reference.sample(t);
-            // Control.
-            if self.pva.is_some() {
-                self.control(&q, &v, &reference);
+        self.observe();
+        loop {
+            let k = self.k;
+            let more = self.advance(None, recorder);
+            if k.is_multiple_of(200) || !more {
+                progress(self.t);
             }
-            // Record.
-            self.record(k % log_every == 0, t, (&q, &v), &reference, recorder);
-            if let Some(reason) = divergence(&self.truth, &reference, s.simulation.divergence_limit)
-            {
-                status = Status::Diverged { time: t, reason };
-                break;
-            }
-            if k % 200 == 0 {
-                progress(t);
-            }
-            if k == n_ctrl {
-                break;
-            }
-            // Integrate to the next control instant under the held torques.
-            self.system.inputs.copy_from_slice(&self.held);
-            let model = &p.vehicle.model;
-            if let Err(e) = self.stepper.advance_to(
-                model,
-                &mut self.system,
-                t,
-                &mut q,
-                &mut v,
-                (t + dt_c).min(duration),
-            ) {
-                status = Status::Diverged {
-                    time: t,
-                    reason: e.to_string(),
-                };
+            if !more {
                 break;
             }
         }
-        progress(t);
+        self.finish()
+    }
+
+    /// Evaluates the system at the current state with the torques held so far: the true
+    /// measurement and the reference at the current instant.
+    fn observe(&mut self) {
+        let p = self.p;
+        self.system.evaluate(&self.q, &self.v);
+        let layout = &p.vehicle.layout;
+        measure(
+            &p.vehicle.model,
+            &layout.structure,
+            &layout.rotors,
+            &self.system.data,
+            &self.v,
+            &mut self.truth,
+        );
+        self.reference = p.scenario.reference.sample(self.t);
+    }
+
+    /// One control instant after [`Self::observe`]: the torques (the PVA controller's, or
+    /// `torques` given by the caller), the record, the divergence check, then the integration
+    /// to the next instant under those torques and its observation. Returns whether the run
+    /// goes on (false once it has ended, by reaching its duration or diverging).
+    fn advance(&mut self, torques: Option<&[f64]>, recorder: &mut dyn Recorder) -> bool {
+        if self.status.is_some() {
+            return false;
+        }
+        let p = self.p;
+        let s = &p.scenario;
+        let k = self.k;
+        match torques {
+            Some(t) => {
+                self.held.copy_from_slice(t);
+                self.torques.total.copy_from_slice(t);
+            }
+            None if self.pva.is_some() => self.control(),
+            None => {}
+        }
+        let reference = self.reference;
+        self.record(
+            k.is_multiple_of(self.log_every),
+            self.t,
+            &reference,
+            recorder,
+        );
+        if let Some(reason) = divergence(&self.truth, &reference, s.simulation.divergence_limit) {
+            self.status = Some(Status::Diverged {
+                time: self.t,
+                reason,
+            });
+            return false;
+        }
+        if k == self.n_ctrl {
+            self.status = Some(Status::Completed);
+            return false;
+        }
+        // Integrate to the next control instant under the held torques.
+        self.system.inputs.copy_from_slice(&self.held);
+        let t = self.t;
+        let t_next = (t + self.dt_c).min(s.simulation.duration);
+        if let Err(e) = self.stepper.advance_to(
+            &p.vehicle.model,
+            &mut self.system,
+            t,
+            &mut self.q,
+            &mut self.v,
+            t_next,
+        ) {
+            self.status = Some(Status::Diverged {
+                time: t,
+                reason: e.to_string(),
+            });
+            return false;
+        }
+        self.k += 1;
+        self.t = (self.k as f64 * self.dt_c).min(s.simulation.duration);
+        self.observe();
+        true
+    }
+
+    /// The run's metrics, up to where it is.
+    fn finish(&self) -> Metrics {
+        let p = self.p;
+        let s = &p.scenario;
+        let rate = s.controller.rate_hz;
         let cutoff = s
             .simulation
             .oscillation_cutoff_hz
@@ -300,14 +444,17 @@ impl<'a> Run<'a> {
             .iter()
             .map(|h| rms_above(h, rate, cutoff))
             .collect();
+        let status = self.status.clone().unwrap_or(Status::Completed);
         self.metrics
-            .finish(status, t, osc, cutoff, self.stepper.stats)
+            .clone()
+            .finish(status, self.t, osc, cutoff, self.stepper.stats)
     }
 
-    /// One PVA update at state `(q, v)`: noise, the adaptive rule's rigid-model acceleration,
+    /// One PVA update at the current state: noise, the adaptive rule's rigid-model acceleration,
     /// the counter-drag, then the torques to hold.
-    fn control(&mut self, q: &DVector<f64>, v: &DVector<f64>, reference: &RefSample) {
+    fn control(&mut self) {
         let p = self.p;
+        let (q, v, reference) = (&self.q, &self.v, &self.reference);
         let Some(pva) = self.pva.as_mut() else {
             return;
         };
@@ -352,15 +499,9 @@ impl<'a> Run<'a> {
 
     /// Adds the instant to the torque history and the metrics, and sends it to the recorder
     /// when `log` is set.
-    fn record(
-        &mut self,
-        log: bool,
-        t: f64,
-        (q, v): (&DVector<f64>, &DVector<f64>),
-        reference: &RefSample,
-        recorder: &mut dyn Recorder,
-    ) {
+    fn record(&mut self, log: bool, t: f64, reference: &RefSample, recorder: &mut dyn Recorder) {
         let p = self.p;
+        let (q, v) = (&self.q, &self.v);
         let dt_c = 1.0 / p.scenario.controller.rate_hz;
         for (h, x) in self.torque_history.iter_mut().zip(&self.torques.total) {
             h.push(*x);

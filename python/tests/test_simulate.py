@@ -1,0 +1,122 @@
+"""Scenarios as objects, simulate to NumPy, and stepping a run from Python."""
+
+import json
+import pickle
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import quadsim
+
+ROOT = Path(__file__).resolve().parents[2]
+QUICK = """
+[vehicle]
+blade_structure = { type = "rigid" }
+[aero]
+model = "simple"
+[simulation]
+duration = 1.0
+"""
+
+
+def test_scenarios_build_from_file_text_and_dict_and_round_trip():
+    s = quadsim.Scenario.from_file(ROOT / "scenarios/paper/fig17_helix.toml")
+    assert quadsim.Scenario.from_toml(s.to_toml()) == s
+    assert quadsim.Scenario.from_dict(s.to_dict()) == s
+    assert pickle.loads(pickle.dumps(s)) == s
+    changed = s.replace(**{"controller.gains.k1_z": 0.2, "vehicle.material": "cfrp"})
+    assert changed.to_dict()["controller"]["gains"]["k1_z"] == 0.2
+    assert changed != s
+    with pytest.raises(quadsim.ScenarioError, match="rotor_cuont"):
+        s.replace(**{"vehicle.rotor_cuont": 6})
+    with pytest.raises(quadsim.InvalidValueError, match="vehicle.arm_length"):
+        s.replace(**{"vehicle.arm_length": -1.0})
+
+
+def test_simulate_metrics_equal_the_cli_bit_for_bit(tmp_path):
+    path = tmp_path / "quick.toml"
+    path.write_text(QUICK)
+    exe = ROOT / "target/release/quadsim"
+    if not exe.exists():
+        pytest.skip("the release CLI is not built")
+    subprocess.run([exe, "run", path, "--out", tmp_path / "cli"], check=True, capture_output=True)
+    cli = json.loads((tmp_path / "cli/run.metrics.json").read_text())["metrics"]
+    for scenario in (path, str(path), QUICK, quadsim.Scenario.from_file(path)):
+        r = quadsim.simulate(scenario)
+        assert r["metrics"] == cli
+        assert r["files"] == []
+
+
+def test_arrays_have_the_documented_shapes():
+    for text, rotors, hinges in ((QUICK, 4, 0), (QUICK + "[controller]\n", 4, 0)):
+        r = quadsim.simulate(text)
+        a = r["arrays"]
+        n = len(a["time"])
+        assert n == 101  # 1 s at 100 Hz, both ends
+        assert a["time"].dtype == np.float64
+        for name, width in [("position", 3), ("quaternion", 4), ("euler", 3), ("velocity", 3),
+                            ("body_rates", 3), ("acceleration", 3), ("rotor_speed", rotors),
+                            ("torque", rotors), ("torque_pitch", rotors), ("thrust", rotors),
+                            ("blade_lift", 2 * rotors), ("reference_position", 3)]:
+            assert a[name].shape == (n, width), name
+        assert a["flap_angle"].shape == (n, hinges)
+        np.testing.assert_allclose(np.linalg.norm(a["quaternion"], axis=1), 1.0, atol=1e-12)
+    hexa = quadsim.Scenario.from_file(ROOT / "scenarios/vehicles/hexacopter.toml").replace(**{"simulation.duration": 0.5})
+    v = hexa.to_dict()["vehicle"]
+    hinges = v["rotor_count"] * v["blade_count"] * (len(v["blade_structure"]["segments"]) - 1)
+    a = quadsim.simulate(hexa)["arrays"]
+    assert a["rotor_speed"].shape[1] == v["rotor_count"] == 6
+    assert a["flap_angle"].shape[1] == hinges
+    assert a["q"].shape[1] > a["v"].shape[1]
+
+
+def test_simulate_with_out_writes_the_cli_files(tmp_path):
+    r = quadsim.simulate(QUICK, out=tmp_path)
+    names = sorted(Path(f).name for f in r["files"])
+    assert names == ["run.csv", "run.mcap", "run.metrics.json"]
+    csv_rows = (tmp_path / "run.csv").read_text().count("\n") - 1
+    assert csv_rows == len(r["arrays"]["time"])
+
+
+def test_stepping_with_the_builtin_controller_is_simulate():
+    sim = quadsim.Simulator(QUICK, record=True)
+    while sim.step():
+        pass
+    assert sim.status == "completed"
+    r = quadsim.simulate(QUICK)
+    assert sim.metrics() == r["metrics"]
+    for k, v in r["arrays"].items():
+        np.testing.assert_array_equal(sim.arrays()[k], v, err_msg=k)
+
+
+def test_your_own_controller_reproduces_the_builtin_one():
+    """Torques from Python, held one period each, give the built-in run's trajectory exactly."""
+    builtin = quadsim.Simulator(QUICK)
+    own = quadsim.Simulator(QUICK)
+    while True:
+        more = builtin.step()
+        own.step(builtin.observation()["torque"])
+        q1, v1 = builtin.state
+        q2, v2 = own.state
+        np.testing.assert_allclose(q2, q1, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(v2, v1, rtol=0, atol=1e-12)
+        if not more:
+            break
+    assert own.time == pytest.approx(1.0)
+
+
+def test_a_hover_held_by_constant_torques_and_bad_torques_are_named():
+    sim = quadsim.Simulator(QUICK)
+    hover = sim.observation()["torque"]
+    assert sim.n_rotors == 4
+    for _ in range(100):
+        sim.step(hover)
+    assert np.linalg.norm(sim.observation()["position"]) < 1e-3
+    with pytest.raises(quadsim.DimensionError, match="torques must be a 1-D array of 4"):
+        sim.step([0.0, 0.0])
+    with pytest.raises(quadsim.InvalidValueError, match=r"torques\[1\] = NaN"):
+        sim.step([0.0, float("nan"), 0.0, 0.0])
+    sim.reset()
+    assert sim.time == 0.0
