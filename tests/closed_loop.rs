@@ -410,3 +410,68 @@ fn stepping_by_hand_and_with_given_torques_is_the_run() {
         .step(Some(&[0.0, f64::NAN, 0.0, 0.0]), &mut none)
         .is_err());
 }
+
+/// `[initial] type = "state"`: the named parts land where the measurement reads them back, and a
+/// run started from another run's (q, v, held torques) at instant k continues it exactly (a held
+/// position and measured feedback make the closed loop time-invariant, so the clock offset does
+/// not matter).
+#[test]
+fn a_run_started_from_another_runs_state_continues_it() {
+    use quadsim_core::scenario::{InitialState, NoRecorder, StateOverrides};
+    let mut s = rigid_simple();
+    s.reference = ReferenceSpec {
+        path: PathSpec::Hold {
+            position: [0.0, 0.0, 1.0],
+        },
+        yaw: YawSpec::Constant { yaw: 0.0 },
+    };
+    s.initial = InitialState::State(Box::new(StateOverrides {
+        position: Some([0.1, -0.2, 1.05]),
+        attitude: Some([0.05, -0.03, 0.2]),
+        velocity: Some([0.3, 0.1, -0.2]),
+        ..Default::default()
+    }));
+    s.simulation.duration = 1.0;
+    let p = Prepared::new(&s).unwrap();
+    let a = p.simulation();
+    let m = a.measurement();
+    assert!((m.pos - nalgebra::Vector3::new(0.1, -0.2, 1.05)).norm() < 1e-12);
+    assert!((m.euler[0] - nalgebra::Vector3::new(0.05, -0.03, 0.2)).norm() < 1e-12);
+    assert!((m.vel - nalgebra::Vector3::new(0.3, 0.1, -0.2)).norm() < 1e-12);
+    // Continue from instant 300.
+    let mut a = p.simulation();
+    for _ in 0..300 {
+        assert!(a.step(None, &mut NoRecorder).unwrap());
+    }
+    let (q, v) = a.state();
+    let mut s2 = s.clone();
+    s2.initial = InitialState::State(Box::new(StateOverrides {
+        q: Some(q.as_slice().to_vec()),
+        v: Some(v.as_slice().to_vec()),
+        torques: Some(a.torques().total.clone()),
+        ..Default::default()
+    }));
+    let p2 = Prepared::new(&s2).unwrap();
+    let mut b = p2.simulation();
+    for _ in 0..200 {
+        a.step(None, &mut NoRecorder).unwrap();
+        b.step(None, &mut NoRecorder).unwrap();
+    }
+    let (qa, va) = a.state();
+    let (qb, vb) = b.state();
+    assert!(
+        (qa - qb).amax() < 1e-12 && (va - vb).amax() < 1e-12,
+        "{}",
+        (qa - qb).amax()
+    );
+    // Wrong lengths are named.
+    s2.initial = InitialState::State(Box::new(StateOverrides {
+        rotor_speeds: Some(vec![1.0; 3]),
+        ..Default::default()
+    }));
+    let e = Prepared::new(&s2).err().unwrap().to_string();
+    assert!(
+        e.contains("initial.rotor_speeds") && e.contains("one per rotor"),
+        "{e}"
+    );
+}

@@ -148,6 +148,18 @@ pub const KEYS: &[KeyInfo] = &[
     k("output.mcap", "", "true | false", "write the MCAP log"),
     k("output.csv", "", "true | false", "write the CSV time series"),
     k("output.name", "", "a non-empty file name without directory separators", "name of the run's files, without extension"),
+    opt("initial", "", "{ type = \"hover\" | \"rest\" | \"state\", ... }", "where the run starts; unset: trimmed hover in still air (rest without aerodynamics)"),
+    k("initial.type", "", "\"hover\" | \"rest\" | \"state\"", "trimmed hover, rest, or the hover trim with parts replaced"),
+    k("initial.position", "m", "three finite values", "state: structure position, world"),
+    k("initial.attitude", "rad", "three finite values", "state: Z-Y-X Euler roll, pitch, yaw"),
+    k("initial.velocity", "m/s", "three finite values", "state: structure velocity, world axes"),
+    k("initial.body_rates", "rad/s", "three finite values", "state: structure angular velocity, body axes"),
+    k("initial.rotor_speeds", "rad/s", "one finite value per rotor", "state: rotor speeds signed about +Z"),
+    k("initial.flap_angles", "rad", "one finite value per hinge", "state: flap angles, hinges in layout order"),
+    k("initial.flap_rates", "rad/s", "one finite value per hinge", "state: flap rates"),
+    k("initial.q", "-", "nq finite values, unit quaternion", "state: the full configuration [x y z qw qx qy qz, joints]"),
+    k("initial.v", "-", "nv finite values", "state: the full velocity [omega; v] body axes, then joints"),
+    k("initial.torques", "N m", "one finite value per rotor", "state: motor torques held until the first control update"),
 ];
 
 /// The entry for `key`: an exact match, else a family whose `*` matches one segment, else the
@@ -269,6 +281,7 @@ mod tests {
             "[controller]\nacceleration_feedback = { type = \"adaptive\", tolerance = 0.05, max_weight = 0.9 }\n[reference]\npath = { type = \"helix\", center = [0.0, 0.0, 0.0], radius = 1.0, climb = 1.0, turns = 1.0, duration = 10.0 }\n",
             "[reference]\npath = { type = \"hold\", position = [0.0, 0.0, 1.0] }\n",
             "[reference]\npath = { type = \"step\", from = [0.0, 0.0, 0.0], to = [1.0, 0.0, 0.0] }\n",
+            "[initial]\ntype = \"state\"\nposition = [0.0, 0.0, 1.0]\nattitude = [0.1, 0.0, 0.0]\nvelocity = [0.0, 0.0, 0.0]\nbody_rates = [0.0, 0.0, 0.0]\nrotor_speeds = [1.0, -1.0, 1.0, -1.0]\nflap_angles = []\nflap_rates = []\nq = []\nv = []\ntorques = [0.0, 0.0, 0.0, 0.0]\n",
         ];
         texts
             .iter()

@@ -4,14 +4,17 @@
 //! Sections: `[vehicle]` ([`crate::rotorcraft::vehicle::VehicleParams`]), `[aero]`
 //! ([`crate::rotorcraft::aero::AeroParams`]), `[controller]` ([`crate::control::ControllerParams`]),
 //! `[reference]` ([`crate::control::reference::ReferenceSpec`]), `[simulation]`
-//! ([`simulation::SimulationParams`]) and `[output]` ([`OutputParams`]).
+//! ([`simulation::SimulationParams`]), `[output]` ([`OutputParams`]) and `[initial]`
+//! ([`initial::InitialState`]).
 
+pub mod initial;
 pub mod linear;
 pub mod metrics;
 pub mod recorder;
 pub mod run;
 pub mod simulation;
 
+pub use initial::{InitialState, StateOverrides};
 pub use metrics::{Metrics, Status};
 pub use recorder::{NoRecorder, Recorder, Sample};
 pub use run::{Prepared, Simulation};
@@ -41,6 +44,9 @@ pub struct Scenario {
     pub simulation: SimulationParams,
     /// What `quadsim run` writes.
     pub output: OutputParams,
+    /// Where the run starts (default: trimmed hover).
+    #[serde(skip_serializing_if = "InitialState::is_default")]
+    pub initial: InitialState,
 }
 
 /// The `[output]` section: which files `quadsim run` writes (the directory is a command-line

@@ -30,6 +30,7 @@ use crate::rotorcraft::layout::{RotorLayout, StructureLayout};
 use crate::rotorcraft::trim::hover_trim;
 use crate::rotorcraft::vehicle::{BladeStructure, VehicleParams};
 use crate::rotorcraft::Vehicle;
+use crate::scenario::initial::InitialState;
 use crate::scenario::metrics::{rms_above, Accumulator, Metrics, Status};
 use crate::scenario::recorder::{Recorder, Sample};
 use crate::scenario::Scenario;
@@ -59,7 +60,9 @@ impl Prepared {
         let vehicle = scenario.vehicle.build()?;
         let aero = Aerodynamics::new(&vehicle.layout, &scenario.vehicle, &scenario.aero)?;
         let model = &vehicle.model;
-        let (mut q0, v0, u0) = if scenario.aero.model != AeroModelKind::None {
+        let trimmed =
+            scenario.aero.model != AeroModelKind::None && scenario.initial != InitialState::Rest;
+        let (mut q0, mut v0, mut u0) = if trimmed {
             // Trimmed in still air: a horizontal wind has no hover with the structure level, so
             // the wind acts from t = 0 on a vehicle trimmed without it, like a gust front
             // arriving as the run starts (docs/physics.md §5).
@@ -80,6 +83,9 @@ impl Prepared {
         let iq = vehicle.layout.structure.idx_q;
         for k in 0..3 {
             q0[iq + k] = p0[k];
+        }
+        if let InitialState::State(overrides) = &scenario.initial {
+            overrides.apply(&vehicle.layout, &mut q0, &mut v0, &mut u0)?;
         }
         let rigid = if matches!(
             scenario.controller.acceleration_feedback,
