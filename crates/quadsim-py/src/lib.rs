@@ -133,6 +133,15 @@ fn vector(name: &'static str, a: Option<&Bound<'_, PyAny>>, len: usize) -> PyRes
     let Some(a) = a.filter(|a| !a.is_none()) else {
         return Ok(DVector::zeros(len));
     };
+    // Fast path: a contiguous float64 array of the right length needs no conversion.
+    if let Ok(arr) = a.downcast::<PyArray1<f64>>() {
+        let ro = arr.readonly();
+        if let Ok(xs) = ro.as_slice() {
+            if xs.len() == len && xs.iter().all(|x| x.is_finite()) {
+                return Ok(DVector::from_column_slice(xs));
+            }
+        }
+    }
     let py = a.py();
     let wanted = format!("{name} must be a 1-D array of {len} float64 numbers (shape ({len},); a list, or any array NumPy converts to float64)");
     let kwargs = PyDict::new(py);
