@@ -5,6 +5,7 @@ The compiled module ``quadsim._core`` holds the physics; this package re-exports
 
 from quadsim.plots import load_csv, plot_run
 from quadsim._core import (
+    BatchSimulator,
     DimensionError,
     InvalidValueError,
     LogError,
@@ -21,4 +22,4 @@ from quadsim._core import (
     write_linear_model,
 )
 
-__all__ = ["DimensionError", "InvalidValueError", "LogError", "Model", "ModelError", "QuadsimError", "Scenario", "ScenarioError", "Simulator", "__version__", "run", "simulate", "sweep", "write_linear_model", "load_csv", "plot_run"]
+__all__ = ["BatchSimulator", "DimensionError", "InvalidValueError", "LogError", "Model", "ModelError", "QuadsimError", "Scenario", "ScenarioError", "Simulator", "__version__", "run", "simulate", "sweep", "write_linear_model", "load_csv", "plot_run"]

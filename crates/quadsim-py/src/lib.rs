@@ -6,6 +6,7 @@
 //! out of range), `ModelError` (a bad body tree) and its `DimensionError`, `LogError`. OS
 //! errors are `OSError`. Results cross as Python objects built directly, never as JSON text.
 
+mod batch;
 mod scenario;
 mod simulate;
 
@@ -469,6 +470,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Model>()?;
     m.add_class::<scenario::Scenario>()?;
     m.add_class::<simulate::Simulator>()?;
+    m.add_class::<batch::BatchSimulator>()?;
     m.add_function(wrap_pyfunction!(simulate::simulate, m)?)?;
     m.add_function(wrap_pyfunction!(write_linear_model, m)?)?;
     m.add_function(wrap_pyfunction!(run, m)?)?;

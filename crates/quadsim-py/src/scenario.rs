@@ -17,7 +17,7 @@ pub struct Scenario {
 }
 
 /// A Python value as TOML: dicts, lists and tuples, bools, ints, floats, strings.
-fn to_toml(obj: &Bound<'_, PyAny>, at: &str) -> PyResult<toml::Value> {
+pub fn to_toml(obj: &Bound<'_, PyAny>, at: &str) -> PyResult<toml::Value> {
     if obj.is_instance_of::<PyBool>() {
         return Ok(toml::Value::Boolean(obj.extract()?));
     }
@@ -163,14 +163,17 @@ impl Scenario {
     }
 }
 
-/// A scenario argument: a `Scenario`, a path (`str` naming an existing file, or `os.PathLike`),
-/// TOML text, or `None` for the built-in default.
+/// A scenario argument: a `Scenario`, a dict shaped like the file, a path (`str` naming an
+/// existing file, or `os.PathLike`), TOML text, or `None` for the built-in default.
 pub fn scenario_arg(obj: Option<&Bound<'_, PyAny>>) -> PyResult<CoreScenario> {
     let Some(obj) = obj.filter(|o| !o.is_none()) else {
         return Ok(CoreScenario::paper());
     };
     if let Ok(s) = obj.downcast::<Scenario>() {
         return Ok(s.get().inner.clone());
+    }
+    if let Ok(d) = obj.downcast::<PyDict>() {
+        return Ok(Scenario::from_dict(d)?.inner);
     }
     if let Ok(text) = obj.extract::<String>() {
         let looks_like_path = !text.contains('\n') && std::path::Path::new(&text).is_file();
@@ -184,7 +187,7 @@ pub fn scenario_arg(obj: Option<&Bound<'_, PyAny>>) -> PyResult<CoreScenario> {
         return Ok(Scenario::from_file(path)?.inner);
     }
     Err(pyo3::exceptions::PyTypeError::new_err(format!(
-        "a scenario must be a quadsim.Scenario, a path, TOML text or None; got {}",
+        "a scenario must be a quadsim.Scenario, a dict, a path, TOML text or None; got {}",
         obj.get_type().name()?
     )))
 }

@@ -86,7 +86,7 @@ pub fn simulate(
 
 self_cell::self_cell!(
     /// A prepared scenario and the run that borrows it, owned together.
-    struct Cell {
+    pub struct Cell {
         owner: Arc<Prepared>,
         #[covariant]
         dependent: Simulation,

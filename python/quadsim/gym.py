@@ -1,0 +1,182 @@
+"""Gymnasium environments over quadsim's core (install with ``pip install quadsim[gym]``).
+
+- ``QuadsimEnv``: one vehicle; registered as ``quadsim/Hover-v0`` (hold a point 1 m up,
+  starting 0.2 m off it) and ``quadsim/Track-v0`` (the paper's 1 m displacement along X).
+- ``QuadsimVectorEnv``: n vehicles on ``quadsim.BatchSimulator`` (rayon, the GIL released),
+  a ``gymnasium.vector.VectorEnv`` with autoreset mode ``NEXT_STEP``.
+
+**Action** (R,) in [-1, 1]: rotor i's motor torque is ``spin_i * (a_i + 1) / 2 * CM_max`` (N m),
+so -1 is no torque, +1 full torque in the rotor's own spin sense, and about 0 holds hover for
+the paper's quadrotor (CDM_0 / CM_max = 0.51). Torques are held over one control period (1 ms).
+
+**Observation** (12 + R,) float64: position error to the reference (m, world), velocity error
+(m/s), Z-Y-X Euler angles (rad), their rates (rad/s), and the rotor speeds divided by 1000
+(signed, rad/s / 1000).
+
+**Reward** per step: ``-(|e_p|^2 + 0.1 |e_v|^2 + 0.01 |euler rates|^2)``.
+**Terminated** when the vehicle diverges (quadsim's divergence: non-finite state, tilt beyond
+80 degrees, or the position error beyond ``simulation.divergence_limit``) or the position error
+exceeds 2 m; **truncated** when the scenario's duration is reached.
+
+The vehicle is the paper's quadrotor with rigid blades and the simple aerodynamic model by
+default (the fastest); pass any scenario to use another (elastic blades, other aerodynamics).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+try:
+    import gymnasium
+    from gymnasium import spaces
+    from gymnasium.vector import AutoresetMode
+    from gymnasium.vector.utils import batch_space
+except ImportError as e:  # pragma: no cover - exercised only without the extra
+    raise ImportError("quadsim.gym needs gymnasium: pip install 'quadsim[gym]'") from e
+
+import quadsim
+
+_RIGID_SIMPLE = {"vehicle": {"blade_structure": {"type": "rigid"}}, "aero": {"model": "simple"}}
+
+TASKS: dict[str, dict[str, Any]] = {
+    "hover": {
+        **_RIGID_SIMPLE,
+        "reference": {"path": {"type": "hold", "position": [0.0, 0.0, 1.0]}},
+        "initial": {"type": "state", "position": [0.2, -0.1, 0.9]},
+        "simulation": {"duration": 5.0},
+    },
+    "track": {**_RIGID_SIMPLE, "simulation": {"duration": 8.0}},
+}
+
+ESCAPE_M = 2.0
+
+
+def _task_scenario(task: str, scenario: Any) -> Any:
+    if scenario is not None:
+        return scenario
+    if task not in TASKS:
+        raise quadsim.InvalidValueError(f"task = {task!r} is not allowed; use one of {sorted(TASKS)}")
+    return quadsim.Scenario.from_dict(TASKS[task])
+
+
+def _features(obs: np.ndarray, rotors: int) -> np.ndarray:
+    """The agent's observation from BatchSimulator rows (see quadsim.BatchSimulator.observation_names)."""
+    pos, vel = obs[:, 1:4], obs[:, 4:7]
+    euler, rates = obs[:, 7:10], obs[:, 10:13]
+    ref_pos, ref_vel = obs[:, 13:16], obs[:, 16:19]
+    omega = obs[:, 20 : 20 + rotors] / 1000.0
+    return np.concatenate([pos - ref_pos, vel - ref_vel, euler, rates, omega], axis=1)
+
+
+def _reward(features: np.ndarray) -> np.ndarray:
+    e_p, e_v, rates = features[:, 0:3], features[:, 3:6], features[:, 9:12]
+    return -(np.sum(e_p**2, axis=1) + 0.1 * np.sum(e_v**2, axis=1) + 0.01 * np.sum(rates**2, axis=1))
+
+
+class _Batch:
+    """The shared core of both environments: a BatchSimulator and the action mapping."""
+
+    def __init__(self, scenario: Any, n: int, threads: int | None, randomize: dict | None, seed: int) -> None:
+        self.sim = quadsim.BatchSimulator(scenario, n, randomize=randomize, seed=seed, threads=threads)
+        self.rotors = self.sim.n_rotors
+        self.scale = np.asarray(self.sim.spin_signs) * self.sim.max_torque / 2.0
+
+    def torques(self, actions: np.ndarray) -> np.ndarray:
+        a = np.clip(np.asarray(actions, dtype=np.float64).reshape(-1, self.rotors), -1.0, 1.0)
+        return np.ascontiguousarray((a + 1.0) * self.scale)
+
+    def outcome(self, raw: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        f = _features(raw, self.rotors)
+        running = np.asarray(self.sim.running)
+        escaped = np.linalg.norm(f[:, 0:3], axis=1) > ESCAPE_M
+        finished = ~running
+        terminated = np.asarray(self.sim.diverged) | escaped
+        truncated = finished & ~terminated
+        return f, _reward(f), terminated, truncated
+
+
+def _spaces(rotors: int) -> tuple[spaces.Box, spaces.Box]:
+    obs = spaces.Box(-np.inf, np.inf, shape=(12 + rotors,), dtype=np.float64)
+    act = spaces.Box(-1.0, 1.0, shape=(rotors,), dtype=np.float32)
+    return obs, act
+
+
+class QuadsimEnv(gymnasium.Env):
+    """One quadsim vehicle as a Gymnasium environment (see the module docstring)."""
+
+    metadata = {"render_modes": []}
+
+    def __init__(self, task: str = "hover", scenario: Any = None, randomize: dict | None = None) -> None:
+        self._scenario = _task_scenario(task, scenario)
+        self._randomize = randomize
+        self._batch = _Batch(self._scenario, 1, 1, randomize, 0)
+        self.observation_space, self.action_space = _spaces(self._batch.rotors)
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        if seed is not None:
+            self._batch = _Batch(self._scenario, 1, 1, self._randomize, seed)
+            raw = self._batch.sim.observe()
+        else:
+            raw = self._batch.sim.reset()
+        return _features(raw, self._batch.rotors)[0], {}
+
+    def step(self, action):
+        raw = self._batch.sim.step(self._batch.torques(action))
+        f, r, term, trunc = self._batch.outcome(raw)
+        return f[0], float(r[0]), bool(term[0]), bool(trunc[0]), {}
+
+
+class QuadsimVectorEnv(gymnasium.vector.VectorEnv):
+    """n quadsim vehicles stepped together on ``quadsim.BatchSimulator``, autoreset NEXT_STEP:
+    the step after an episode ends resets that vehicle and returns its first observation with
+    reward 0, ignoring its action."""
+
+    metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP}
+
+    def __init__(
+        self,
+        num_envs: int,
+        task: str = "hover",
+        scenario: Any = None,
+        randomize: dict | None = None,
+        threads: int | None = None,
+    ) -> None:
+        self.num_envs = num_envs
+        self._scenario = _task_scenario(task, scenario)
+        self._randomize = randomize
+        self._threads = threads
+        self._batch = _Batch(self._scenario, num_envs, threads, randomize, 0)
+        self.single_observation_space, self.single_action_space = _spaces(self._batch.rotors)
+        self.observation_space = batch_space(self.single_observation_space, num_envs)
+        self.action_space = batch_space(self.single_action_space, num_envs)
+        self._autoreset = np.zeros(num_envs, dtype=bool)
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        if seed is not None:
+            self._batch = _Batch(self._scenario, self.num_envs, self._threads, self._randomize, seed)
+            raw = self._batch.sim.observe()
+        else:
+            raw = self._batch.sim.reset()
+        self._autoreset[:] = False
+        return _features(raw, self._batch.rotors), {}
+
+    def step(self, actions):
+        sim = self._batch.sim
+        again = np.flatnonzero(self._autoreset).tolist()
+        if again:
+            sim.reset(again)
+        raw = sim.step(self._batch.torques(actions), mask=(~self._autoreset).tolist())
+        f, r, term, trunc = self._batch.outcome(raw)
+        r[self._autoreset] = 0.0
+        term[self._autoreset] = False
+        trunc[self._autoreset] = False
+        self._autoreset = term | trunc
+        return f, r, term, trunc, {}
+
+
+gymnasium.register(id="quadsim/Hover-v0", entry_point="quadsim.gym:QuadsimEnv", kwargs={"task": "hover"})
+gymnasium.register(id="quadsim/Track-v0", entry_point="quadsim.gym:QuadsimEnv", kwargs={"task": "track"})
