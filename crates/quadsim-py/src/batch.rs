@@ -128,6 +128,9 @@ pub fn observe_into(sim: &Simulation<'_>, out: &mut [f64]) {
     put(&m.rotor_speed);
 }
 
+/// A batch's (q, v), one row per vehicle.
+type StatePair<'py> = (Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>);
+
 /// Names of the flat observation's entries before the rotor speeds.
 pub const OBSERVATION: [&str; 20] = [
     "time",
@@ -180,7 +183,7 @@ impl BatchSimulator {
         for (c, row) in self.cells.iter().zip(out.chunks_mut(width)) {
             observe_into(c.borrow_dependent(), row);
         }
-        Ok(out.into_pyarray(py).reshape([self.cells.len(), width])?)
+        out.into_pyarray(py).reshape([self.cells.len(), width])
     }
 }
 
