@@ -452,10 +452,7 @@ impl BatchSimulator {
 
     /// The full states (q (n, nq), v (n, nv)), when every vehicle has the same coordinates.
     #[getter]
-    fn state<'py>(
-        &self,
-        py: Python<'py>,
-    ) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>)> {
+    fn state<'py>(&self, py: Python<'py>) -> PyResult<StatePair<'py>> {
         let (q0, v0) = self.cells[0].borrow_dependent().state();
         let (nq, nv) = (q0.len(), v0.len());
         let mut q = Vec::with_capacity(self.cells.len() * nq);
