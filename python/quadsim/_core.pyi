@@ -7,7 +7,7 @@ import numpy as np
 import numpy.typing as npt
 from typing_extensions import Self
 
-__all__ = ["BatchSimulator", "DimensionError", "InvalidValueError", "LogError", "Model", "ModelError", "QuadsimError", "Scenario", "ScenarioError", "Simulator", "__version__", "run", "simulate", "sweep", "write_linear_model"]
+__all__ = ["BatchSimulator", "DimensionError", "InvalidValueError", "LogError", "Model", "ModelError", "QuadsimError", "Scenario", "ScenarioError", "Simulator", "__version__", "run", "simulate", "sweep_file", "sweep_text", "write_linear_model"]
 
 __version__: str
 
@@ -113,4 +113,11 @@ class Model:
 
 def write_linear_model(path: str | os.PathLike[str], toml: _ScenarioLike = None, at: str = "hover") -> tuple[str, str]: ...
 def run(out: str | os.PathLike[str], toml: _ScenarioLike = None) -> dict[str, object]: ...
-def sweep(out: str | os.PathLike[str], toml: str | None = None, jobs: int = 0) -> list[dict[str, object]]: ...
+def sweep_file(out: str | os.PathLike[str], toml: str | None = None, jobs: int = 0) -> list[dict[str, Any]]: ...
+def sweep_text(
+    scenario: _ScenarioLike,
+    axes: dict[str, Any],
+    mode: str = "grid",
+    count: int | None = None,
+    seed: int | None = None,
+) -> str: ...

@@ -390,7 +390,7 @@ static SWEEP_STOP: AtomicBool = AtomicBool::new(false);
 /// after the runs in flight, which are recorded, and raises KeyboardInterrupt.
 #[pyfunction]
 #[pyo3(signature = (out, toml=None, jobs=0))]
-fn sweep(
+fn sweep_file(
     py: Python<'_>,
     out: std::path::PathBuf,
     toml: Option<&str>,
@@ -474,7 +474,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(simulate::simulate, m)?)?;
     m.add_function(wrap_pyfunction!(write_linear_model, m)?)?;
     m.add_function(wrap_pyfunction!(run, m)?)?;
-    m.add_function(wrap_pyfunction!(sweep, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep_file, m)?)?;
+    m.add_function(wrap_pyfunction!(scenario::sweep_text, m)?)?;
     m.add("QuadsimError", m.py().get_type::<QuadsimError>())?;
     m.add("ScenarioError", m.py().get_type::<ScenarioError>())?;
     m.add("ModelError", m.py().get_type::<ModelError>())?;

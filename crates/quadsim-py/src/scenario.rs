@@ -191,3 +191,42 @@ pub fn scenario_arg(obj: Option<&Bound<'_, PyAny>>) -> PyResult<CoreScenario> {
         obj.get_type().name()?
     )))
 }
+
+/// The sweep file (TOML text) of `scenario` as the base and `axes` (a dict: dotted key -> a list
+/// of values, or a dict `{"from", "to", "count", "scale"}` for a range), with `mode` ("grid",
+/// "random" or "latin_hypercube"), `count` and `seed`: what `quadsim.sweep` runs.
+#[pyfunction]
+#[pyo3(signature = (scenario, axes, mode="grid", count=None, seed=None))]
+pub fn sweep_text(
+    scenario: Option<&Bound<'_, PyAny>>,
+    axes: &Bound<'_, PyDict>,
+    mode: &str,
+    count: Option<i64>,
+    seed: Option<i64>,
+) -> PyResult<String> {
+    let base = toml::Value::try_from(scenario_arg(scenario)?).expect("a scenario serialises");
+    let mut file = toml::Table::new();
+    file.insert("base".into(), base);
+    file.insert("mode".into(), toml::Value::String(mode.into()));
+    if let Some(c) = count {
+        file.insert("count".into(), toml::Value::Integer(c));
+    }
+    if let Some(s) = seed {
+        file.insert("seed".into(), toml::Value::Integer(s));
+    }
+    let mut list = Vec::new();
+    for (k, spec) in axes.iter() {
+        let key: String = k.extract()?;
+        let mut axis = toml::Table::new();
+        axis.insert("key".into(), toml::Value::String(key.clone()));
+        let field = if spec.downcast::<PyDict>().is_ok() {
+            "range"
+        } else {
+            "values"
+        };
+        axis.insert(field.into(), to_toml(&spec, &key)?);
+        list.push(toml::Value::Table(axis));
+    }
+    file.insert("axis".into(), toml::Value::Array(list));
+    toml::to_string(&toml::Value::Table(file)).map_err(|e| ScenarioError::new_err(e.to_string()))
+}
