@@ -590,7 +590,8 @@ pub struct Row {
 }
 
 impl Row {
-    fn csv(&self) -> String {
+    /// The row as one `summary.csv` line (with its newline); [`Row::from_line`] reads it back.
+    pub fn csv(&self) -> String {
         // One row is one line: line breaks inside a reason (a panic message) become spaces.
         let quote = |s: &str| {
             let s = s.replace(['\n', '\r'], " ");
@@ -609,6 +610,15 @@ impl Row {
         f.extend(self.metrics.iter().cloned());
         f.push(format!("{}", self.wall_time));
         f.join(",") + "\n"
+    }
+
+    /// A `summary.csv` line of `sweep` as a row, if it is a well-formed one.
+    pub fn from_line(line: &str, sweep: &Sweep) -> Option<Row> {
+        parse_row(
+            line.trim_end_matches(['\n', '\r']),
+            &sweep.keys,
+            &sweep.metrics,
+        )
     }
 
     /// The value of metric column `name`.
@@ -776,6 +786,130 @@ fn parse_row(line: &str, keys: &[String], names: &Arc<[String]>) -> Option<Row> 
 /// The file next to `summary` that takes the lines it cannot read.
 pub fn rejected_path(summary: &Path) -> PathBuf {
     summary.with_file_name("summary.rejected.csv")
+}
+
+/// The summary row of one run: its metrics, or `failed` with the reason (a panic included).
+fn run_row(sweep: &Sweep, spec: &RunSpec, out: &Path, with_mcap: bool) -> Row {
+    match guarded(|| run_one(spec, out, with_mcap)) {
+        Ok((m, wall)) => metrics_row(&spec.id, &spec.values, &m, wall, &sweep.metrics),
+        Err(error) => Row {
+            id: spec.id.clone(),
+            status: RowStatus::Failed,
+            reason: error.to_string(),
+            values: spec.values.iter().map(value_text).collect(),
+            metrics: vec!["NaN".into(); sweep.metrics.len()],
+            wall_time: 0.0,
+            metric_names: sweep.metrics.clone(),
+        },
+    }
+}
+
+/// Runs the runs of `sweep` named by `ids` on `jobs` threads, writing no file; the rows come
+/// back in the order of `ids`. What a remote worker of a distributed sweep does with its chunk
+/// (the driver records the rows with [`SweepOutput::append`]).
+pub fn run_selected(sweep: &Sweep, ids: &[String], jobs: usize) -> Result<Vec<Row>, IoError> {
+    let specs: Vec<&RunSpec> = ids
+        .iter()
+        .map(|id| {
+            sweep
+                .runs
+                .iter()
+                .find(|r| &r.id == id)
+                .ok_or_else(|| err(id, "not a run of this sweep"))
+        })
+        .collect::<Result<_, _>>()?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs.min(specs.len()).max(1))
+        .build()
+        .map_err(|e| err("--jobs", e.to_string()))?;
+    Ok(pool.install(|| {
+        specs
+            .par_iter()
+            .with_max_len(1)
+            .map(|spec| run_row(sweep, spec, Path::new("."), false))
+            .collect()
+    }))
+}
+
+/// A sweep's output folder held for a driver that runs the runs elsewhere (a Dask cluster):
+/// the folder's lock, the resumed rows, and appends synced as rows come back, with the same
+/// `summary.csv` semantics as [`run_sweep`].
+pub struct SweepOutput {
+    _lock: std::fs::File,
+    summary: PathBuf,
+    file: std::fs::File,
+    done: HashSet<String>,
+    /// Problems met while resuming.
+    pub warnings: Vec<String>,
+}
+
+impl SweepOutput {
+    /// Locks `out` and reads what `summary.csv` already holds for `sweep`.
+    pub fn open(sweep: &Sweep, out: &Path) -> Result<Self, IoError> {
+        std::fs::create_dir_all(out).map_err(|error| IoError::File {
+            path: out.display().to_string(),
+            error,
+        })?;
+        let lock = lock_output(out)?;
+        let summary = out.join("summary.csv");
+        let Resumed { rows, warnings } = existing_rows(&summary, &sweep.keys, &sweep.metrics)?;
+        let file = OpenOptions::new()
+            .append(true)
+            .open(&summary)
+            .map_err(|error| IoError::File {
+                path: summary.display().to_string(),
+                error,
+            })?;
+        Ok(Self {
+            _lock: lock,
+            summary,
+            file,
+            done: rows.into_iter().map(|r| r.id).collect(),
+            warnings,
+        })
+    }
+
+    /// This sweep's runs not yet in the summary, in run order.
+    pub fn todo(&self, sweep: &Sweep) -> Vec<String> {
+        sweep
+            .runs
+            .iter()
+            .filter(|r| !self.done.contains(&r.id))
+            .map(|r| r.id.clone())
+            .collect()
+    }
+
+    /// Appends rows (skipping any already recorded, so a chunk retried after a lost worker is
+    /// never recorded twice) and syncs the file.
+    pub fn append(&mut self, rows: &[Row]) -> Result<(), IoError> {
+        for r in rows {
+            if self.done.insert(r.id.clone()) {
+                self.file
+                    .write_all(r.csv().as_bytes())
+                    .and_then(|_| self.file.sync_data())
+                    .map_err(|error| IoError::File {
+                        path: self.summary.display().to_string(),
+                        error,
+                    })?;
+            }
+        }
+        Ok(())
+    }
+
+    /// This sweep's rows in the summary now.
+    pub fn rows(&self, sweep: &Sweep) -> Result<Vec<Row>, IoError> {
+        let text = std::fs::read_to_string(&self.summary).map_err(|error| IoError::File {
+            path: self.summary.display().to_string(),
+            error,
+        })?;
+        let ours: HashSet<&str> = sweep.runs.iter().map(|r| r.id.as_str()).collect();
+        Ok(text
+            .lines()
+            .skip(1)
+            .filter_map(|l| parse_row(l, &sweep.keys, &sweep.metrics))
+            .filter(|r| ours.contains(r.id.as_str()))
+            .collect())
+    }
 }
 
 /// Reads the rows already in `summary.csv` and rewrites the file with exactly those, so appends
@@ -981,18 +1115,7 @@ pub fn run_sweep(
                 return;
             }
             let with_mcap = opts.mcap == McapPolicy::All;
-            let mut row = match guarded(|| run_one(spec, &opts.out, with_mcap)) {
-                Ok((m, wall)) => metrics_row(&spec.id, &spec.values, &m, wall, &sweep.metrics),
-                Err(error) => Row {
-                    id: spec.id.clone(),
-                    status: RowStatus::Failed,
-                    reason: error.to_string(),
-                    values: spec.values.iter().map(value_text).collect(),
-                    metrics: vec!["NaN".into(); sweep.metrics.len()],
-                    wall_time: 0.0,
-                    metric_names: sweep.metrics.clone(),
-                },
-            };
+            let mut row = run_row(sweep, spec, &opts.out, with_mcap);
             if opts.mcap == McapPolicy::Failed && row.status != RowStatus::Completed {
                 if let Err(e) = guarded(|| run_one(spec, &opts.out, true)) {
                     row.reason.push_str(&format!(" (MCAP not written: {e})"));

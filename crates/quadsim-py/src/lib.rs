@@ -442,8 +442,17 @@ fn sweep_file(
             warnings.call_method1("warn", (w.as_str(),))?;
         }
     }
+    rows_list(py, &sweep, &report.rows)
+}
+
+/// Rows as the Python dicts `sweep_file` returns (with `line`, the summary line).
+fn rows_list(
+    py: Python<'_>,
+    sweep: &quadsim_io::sweep::Sweep,
+    rows_in: &[quadsim_io::sweep::Row],
+) -> PyResult<PyObject> {
     let rows = PyList::empty(py);
-    for r in &report.rows {
+    for r in rows_in {
         let params = PyDict::new(py);
         for (k, v) in sweep.keys.iter().zip(&r.values) {
             params.set_item(k, v)?;
@@ -459,9 +468,97 @@ fn sweep_file(
         row.set_item("params", params)?;
         row.set_item("metrics", metrics)?;
         row.set_item("wall_time_s", r.wall_time)?;
+        row.set_item("line", r.csv())?;
         rows.append(row)?;
     }
     Ok(rows.into_any().unbind())
+}
+
+/// The run ids of the sweep in TOML `text`, in run order.
+#[pyfunction]
+fn sweep_ids(text: &str) -> PyResult<Vec<String>> {
+    let sweep = sweep_text_or_default(Some(text), "<sweep>").map_err(io_err)?;
+    Ok(sweep.runs.iter().map(|r| r.id.clone()).collect())
+}
+
+/// Runs the runs `ids` of the sweep in TOML `text` on `jobs` threads (0: every core), writing
+/// nothing, and returns their rows (dicts with `line`): a distributed sweep's worker task. The
+/// GIL is released.
+#[pyfunction]
+#[pyo3(signature = (text, ids, jobs=0))]
+fn sweep_run_ids(py: Python<'_>, text: &str, ids: Vec<String>, jobs: usize) -> PyResult<PyObject> {
+    let sweep = sweep_text_or_default(Some(text), "<sweep>").map_err(io_err)?;
+    let rows = py
+        .allow_threads(|| quadsim_io::sweep::run_selected(&sweep, &ids, resolve_jobs(jobs)))
+        .map_err(io_err)?;
+    rows_list(py, &sweep, &rows)
+}
+
+/// A sweep's output folder held by a driver whose runs go elsewhere (a Dask cluster): locked
+/// while open, resumed from its `summary.csv`, appended (and synced) as rows come back.
+#[pyclass(module = "quadsim._core", unsendable)]
+struct SweepOutput {
+    sweep: quadsim_io::sweep::Sweep,
+    out: Option<quadsim_io::sweep::SweepOutput>,
+}
+
+impl SweepOutput {
+    fn open_output(&mut self) -> PyResult<&mut quadsim_io::sweep::SweepOutput> {
+        self.out
+            .as_mut()
+            .ok_or_else(|| QuadsimError::new_err("this SweepOutput is closed"))
+    }
+}
+
+#[pymethods]
+impl SweepOutput {
+    /// Locks `out` for the sweep in TOML `text` and reads what it already holds.
+    #[new]
+    fn new(py: Python<'_>, out: std::path::PathBuf, text: &str) -> PyResult<Self> {
+        let sweep = sweep_text_or_default(Some(text), "<sweep>").map_err(io_err)?;
+        let o = quadsim_io::sweep::SweepOutput::open(&sweep, &out).map_err(io_err)?;
+        if !o.warnings.is_empty() {
+            let warnings = py.import("warnings")?;
+            for w in &o.warnings {
+                warnings.call_method1("warn", (w.as_str(),))?;
+            }
+        }
+        Ok(Self {
+            sweep,
+            out: Some(o),
+        })
+    }
+
+    /// The ids not yet in the summary, in run order.
+    fn todo(&mut self) -> PyResult<Vec<String>> {
+        let sweep = self.sweep.clone();
+        Ok(self.open_output()?.todo(&sweep))
+    }
+
+    /// Records rows (their `line`s), skipping ids already recorded.
+    fn append(&mut self, lines: Vec<String>) -> PyResult<()> {
+        let rows: Vec<quadsim_io::sweep::Row> = lines
+            .iter()
+            .map(|l| {
+                quadsim_io::sweep::Row::from_line(l, &self.sweep).ok_or_else(|| {
+                    LogError::new_err(format!("not a summary row of this sweep: {l:?}"))
+                })
+            })
+            .collect::<PyResult<_>>()?;
+        self.open_output()?.append(&rows).map_err(io_err)
+    }
+
+    /// This sweep's rows in the summary, as `sweep_file` returns them.
+    fn rows(&mut self, py: Python<'_>) -> PyResult<PyObject> {
+        let sweep = self.sweep.clone();
+        let rows = self.open_output()?.rows(&sweep).map_err(io_err)?;
+        rows_list(py, &sweep, &rows)
+    }
+
+    /// Releases the folder's lock.
+    fn close(&mut self) {
+        self.out = None;
+    }
 }
 
 /// The compiled part of the `quadsim` package.
@@ -475,6 +572,9 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(write_linear_model, m)?)?;
     m.add_function(wrap_pyfunction!(run, m)?)?;
     m.add_function(wrap_pyfunction!(sweep_file, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep_ids, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep_run_ids, m)?)?;
+    m.add_class::<SweepOutput>()?;
     m.add_function(wrap_pyfunction!(scenario::sweep_text, m)?)?;
     m.add("QuadsimError", m.py().get_type::<QuadsimError>())?;
     m.add("ScenarioError", m.py().get_type::<ScenarioError>())?;
