@@ -120,3 +120,21 @@ def test_a_hover_held_by_constant_torques_and_bad_torques_are_named():
         sim.step([0.0, float("nan"), 0.0, 0.0])
     sim.reset()
     assert sim.time == 0.0
+
+
+def test_a_run_restarted_from_a_csv_row_continues_it(tmp_path):
+    """The CSV holds the full state: a run started from row k (time, q, v) with the torques of
+    row k - 1 (held into instant k) continues the original to 1e-9."""
+    s = quadsim.Scenario.from_toml(QUICK).replace(**{"simulation.log_rate_hz": 1000.0, "simulation.duration": 2.0})
+    first = quadsim.simulate(s, out=tmp_path)
+    d = quadsim.load_csv(tmp_path / "run.csv")
+    k = 700
+    q = [float(d[c][k]) for c in d if c.startswith("q:")]
+    v = [float(d[c][k]) for c in d if c.startswith("v:")]
+    torques = [float(d[f"cm{i}_Nm"][k - 1]) for i in range(1, 5)]
+    restart = s.replace(initial={"type": "state", "time": float(d["t_s"][k]), "q": q, "v": v, "torques": torques})
+    second = quadsim.simulate(restart)
+    a, b = first["arrays"], second["arrays"]
+    np.testing.assert_allclose(b["time"], a["time"][k:], rtol=0, atol=1e-12)
+    for name in ("position", "velocity", "euler", "rotor_speed", "torque"):
+        np.testing.assert_allclose(b[name], a[name][k:], rtol=0, atol=1e-9, err_msg=name)

@@ -337,7 +337,11 @@ impl Recorder for McapRecorder {
     }
 }
 
-/// Writes the main time series as CSV: one row per sample.
+/// Writes the main time series as CSV: one row per sample, SI units in the column names, then
+/// the full state as `q:<coordinate>` and `v:<coordinate>` columns (shortest round-trip
+/// decimals, so exact). A run restarts from row k with `[initial] type = "state"`, `time`, `q`
+/// and `v` from that row, and `torques` from row k − 1 (the torques held into instant k; log at
+/// the control rate for that).
 pub struct CsvRecorder {
     path: std::path::PathBuf,
     out: BufWriter<File>,
@@ -415,6 +419,10 @@ impl CsvRecorder {
         for hinge in layout.hinges() {
             h.push(format!("{}_rad", model.bodies[hinge.body].joint_name));
         }
+        // The full state, so that a run can restart from any row (`[initial] q`, `v`).
+        let (q, v) = model.coordinate_names();
+        h.extend(q.iter().map(|n| format!("q:{n}")));
+        h.extend(v.iter().map(|n| format!("v:{n}")));
         h.join(",")
     }
 }
@@ -458,6 +466,9 @@ impl Recorder for CsvRecorder {
         }
         for h in s.layout.hinges() {
             push(s.q[h.idx_q]);
+        }
+        for x in s.q.iter().chain(s.v.iter()) {
+            push(*x);
         }
         line.pop();
         line.push('\n');

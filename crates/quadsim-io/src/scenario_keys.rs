@@ -150,6 +150,7 @@ pub const KEYS: &[KeyInfo] = &[
     k("output.name", "", "a non-empty file name without directory separators", "name of the run's files, without extension"),
     opt("initial", "", "{ type = \"hover\" | \"rest\" | \"state\", ... }", "where the run starts; unset: trimmed hover in still air (rest without aerodynamics)"),
     k("initial.type", "", "\"hover\" | \"rest\" | \"state\"", "trimmed hover, rest, or the hover trim with parts replaced"),
+    k("initial.time", "s", "in [0, simulation.duration), a control period before its end", "state: the time the run starts at (the reference is sampled at absolute time)"),
     k("initial.position", "m", "three finite values", "state: structure position, world"),
     k("initial.attitude", "rad", "three finite values", "state: Z-Y-X Euler roll, pitch, yaw"),
     k("initial.velocity", "m/s", "three finite values", "state: structure velocity, world axes"),
@@ -281,7 +282,7 @@ mod tests {
             "[controller]\nacceleration_feedback = { type = \"adaptive\", tolerance = 0.05, max_weight = 0.9 }\n[reference]\npath = { type = \"helix\", center = [0.0, 0.0, 0.0], radius = 1.0, climb = 1.0, turns = 1.0, duration = 10.0 }\n",
             "[reference]\npath = { type = \"hold\", position = [0.0, 0.0, 1.0] }\n",
             "[reference]\npath = { type = \"step\", from = [0.0, 0.0, 0.0], to = [1.0, 0.0, 0.0] }\n",
-            "[initial]\ntype = \"state\"\nposition = [0.0, 0.0, 1.0]\nattitude = [0.1, 0.0, 0.0]\nvelocity = [0.0, 0.0, 0.0]\nbody_rates = [0.0, 0.0, 0.0]\nrotor_speeds = [1.0, -1.0, 1.0, -1.0]\nflap_angles = []\nflap_rates = []\nq = []\nv = []\ntorques = [0.0, 0.0, 0.0, 0.0]\n",
+            "[initial]\ntype = \"state\"\ntime = 0.5\nposition = [0.0, 0.0, 1.0]\nattitude = [0.1, 0.0, 0.0]\nvelocity = [0.0, 0.0, 0.0]\nbody_rates = [0.0, 0.0, 0.0]\nrotor_speeds = [1.0, -1.0, 1.0, -1.0]\nflap_angles = []\nflap_rates = []\nq = []\nv = []\ntorques = [0.0, 0.0, 0.0, 0.0]\n",
         ];
         texts
             .iter()

@@ -27,6 +27,10 @@ pub enum InitialState {
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct StateOverrides {
+    /// The time the run starts at (s), in [0, simulation.duration): the reference is sampled at
+    /// absolute time, so a run restarted from another's state at time t continues it.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub time: Option<f64>,
     /// Structure position, world (m).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub position: Option<[f64; 3]>,

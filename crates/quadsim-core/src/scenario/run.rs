@@ -49,6 +49,8 @@ pub struct Prepared {
     q0: DVector<f64>,
     v0: DVector<f64>,
     u0: Vec<f64>,
+    /// The start time (s): 0, or `[initial] time`.
+    t0: f64,
     hover_speed: f64,
     cdm0: f64,
 }
@@ -84,8 +86,20 @@ impl Prepared {
         for k in 0..3 {
             q0[iq + k] = p0[k];
         }
+        let mut t0 = 0.0;
         if let InitialState::State(overrides) = &scenario.initial {
             overrides.apply(&vehicle.layout, &mut q0, &mut v0, &mut u0)?;
+            if let Some(t) = overrides.time {
+                let d = scenario.simulation.duration;
+                if !(t.is_finite() && (0.0..d - 0.5 / scenario.controller.rate_hz).contains(&t)) {
+                    return Err(crate::error::Error::OutOfRange {
+                        key: "initial.time".into(),
+                        value: t,
+                        allowed: format!("it must lie in [0, simulation.duration = {d} s) with at least one control period left"),
+                    });
+                }
+                t0 = t;
+            }
         }
         let rigid = if matches!(
             scenario.controller.acceleration_feedback,
@@ -115,6 +129,7 @@ impl Prepared {
             q0,
             v0,
             u0,
+            t0,
         })
     }
 
@@ -274,7 +289,7 @@ impl<'a> Run<'a> {
         let s = &p.scenario;
         let (model, layout) = (&p.vehicle.model, &p.vehicle.layout);
         let n_rotors = layout.rotors.len();
-        let n_ctrl = control_instants(s);
+        let n_ctrl = control_instants(s, p.t0);
         let system = System::with_loads(model, &p.aero, DVector::zeros(model.nv), p.u0.clone())
             .expect("trim inputs fit the model");
         let rigid = p.rigid.as_ref().map(|(rv, ra)| RigidModel {
@@ -334,7 +349,7 @@ impl<'a> Run<'a> {
             q: p.q0.clone(),
             v: p.v0.clone(),
             k: 0,
-            t: 0.0,
+            t: p.t0,
             reference: RefSample::default(),
             n_ctrl,
             dt_c: 1.0 / s.controller.rate_hz,
@@ -431,7 +446,7 @@ impl<'a> Run<'a> {
             return false;
         }
         self.k += 1;
-        self.t = (self.k as f64 * self.dt_c).min(s.simulation.duration);
+        self.t = (p.t0 + self.k as f64 * self.dt_c).min(s.simulation.duration);
         self.observe();
         true
     }
@@ -543,11 +558,11 @@ impl<'a> Run<'a> {
     }
 }
 
-/// The index of the last control instant: instants are at k / rate_hz, and the last at exactly
+/// The index of the last control instant: instants are at t0 + k / rate_hz, and the last at exactly
 /// `duration` (a shortened last interval when the duration is not a whole number of periods;
 /// the 1e-9 absorbs the rounding of durations that are).
-fn control_instants(s: &Scenario) -> usize {
-    (s.simulation.duration * s.controller.rate_hz - 1e-9).ceil() as usize
+fn control_instants(s: &Scenario, t0: f64) -> usize {
+    ((s.simulation.duration - t0) * s.controller.rate_hz - 1e-9).ceil() as usize
 }
 
 /// Writes the structure's measurement from the last evaluation into `out`: position, velocity

@@ -236,6 +236,30 @@ impl Model {
         self.bodies.iter().map(|b| b.inertia.mass).sum()
     }
 
+    /// Names of the coordinates of q and of v, in order: a free joint's `BODY.x`, `.y`, `.z`,
+    /// `.qw`, `.qx`, `.qy`, `.qz` and `BODY.wx` … `.vz` (body axes), a revolute joint's
+    /// `JOINT.angle` and `JOINT.rate`.
+    pub fn coordinate_names(&self) -> (Vec<String>, Vec<String>) {
+        let (mut q, mut v) = (Vec::new(), Vec::new());
+        for b in &self.bodies {
+            match b.joint {
+                JointType::Free => {
+                    for c in ["x", "y", "z", "qw", "qx", "qy", "qz"] {
+                        q.push(format!("{}.{c}", b.name));
+                    }
+                    for c in ["wx", "wy", "wz", "vx", "vy", "vz"] {
+                        v.push(format!("{}.{c}", b.name));
+                    }
+                }
+                JointType::Revolute { .. } => {
+                    q.push(format!("{}.angle", b.joint_name));
+                    v.push(format!("{}.rate", b.joint_name));
+                }
+            }
+        }
+        (q, v)
+    }
+
     /// The neutral configuration: zero joint angles, identity attitudes, zero positions.
     pub fn neutral_configuration(&self) -> nalgebra::DVector<f64> {
         let mut q = nalgebra::DVector::zeros(self.nq);
