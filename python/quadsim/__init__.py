@@ -4,6 +4,7 @@ The compiled module ``quadsim._core`` holds the physics; this package re-exports
 """
 
 from quadsim.plots import load_csv, plot_run
+from quadsim.results import Metrics, Result, simulate
 from quadsim.sweeps import SweepRow, sweep
 from quadsim._core import (
     BatchSimulator,
@@ -18,9 +19,8 @@ from quadsim._core import (
     Simulator,
     __version__,
     run,
-    simulate,
     sweep_file,
     write_linear_model,
 )
 
-__all__ = ["BatchSimulator", "DimensionError", "InvalidValueError", "LogError", "Model", "ModelError", "QuadsimError", "Scenario", "ScenarioError", "Simulator", "__version__", "run", "simulate", "sweep", "sweep_file", "SweepRow", "write_linear_model", "load_csv", "plot_run"]
+__all__ = ["BatchSimulator", "DimensionError", "InvalidValueError", "LogError", "Model", "ModelError", "QuadsimError", "Scenario", "ScenarioError", "Simulator", "__version__", "run", "simulate", "Result", "Metrics", "sweep", "sweep_file", "SweepRow", "write_linear_model", "load_csv", "plot_run"]

@@ -45,14 +45,14 @@ def test_simulate_metrics_equal_the_cli_bit_for_bit(tmp_path):
     cli = json.loads((tmp_path / "cli/run.metrics.json").read_text())["metrics"]
     for scenario in (path, str(path), QUICK, quadsim.Scenario.from_file(path)):
         r = quadsim.simulate(scenario)
-        assert r["metrics"] == cli
-        assert r["files"] == []
+        assert r.metrics_dict == cli
+        assert r.files == []
 
 
 def test_arrays_have_the_documented_shapes():
     for text, rotors, hinges in ((QUICK, 4, 0), (QUICK + "[controller]\n", 4, 0)):
         r = quadsim.simulate(text)
-        a = r["arrays"]
+        a = r.arrays
         n = len(a["time"])
         assert n == 101  # 1 s at 100 Hz, both ends
         assert a["time"].dtype == np.float64
@@ -66,7 +66,7 @@ def test_arrays_have_the_documented_shapes():
     hexa = quadsim.Scenario.from_file(ROOT / "scenarios/vehicles/hexacopter.toml").replace(**{"simulation.duration": 0.5})
     v = hexa.to_dict()["vehicle"]
     hinges = v["rotor_count"] * v["blade_count"] * (len(v["blade_structure"]["segments"]) - 1)
-    a = quadsim.simulate(hexa)["arrays"]
+    a = quadsim.simulate(hexa).arrays
     assert a["rotor_speed"].shape[1] == v["rotor_count"] == 6
     assert a["flap_angle"].shape[1] == hinges
     assert a["q"].shape[1] > a["v"].shape[1]
@@ -74,10 +74,10 @@ def test_arrays_have_the_documented_shapes():
 
 def test_simulate_with_out_writes_the_cli_files(tmp_path):
     r = quadsim.simulate(QUICK, out=tmp_path)
-    names = sorted(Path(f).name for f in r["files"])
+    names = sorted(Path(f).name for f in r.files)
     assert names == ["run.csv", "run.mcap", "run.metrics.json"]
     csv_rows = (tmp_path / "run.csv").read_text().count("\n") - 1
-    assert csv_rows == len(r["arrays"]["time"])
+    assert csv_rows == len(r.time)
 
 
 def test_stepping_with_the_builtin_controller_is_simulate():
@@ -86,8 +86,8 @@ def test_stepping_with_the_builtin_controller_is_simulate():
         pass
     assert sim.status == "completed"
     r = quadsim.simulate(QUICK)
-    assert sim.metrics() == r["metrics"]
-    for k, v in r["arrays"].items():
+    assert sim.metrics() == r.metrics_dict
+    for k, v in r.arrays.items():
         np.testing.assert_array_equal(sim.arrays()[k], v, err_msg=k)
 
 
@@ -134,7 +134,23 @@ def test_a_run_restarted_from_a_csv_row_continues_it(tmp_path):
     torques = [float(d[f"cm{i}_Nm"][k - 1]) for i in range(1, 5)]
     restart = s.replace(initial={"type": "state", "time": float(d["t_s"][k]), "q": q, "v": v, "torques": torques})
     second = quadsim.simulate(restart)
-    a, b = first["arrays"], second["arrays"]
+    a, b = first.arrays, second.arrays
     np.testing.assert_allclose(b["time"], a["time"][k:], rtol=0, atol=1e-12)
     for name in ("position", "velocity", "euler", "rotor_speed", "torque"):
         np.testing.assert_allclose(b[name], a[name][k:], rtol=0, atol=1e-9, err_msg=name)
+
+
+def test_results_are_typed_and_convert(tmp_path):
+    r = quadsim.simulate(QUICK)
+    assert isinstance(r.metrics, quadsim.Metrics) and r.metrics.status == "completed"
+    assert r.metrics.simulated_time == 1.0 and len(r.metrics.max_torque) == 4
+    assert r.position is r.arrays["position"]
+    with pytest.raises(AttributeError, match="arrays:"):
+        r.nonexistent
+    pd = pytest.importorskip("pandas")
+    frame = r.to_pandas()
+    assert isinstance(frame, pd.DataFrame) and "position_0" in frame and len(frame) == len(r.time)
+    path = r.write_csv(tmp_path / "again.csv")
+    quadsim.simulate(QUICK, out=tmp_path / "cli")
+    assert path.read_bytes() == (tmp_path / "cli/run.csv").read_bytes()
+    assert r.write_mcap(tmp_path / "again.mcap").stat().st_size > 0

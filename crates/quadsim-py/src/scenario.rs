@@ -115,6 +115,16 @@ impl Scenario {
         Self::from_value(to_toml(d.as_any(), "")?, "<dict>")
     }
 
+    /// Any scenario argument (a `Scenario`, a dict, a path, TOML text, or None for the
+    /// default) as a `Scenario`, as every function taking a scenario reads it.
+    #[staticmethod]
+    #[pyo3(signature = (obj=None))]
+    fn coerce(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
+        Ok(Self {
+            inner: scenario_arg(obj)?,
+        })
+    }
+
     /// Every key resolved, as nested dicts (None for an unset optional key).
     fn to_dict(&self, py: Python<'_>) -> PyResult<PyObject> {
         let json = serde_json::to_value(&self.inner).expect("a scenario serialises");
