@@ -154,3 +154,24 @@ def test_results_are_typed_and_convert(tmp_path):
     quadsim.simulate(QUICK, out=tmp_path / "cli")
     assert path.read_bytes() == (tmp_path / "cli/run.csv").read_bytes()
     assert r.write_mcap(tmp_path / "again.mcap").stat().st_size > 0
+
+
+def test_reset_takes_a_seed_and_a_start_state():
+    noisy = quadsim.Scenario.from_toml(QUICK).replace(**{"controller.noise.position": 1e-3})
+    sim = quadsim.Simulator(noisy)
+    for _ in range(50):
+        sim.step()
+    first = sim.state[0].copy()
+    sim.reset()
+    for _ in range(50):
+        sim.step()
+    np.testing.assert_array_equal(sim.state[0], first)  # deterministic
+    sim.reset(seed=99)
+    for _ in range(50):
+        sim.step()
+    assert not np.array_equal(sim.state[0], first)  # another noise sequence
+    sim.reset(state={"position": [0.3, 0.0, 0.0], "time": 0.25})
+    assert sim.time == 0.25
+    np.testing.assert_allclose(sim.observation()["position"], [0.3, 0.0, 0.0], atol=1e-12)
+    with pytest.raises(quadsim.ScenarioError, match="positon"):
+        sim.reset(state={"positon": [0.0, 0.0, 0.0]})

@@ -116,13 +116,34 @@ impl Simulator {
         })
     }
 
-    /// Back to t = 0 (the same start: the run is deterministic for a given scenario).
-    fn reset(&mut self) {
-        let p = self.cell.borrow_owner().clone();
-        self.cell = Cell::new(p, |p| Simulation::new(p));
+    /// Back to the start. `seed` sets the sensor-noise seed (`controller.noise.seed`); `state`
+    /// a start state, as a dict of `[initial]`'s `state` fields (`{"position": [...], "q": [...],
+    /// "time": 2.0, ...}`). Without either the run restarts exactly as before (it is
+    /// deterministic).
+    #[pyo3(signature = (seed=None, state=None))]
+    fn reset(&mut self, seed: Option<u64>, state: Option<&Bound<'_, PyDict>>) -> PyResult<()> {
+        let mut prepared = self.cell.borrow_owner().clone();
+        if seed.is_some() || state.is_some() {
+            let mut s = prepared.scenario.clone();
+            if let Some(seed) = seed {
+                s.controller.noise.seed = seed;
+            }
+            if let Some(d) = state {
+                let mut v = crate::scenario::to_toml(d.as_any(), "state")?;
+                if let toml::Value::Table(t) = &mut v {
+                    t.insert("type".into(), toml::Value::String("state".into()));
+                }
+                s.initial = v.try_into().map_err(|e: toml::de::Error| {
+                    crate::ScenarioError::new_err(format!("state: {}", e.message()))
+                })?;
+            }
+            prepared = Arc::new(Prepared::new(&s).map_err(core_err)?);
+        }
+        self.cell = Cell::new(prepared, |p| Simulation::new(p));
         if self.recorder.is_some() {
             self.recorder = Some(ArrayRecorder::default());
         }
+        Ok(())
     }
 
     /// One control period. Returns whether the run goes on (False once it reached its duration
