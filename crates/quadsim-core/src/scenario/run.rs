@@ -403,8 +403,20 @@ impl<'a> Run<'a> {
         let k = self.k;
         match torques {
             Some(t) => {
+                // The caller's torques have no loop breakdown: its parts read zero, so a log
+                // never shows a stale controller breakdown beside them.
                 self.held.copy_from_slice(t);
                 self.torques.total.copy_from_slice(t);
+                let b = &mut self.torques;
+                for part in [
+                    &mut b.height,
+                    &mut b.roll,
+                    &mut b.pitch,
+                    &mut b.yaw,
+                    &mut b.counter_drag,
+                ] {
+                    part.fill(0.0);
+                }
             }
             None if self.pva.is_some() => self.control(),
             None => {}
