@@ -475,3 +475,33 @@ fn a_run_started_from_another_runs_state_continues_it() {
         "{e}"
     );
 }
+
+/// A caller's controller built on the scenario's own (`Simulation::pva`, then `step` with its
+/// torques) is the built-in run exactly, noise and the adaptive rule included.
+#[test]
+fn calling_the_builtin_pva_from_outside_is_the_builtin_run() {
+    let mut s = Scenario::paper();
+    s.aero.model = AeroModelKind::ElasticComplete;
+    s.controller.acceleration_feedback = AccelerationFeedback::Adaptive {
+        tolerance: 0.05,
+        max_weight: 0.9,
+    };
+    s.controller.noise.position = 1e-4;
+    s.controller.noise.angular_acceleration = 0.05;
+    s.simulation.duration = 1.0;
+    let p = Prepared::new(&s).unwrap();
+    let whole = p.run(&mut quadsim_core::scenario::NoRecorder, &mut |_| {});
+    let mut sim = p.simulation();
+    let mut none = quadsim_core::scenario::NoRecorder;
+    loop {
+        let torques = sim.pva().expect("a PVA scenario").to_vec();
+        if !sim.step(Some(&torques), &mut none).unwrap() {
+            break;
+        }
+    }
+    let (a, b) = (sim.metrics(), whole);
+    assert_eq!(a.rms_error, b.rms_error);
+    assert_eq!(a.max_torque, b.max_torque);
+    assert_eq!(a.torque_oscillation_rms, b.torque_oscillation_rms);
+    assert_eq!(a.simulated_time, b.simulated_time);
+}

@@ -175,3 +175,21 @@ def test_reset_takes_a_seed_and_a_start_state():
     np.testing.assert_allclose(sim.observation()["position"], [0.3, 0.0, 0.0], atol=1e-12)
     with pytest.raises(quadsim.ScenarioError, match="positon"):
         sim.reset(state={"positon": [0.0, 0.0, 0.0]})
+
+
+def test_a_python_controller_calling_the_builtin_pva_reproduces_simulate():
+    """Your controller on top of the scenario's own: sim.pva() gives its torques, you may change
+    them, and stepping with them unchanged is simulate's run to 1e-12 (noise included)."""
+    s = quadsim.Scenario.from_toml(QUICK).replace(**{"controller.noise.position": 1e-4})
+
+    def my_controller(sim):
+        return sim.pva() + 0.0  # a real one would add its correction here
+
+    sim = quadsim.Simulator(s, record=True)
+    while sim.step(my_controller(sim)):
+        pass
+    reference = quadsim.simulate(s)
+    for name in ("position", "euler", "rotor_speed", "torque"):
+        np.testing.assert_allclose(sim.arrays()[name], reference.arrays[name], rtol=0, atol=1e-12, err_msg=name)
+    assert sim.metrics()["rms_error"] == reference.metrics.rms_error
+    assert quadsim.Simulator(s.replace(**{"controller.kind": "none"})).pva() is None

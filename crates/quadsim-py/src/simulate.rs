@@ -167,6 +167,16 @@ impl Simulator {
         })
     }
 
+    /// The torques (R,) the scenario's PVA controller sets now, for your own controller to use
+    /// or change before `step(torques)`; calling it once per step and stepping with its torques
+    /// is the built-in run exactly (its noise generator advances as in a built-in step). None
+    /// when the scenario has no PVA controller.
+    fn pva<'py>(&mut self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
+        self.cell
+            .with_dependent_mut(|_, sim| sim.pva().map(|t| t.to_vec()))
+            .map(|t| t.into_pyarray(py))
+    }
+
     /// Time of the current control instant (s).
     #[getter]
     fn time(&self) -> f64 {

@@ -194,6 +194,17 @@ impl<'a> Simulation<'a> {
         Ok(self.run.advance(torques, recorder))
     }
 
+    /// The torques the scenario's PVA controller sets at the current instant (one per rotor),
+    /// for a caller's own controller to use or modify before [`Self::step`] with them. The
+    /// controller's state advances as in a built-in step (its noise generator draws), so calling
+    /// this once per instant and stepping with its torques is the built-in run exactly. `None`
+    /// without a PVA controller.
+    pub fn pva(&mut self) -> Option<&[f64]> {
+        self.run.pva.as_ref()?;
+        self.run.control();
+        Some(&self.run.torques.total)
+    }
+
     /// Time of the current control instant (s).
     pub fn time(&self) -> f64 {
         self.run.t
