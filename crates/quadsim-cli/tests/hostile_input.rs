@@ -378,3 +378,47 @@ fn a_closed_pipe_ends_the_run_quietly() {
     assert!(!err.contains("panicked"), "{err}");
     assert_eq!(out.status.code(), Some(0), "{err}");
 }
+
+#[test]
+fn scenario_show_prints_a_file_that_runs_as_is_and_keys_lists_every_key() {
+    let dir = temp("show");
+    let (ok, shown, err) = quadsim(&["scenario", "show", "../../scenarios/paper/fig17_helix.toml"]);
+    assert!(ok, "{err}");
+    assert!(
+        shown.contains("# arm length d, centre to rotor axis [m]; allowed: >= 0\narm_length = 0.3")
+    );
+    let f = write(
+        &dir,
+        "shown.toml",
+        &shown.replace("duration = 30.0", "duration = 0.05"),
+    );
+    let (ok, _, err) = quadsim(&["model", "info", &f]);
+    assert!(ok, "the shown file reads back: {err}");
+    let (ok, keys, _) = quadsim(&["scenario", "keys"]);
+    assert!(
+        ok && keys.contains("simulation.dt  [s]") && keys.contains("initial.q"),
+        "{keys}"
+    );
+}
+
+#[test]
+fn off_a_terminal_progress_comes_as_plain_lines() {
+    let dir = temp("progress");
+    let f = write(
+        &dir,
+        "s.toml",
+        &format!("{QUICK}[simulation]\nduration = 2.0\n"),
+    );
+    let out = Command::new(env!("CARGO_BIN_EXE_quadsim"))
+        .args(["run", &f, "--out", &dir.join("out").display().to_string()])
+        .env("QUADSIM_PROGRESS_EVERY_S", "0")
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success());
+    assert!(
+        err.lines().filter(|l| l.starts_with("progress: ")).count() >= 2,
+        "{err}"
+    );
+    assert!(!err.contains('\u{1b}'), "no terminal control codes: {err}");
+}

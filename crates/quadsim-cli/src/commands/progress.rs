@@ -6,14 +6,22 @@ use std::io::IsTerminal;
 use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
-/// Seconds between plain progress lines.
-const LINE_EVERY: Duration = Duration::from_secs(5);
+/// Time between plain progress lines: 5 s, or `QUADSIM_PROGRESS_EVERY_S` seconds (for logs that
+/// want more or fewer lines, and for the test of this behaviour).
+fn line_every() -> Duration {
+    std::env::var("QUADSIM_PROGRESS_EVERY_S")
+        .ok()
+        .and_then(|s| s.parse::<f64>().ok())
+        .filter(|s| s.is_finite() && *s >= 0.0)
+        .map_or(Duration::from_secs(5), Duration::from_secs_f64)
+}
 
 /// A progress display over `total` units named `unit` ("ms simulated", "runs").
 pub struct Progress {
     bar: Option<indicatif::ProgressBar>,
     /// Off a terminal: the start, and when the last line was written.
     plain: Mutex<(Instant, Instant)>,
+    every: Duration,
     total: u64,
     unit: &'static str,
 }
@@ -30,6 +38,7 @@ impl Progress {
         Self {
             bar,
             plain: Mutex::new((now, now)),
+            every: line_every(),
             total,
             unit,
         }
@@ -43,7 +52,7 @@ impl Progress {
             return;
         }
         let mut t = self.plain.lock().unwrap_or_else(|e| e.into_inner());
-        if t.1.elapsed() >= LINE_EVERY {
+        if t.1.elapsed() >= self.every {
             t.1 = Instant::now();
             eprintln!(
                 "progress: {pos}/{} {} ({:.0} %), {msg} {:.0} s elapsed",
