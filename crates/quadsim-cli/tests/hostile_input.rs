@@ -387,11 +387,7 @@ fn scenario_show_prints_a_file_that_runs_as_is_and_keys_lists_every_key() {
     assert!(
         shown.contains("# arm length d, centre to rotor axis [m]; allowed: >= 0\narm_length = 0.3")
     );
-    let f = write(
-        &dir,
-        "shown.toml",
-        &shown.replace("duration = 30.0", "duration = 0.05"),
-    );
+    let f = write(&dir, "shown.toml", &shown);
     let (ok, _, err) = quadsim(&["model", "info", &f]);
     assert!(ok, "the shown file reads back: {err}");
     let (ok, keys, _) = quadsim(&["scenario", "keys"]);
