@@ -16,6 +16,7 @@ use std::time::{Duration, Instant};
 use quadsim_core::math::rng::SplitMix64;
 use quadsim_core::scenario::linear::{linearize_scenario, OperatingPoint};
 use quadsim_core::scenario::{NoRecorder, Prepared, Status};
+use quadsim_io::scenario_file::set_key as set;
 use rayon::prelude::*;
 use toml::Value;
 
@@ -76,20 +77,6 @@ fn number(rng: &mut SplitMix64, lo: f64, hi: f64, integer: bool) -> Value {
 
 fn pick<'a>(rng: &mut SplitMix64, xs: &[&'a str]) -> &'a str {
     xs[((rng.next_f64() * xs.len() as f64) as usize).min(xs.len() - 1)]
-}
-
-fn set(table: &mut Value, key: &str, value: Value) {
-    let mut cur = table;
-    let parts: Vec<&str> = key.split('.').collect();
-    for p in &parts[..parts.len() - 1] {
-        let t = cur.as_table_mut().expect("table");
-        cur = t
-            .entry(p.to_string())
-            .or_insert_with(|| Value::Table(Default::default()));
-    }
-    cur.as_table_mut()
-        .expect("table")
-        .insert(parts[parts.len() - 1].to_string(), value);
 }
 
 fn parse(text: &str) -> Value {
@@ -301,14 +288,10 @@ fn random_scenarios_end_as_completed_diverged_or_a_named_error() {
                 }
                 Ok(Ok(_)) => Some(format!("case {i} took {took:?}:\n{text}")),
                 Ok(Err(e)) => Some(format!("case {i}: {e}:\n{text}")),
-                Err(p) => {
-                    let msg = p
-                        .downcast_ref::<&str>()
-                        .map(|s| s.to_string())
-                        .or_else(|| p.downcast_ref::<String>().cloned())
-                        .unwrap_or_default();
-                    Some(format!("case {i} panicked: {msg}\n{text}"))
-                }
+                Err(p) => Some(format!(
+                    "case {i} panicked: {}\n{text}",
+                    quadsim_io::sweep::panic_message(&*p)
+                )),
             }
         })
         .collect();

@@ -7,20 +7,7 @@ use std::io::{BufRead, BufReader};
 use std::path::Path;
 use std::process::{Command, Stdio};
 
-use common::{quadsim, temp};
-
-/// Runs `quadsim` with `args`: (exit code, stdout, stderr).
-fn quadsim_code(args: &[&str]) -> (Option<i32>, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_quadsim"))
-        .args(args)
-        .output()
-        .expect("run quadsim");
-    (
-        out.status.code(),
-        String::from_utf8_lossy(&out.stdout).into(),
-        String::from_utf8_lossy(&out.stderr).into(),
-    )
-}
+use common::{quadsim, quadsim_code, temp};
 
 fn write(dir: &Path, name: &str, text: &str) -> String {
     let p = dir.join(name);

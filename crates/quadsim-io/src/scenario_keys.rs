@@ -44,11 +44,8 @@ const fn opt(
     about: &'static str,
 ) -> KeyInfo {
     KeyInfo {
-        key,
-        unit,
-        allowed,
-        about,
         optional: true,
+        ..k(key, unit, allowed, about)
     }
 }
 

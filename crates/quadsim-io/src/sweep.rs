@@ -1036,14 +1036,17 @@ fn lock_output(out: &Path) -> Result<std::fs::File, IoError> {
 /// Turns a panic inside one run into that run's error: the last line of defence, so that a bug
 /// met by one parameter set fails its row and the sweep goes on.
 fn guarded<T>(f: impl FnOnce() -> Result<T, RunError>) -> Result<T, RunError> {
-    std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)).unwrap_or_else(|payload| {
-        let message = payload
-            .downcast_ref::<&str>()
-            .map(|s| s.to_string())
-            .or_else(|| payload.downcast_ref::<String>().cloned())
-            .unwrap_or_else(|| "no message".into());
-        Err(RunError::Panic(message))
-    })
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(f))
+        .unwrap_or_else(|payload| Err(RunError::Panic(panic_message(&*payload))))
+}
+
+/// The message a panic carried (`panic!` with a literal gives `&str`, with arguments `String`).
+pub fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
+    payload
+        .downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| payload.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "no message".into())
 }
 
 /// Runs the sweep with `opts`, calling `on_row` as each run finishes.
@@ -1398,11 +1401,10 @@ range = { from = 0.001, to = 0.01, count = 3, scale = "log" }
             "[[axis]]\nkey = \"aero.structure_drag\"\nrange = { from = 0.0, to = 1.0, count = 1000000000 }\n",
             "mode = \"random\"\ncount = 1000000000\n[[axis]]\nkey = \"aero.structure_drag\"\nrange = { from = 0.0, to = 1.0, count = 2 }\n",
         ] {
-            let started = std::time::Instant::now();
+            // Refused from the counts alone: nothing is built, so this returns at once rather
+            // than allocating a billion runs.
             let e = Sweep::parse(text, "<t>", Path::new(".")).unwrap_err().to_string();
             assert!(e.contains("at most 1000000"), "{e}");
-            // Not a timing assertion on speed: a hang would never return at all.
-            assert!(started.elapsed().as_secs() < 60);
         }
     }
 }

@@ -178,13 +178,9 @@ fn vector(name: &'static str, a: Option<&Bound<'_, PyAny>>, len: usize) -> PyRes
 /// catches, instead of pyo3's `PanicException`, which derives from `BaseException`.
 fn no_panic<T>(f: impl FnOnce() -> PyResult<T>) -> PyResult<T> {
     std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)).unwrap_or_else(|payload| {
-        let message = payload
-            .downcast_ref::<&str>()
-            .map(|s| s.to_string())
-            .or_else(|| payload.downcast_ref::<String>().cloned())
-            .unwrap_or_else(|| "no message".into());
         Err(QuadsimError::new_err(format!(
-            "internal error (a quadsim bug; please report it with the scenario): {message}"
+            "internal error (a quadsim bug; please report it with the scenario): {}",
+            quadsim_io::sweep::panic_message(&*payload)
         )))
     })
 }

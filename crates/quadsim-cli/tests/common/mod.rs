@@ -3,17 +3,23 @@
 use std::path::PathBuf;
 use std::process::Command;
 
-/// Runs `quadsim` with `args`: (success, stdout, stderr).
-pub fn quadsim(args: &[&str]) -> (bool, String, String) {
+/// Runs `quadsim` with `args`: (exit code, stdout, stderr).
+pub fn quadsim_code(args: &[&str]) -> (Option<i32>, String, String) {
     let out = Command::new(env!("CARGO_BIN_EXE_quadsim"))
         .args(args)
         .output()
         .expect("run quadsim");
     (
-        out.status.success(),
+        out.status.code(),
         String::from_utf8_lossy(&out.stdout).into(),
         String::from_utf8_lossy(&out.stderr).into(),
     )
+}
+
+/// Runs `quadsim` with `args`: (success, stdout, stderr).
+pub fn quadsim(args: &[&str]) -> (bool, String, String) {
+    let (code, out, err) = quadsim_code(args);
+    (code == Some(0), out, err)
 }
 
 /// A fresh, empty temporary directory for test `name`.
