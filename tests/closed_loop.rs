@@ -476,8 +476,9 @@ fn a_run_started_from_another_runs_state_continues_it() {
     );
 }
 
-/// A caller's controller built on the scenario's own (`Simulation::pva`, then `step` with its
-/// torques) is the built-in run exactly, noise and the adaptive rule included.
+/// A caller's controller built on a PVA loop of its own (`PvaLoop`, as `quadsim.Pva` has it)
+/// stepping the run with its torques is the built-in run exactly: noise, the adaptive rule and
+/// the model counter-drag included.
 #[test]
 fn calling_the_builtin_pva_from_outside_is_the_builtin_run() {
     let mut s = Scenario::paper();
@@ -488,14 +489,21 @@ fn calling_the_builtin_pva_from_outside_is_the_builtin_run() {
     };
     s.controller.noise.position = 1e-4;
     s.controller.noise.angular_acceleration = 0.05;
+    s.controller.counter_drag = quadsim_core::control::CounterDrag::Model;
     s.simulation.duration = 1.0;
     let p = Prepared::new(&s).unwrap();
     let whole = p.run(&mut quadsim_core::scenario::NoRecorder, &mut |_| {});
+    // The controller from a preparation of its own, as quadsim.Pva builds it.
+    let own = Prepared::new(&s).unwrap();
+    let mut pva = quadsim_core::scenario::PvaLoop::new(&own).expect("a PVA scenario");
+    let mut out = quadsim_core::control::TorqueBreakdown::zeros(4);
     let mut sim = p.simulation();
     let mut none = quadsim_core::scenario::NoRecorder;
     loop {
-        let torques = sim.pva().expect("a PVA scenario").to_vec();
-        if !sim.step(Some(&torques), &mut none).unwrap() {
+        let (q, v) = sim.state();
+        let held = sim.torques().total.clone();
+        pva.update(q, v, sim.measurement(), sim.reference(), &held, &mut out);
+        if !sim.step(Some(&out.total), &mut none).unwrap() {
             break;
         }
     }

@@ -13,6 +13,7 @@ from quadsim._core import (
     LogError,
     Model,
     ModelError,
+    Pva,
     QuadsimError,
     Scenario,
     ScenarioError,
@@ -23,4 +24,4 @@ from quadsim._core import (
     write_linear_model,
 )
 
-__all__ = ["BatchSimulator", "DimensionError", "InvalidValueError", "LogError", "Model", "ModelError", "QuadsimError", "Scenario", "ScenarioError", "Simulator", "__version__", "run", "simulate", "Result", "Metrics", "sweep", "sweep_file", "SweepRow", "write_linear_model", "load_csv", "plot_run"]
+__all__ = ["BatchSimulator", "DimensionError", "InvalidValueError", "LogError", "Model", "ModelError", "Pva", "QuadsimError", "Scenario", "ScenarioError", "Simulator", "__version__", "run", "simulate", "Result", "Metrics", "sweep", "sweep_file", "SweepRow", "write_linear_model", "load_csv", "plot_run"]

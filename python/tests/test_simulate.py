@@ -177,19 +177,44 @@ def test_reset_takes_a_seed_and_a_start_state():
         sim.reset(state={"positon": [0.0, 0.0, 0.0]})
 
 
-def test_a_python_controller_calling_the_builtin_pva_reproduces_simulate():
-    """Your controller on top of the scenario's own: sim.pva() gives its torques, you may change
-    them, and stepping with them unchanged is simulate's run to 1e-12 (noise included)."""
+@pytest.mark.parametrize("model", ["rigid_simple", "elastic_adaptive"])
+def test_a_python_controller_calling_quadsim_pva_reproduces_simulate(model):
+    """Your controller on top of the built-in one: quadsim.Pva(scenario)(sim) gives its torques
+    (you may change them), and stepping with them unchanged is simulate's run to 1e-12, noise,
+    the adaptive rule's rigid twin and the model counter-drag included."""
     s = quadsim.Scenario.from_toml(QUICK).replace(**{"controller.noise.position": 1e-4})
+    if model == "elastic_adaptive":
+        s = quadsim.Scenario.from_file(ROOT / "scenarios/paper/fig13_elastic_corrected.toml").replace(
+            **{"simulation.duration": 0.3, "controller.counter_drag": "model", "controller.noise.angular_acceleration": 0.05}
+        )
+    pva = quadsim.Pva(s)
 
     def my_controller(sim):
-        return sim.pva() + 0.0  # a real one would add its correction here
+        return pva(sim) + 0.0  # a real one would add its correction here
 
     sim = quadsim.Simulator(s, record=True)
     while sim.step(my_controller(sim)):
         pass
     reference = quadsim.simulate(s)
-    for name in ("position", "euler", "rotor_speed", "torque"):
-        np.testing.assert_allclose(sim.arrays()[name], reference.arrays[name], rtol=0, atol=1e-12, err_msg=name)
+    for name in ("position", "euler", "rotor_speed", "torque", "flap_angle"):
+        if name in reference.arrays:
+            np.testing.assert_allclose(sim.arrays()[name], reference.arrays[name], rtol=0, atol=1e-12, err_msg=name)
     assert sim.metrics()["rms_error"] == reference.metrics.rms_error
-    assert quadsim.Simulator(s.replace(**{"controller.kind": "none"})).pva() is None
+    b = pva.breakdown
+    np.testing.assert_array_equal(b["total"], sim.observation()["torque"])
+    assert set(b) >= {"height", "roll", "pitch", "yaw", "counter_drag", "adaptive_weight"}
+    # Reset: the controller starts again, so a second flight is the same flight.
+    pva.reset()
+    again = quadsim.Simulator(s)
+    while again.step(pva(again)):
+        pass
+    assert again.metrics()["rms_error"] == reference.metrics.rms_error
+
+
+def test_pva_refuses_a_scenario_without_one_and_a_simulator_of_another_layout():
+    s = quadsim.Scenario.from_toml(QUICK)
+    with pytest.raises(quadsim.InvalidValueError, match="no PVA controller"):
+        quadsim.Pva(s.replace(**{"controller.kind": "none"}))
+    elastic = quadsim.Simulator(s.replace(**{"vehicle.blade_structure": {"type": "elastic", "segments": [0.5, 0.5]}}))
+    with pytest.raises(quadsim.DimensionError, match="same vehicle layout"):
+        quadsim.Pva(s)(elastic)

@@ -7,6 +7,7 @@
 //! errors are `OSError`. Results cross as Python objects built directly, never as JSON text.
 
 mod batch;
+mod pva;
 mod scenario;
 mod simulate;
 
@@ -563,6 +564,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Model>()?;
     m.add_class::<scenario::Scenario>()?;
     m.add_class::<simulate::Simulator>()?;
+    m.add_class::<pva::Pva>()?;
     m.add_class::<batch::BatchSimulator>()?;
     m.add_function(wrap_pyfunction!(simulate::simulate, m)?)?;
     m.add_function(wrap_pyfunction!(write_linear_model, m)?)?;

@@ -98,7 +98,7 @@ self_cell::self_cell!(
 /// scenario's own (the PVA controller). `observation()` gives what the vehicle does now.
 #[pyclass(module = "quadsim._core", name = "Simulator", unsendable)]
 pub struct Simulator {
-    cell: Cell,
+    pub(crate) cell: Cell,
     recorder: Option<ArrayRecorder>,
 }
 
@@ -165,16 +165,6 @@ impl Simulator {
             sim.step(t.as_ref().map(|t| t.as_slice()), r)
                 .map_err(core_err)
         })
-    }
-
-    /// The torques (R,) the scenario's PVA controller sets now, for your own controller to use
-    /// or change before `step(torques)`; calling it once per step and stepping with its torques
-    /// is the built-in run exactly (its noise generator advances as in a built-in step). None
-    /// when the scenario has no PVA controller.
-    fn pva<'py>(&mut self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
-        self.cell
-            .with_dependent_mut(|_, sim| sim.pva().map(|t| t.to_vec()))
-            .map(|t| t.into_pyarray(py))
     }
 
     /// Time of the current control instant (s).

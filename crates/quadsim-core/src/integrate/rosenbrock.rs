@@ -125,7 +125,8 @@ impl Ros2 {
         // keeps W: any W keeps the order, and this one is within 1e-6 of its own.
         // (w_step is NaN when a refresh is due, and NaN compares unequal.)
         let reuse = (h - self.w_step).abs() <= 1e-6 * h;
-        if !reuse {
+        // With no sprung joint W = I exactly (J = 0): no mass matrix, no solves.
+        if !reuse && !self.springs.is_empty() {
             let gh = GAMMA * h;
             // W at this step's start: M(q) + γh C + (γh)² K on the sprung joints.
             forward_kinematics(model, &mut self.data, q, v);
@@ -177,6 +178,9 @@ impl Ros2 {
 
     /// Replaces the stage's right-hand side (rΘ, rv) by W⁻¹ (rΘ, rv).
     fn solve(&mut self, gh: f64, stage: Stage) {
+        if self.springs.is_empty() {
+            return;
+        }
         let (r_theta, r_v) = match stage {
             Stage::One => (&mut self.k1_theta, &mut self.k1_v),
             Stage::Two => (&mut self.k2_theta, &mut self.k2_v),

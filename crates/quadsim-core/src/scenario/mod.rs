@@ -7,9 +7,11 @@
 //! ([`simulation::SimulationParams`]), `[output]` ([`OutputParams`]) and `[initial]`
 //! ([`initial::InitialState`]).
 
+pub mod controller;
 pub mod initial;
 pub mod linear;
 pub mod metrics;
+pub mod prepared;
 pub mod recorder;
 pub mod run;
 pub mod simulation;
@@ -17,7 +19,9 @@ pub mod simulation;
 pub use initial::{InitialState, StateOverrides};
 pub use metrics::{Metrics, Status};
 pub use recorder::{NoRecorder, Recorder, Sample};
-pub use run::{Prepared, Simulation};
+pub use controller::PvaLoop;
+pub use prepared::Prepared;
+pub use run::Simulation;
 pub use simulation::{IntegratorKind, SimulationParams};
 
 use serde::{Deserialize, Serialize};

@@ -1,0 +1,218 @@
+//! The scenario's PVA controller with the models it evaluates at the vehicle's state: the
+//! rigid-simple twin of the adaptive correction (36) and the model-matched counter-drag
+//! (34)-(35). A run owns one ([`super::run`]); `quadsim.Pva` in Python owns another, so a
+//! controller written around it steps the vehicle exactly as the built-in loop does.
+
+use nalgebra::{DVector, Vector3};
+
+use crate::control::reference::RefSample;
+use crate::control::{euler_derivatives, ControllerKind, CounterDrag, Measurement, Pva, TorqueBreakdown};
+use crate::multibody::data::Data;
+use crate::multibody::dynamics::frame_kinematics;
+use crate::multibody::model::Model;
+use crate::multibody::system::System;
+use crate::rotorcraft::aero::Aerodynamics;
+use crate::rotorcraft::layout::{RotorLayout, StructureLayout};
+use crate::rotorcraft::Vehicle;
+use crate::scenario::prepared::Prepared;
+
+/// The PVA loop of one run: the controller's state (filters, noise generator, acceleration
+/// history), its auxiliary models and buffers sized once, so an update does not allocate.
+pub struct PvaLoop<'a> {
+    p: &'a Prepared,
+    pva: Pva,
+    counter_drag: Option<CounterDragModel<'a>>,
+    rigid: Option<RigidModel<'a>>,
+    /// The measurement with the configured noise added.
+    measured: Measurement,
+}
+
+impl<'a> PvaLoop<'a> {
+    /// The loop of `p`'s scenario, at its first update; None when the scenario has no PVA
+    /// controller.
+    pub fn new(p: &'a Prepared) -> Option<Self> {
+        let s = &p.scenario;
+        if s.controller.kind != ControllerKind::Pva {
+            return None;
+        }
+        let (model, layout) = (&p.vehicle.model, &p.vehicle.layout);
+        let n_rotors = layout.rotors.len();
+        let rigid = p.rigid.as_ref().map(|(rv, ra)| RigidModel {
+            vehicle: rv,
+            system: System::with_loads(
+                &rv.model,
+                ra,
+                DVector::zeros(rv.model.nv),
+                vec![0.0; rv.model.inputs.len()],
+            )
+            .expect("rigid model has the same inputs"),
+            state: RigidState::new(&p.vehicle, rv),
+            measurement: Measurement::default(),
+        });
+        let spin: Vec<f64> = layout.rotors.iter().map(|r| r.spin_sign).collect();
+        let counter_drag = (s.controller.counter_drag == CounterDrag::Model).then(|| {
+            CounterDragModel {
+                system: System::with_loads(
+                    model,
+                    &p.aero,
+                    DVector::zeros(model.nv),
+                    vec![0.0; model.inputs.len()],
+                )
+                .expect("same model"),
+                v_hover: DVector::zeros(model.nv),
+                moments: vec![0.0; n_rotors],
+            }
+        });
+        Some(Self {
+            p,
+            pva: Pva::new(&s.controller, &spin, p.cdm0),
+            counter_drag,
+            rigid,
+            measured: Measurement {
+                rotor_speed: vec![0.0; n_rotors],
+                ..Default::default()
+            },
+        })
+    }
+
+    /// The prepared scenario the loop was built for (its vehicle fixes the state's layout).
+    pub fn prepared(&self) -> &'a Prepared {
+        self.p
+    }
+
+    /// One update at state (q, v) with the true measurement `truth`, the reference there and
+    /// the torques `held` over the last interval (the rigid twin is evaluated under them): the
+    /// noise, the adaptive rule's rigid-model acceleration, the counter-drag, then the torques
+    /// to hold, by loop, into `out` (sized by [`TorqueBreakdown::zeros`]).
+    pub fn update(
+        &mut self,
+        q: &DVector<f64>,
+        v: &DVector<f64>,
+        truth: &Measurement,
+        reference: &RefSample,
+        held: &[f64],
+        out: &mut TorqueBreakdown,
+    ) {
+        let p = self.p;
+        let pva = &mut self.pva;
+        pva.corrupt(truth, &mut self.measured);
+        let model_acc = match self.rigid.as_mut() {
+            Some(rigid) if pva.needs_model_acceleration() => {
+                rigid.state.update(q, v);
+                rigid.system.inputs.copy_from_slice(held);
+                rigid.system.evaluate(&rigid.state.q, &rigid.state.v);
+                // Only the Euler accelerations are used; the rigid model's rotors are not read.
+                measure(
+                    &rigid.vehicle.model,
+                    &rigid.vehicle.layout.structure,
+                    &[],
+                    &rigid.system.data,
+                    &rigid.state.v,
+                    &mut rigid.measurement,
+                );
+                Some(rigid.measurement.euler[2])
+            }
+            _ => None,
+        };
+        let cdm = self.counter_drag.as_mut().map(|cd| {
+            cd.v_hover.copy_from(v);
+            for r in &p.vehicle.layout.rotors {
+                cd.v_hover[r.idx_v] = r.spin_sign * p.hover_speed;
+            }
+            // Only the drag moments are read: no accelerations needed.
+            cd.system.evaluate_loads(q, &cd.v_hover);
+            for (m, d) in cd
+                .moments
+                .iter_mut()
+                .zip(&cd.system.loads_out.rotor_drag_moment)
+            {
+                *m = -d;
+            }
+            cd.moments.as_slice()
+        });
+        pva.update(&self.measured, reference, model_acc, cdm, out);
+    }
+}
+
+/// The adaptive correction's rigid-simple model, evaluated at the elastic vehicle's state.
+struct RigidModel<'a> {
+    vehicle: &'a Vehicle,
+    system: System<'a, Aerodynamics>,
+    state: RigidState,
+    measurement: Measurement,
+}
+
+/// The model-matched counter-drag (34)-(35): the scenario's aerodynamics evaluated with every
+/// rotor at σΩ0.
+struct CounterDragModel<'a> {
+    system: System<'a, Aerodynamics>,
+    /// The velocity with every rotor at σΩ0.
+    v_hover: DVector<f64>,
+    /// The moments, one per rotor (N m).
+    moments: Vec<f64>,
+}
+
+/// Writes the structure's measurement from the last evaluation into `out`: position, velocity
+/// and acceleration (world), Z-Y-X Euler angles with their rates and accelerations, and the
+/// speeds of `rotors` (into `out.rotor_speed`, of the same length).
+pub(super) fn measure(
+    model: &Model,
+    structure: &StructureLayout,
+    rotors: &[RotorLayout],
+    data: &Data,
+    v: &DVector<f64>,
+    out: &mut Measurement,
+) {
+    let b = structure.body;
+    let k = frame_kinematics(model, data, structure.frame);
+    let rot = nalgebra::Rotation3::from_matrix_unchecked(k.world_from_frame.rot);
+    let (roll, pitch, yaw) = rot.euler_angles();
+    let euler = Vector3::new(roll, pitch, yaw);
+    let (rates, accs) = euler_derivatives(&euler, &data.vel[b].ang, &data.acc[b].ang);
+    out.pos = k.world_from_frame.pos;
+    out.vel = k.linear_velocity;
+    out.acc = k.linear_acceleration;
+    out.euler = [euler, rates, accs];
+    for (w, r) in out.rotor_speed.iter_mut().zip(rotors) {
+        *w = v[r.idx_v];
+    }
+}
+
+/// Copies the elastic vehicle's structure and rotor coordinates into the rigid vehicle's state
+/// (the blades are dropped): index ranges resolved once from the two layouts, buffers reused,
+/// so the control loop does not allocate.
+struct RigidState {
+    /// (source offset, destination offset, length) in q, then in v.
+    q_map: Vec<(usize, usize, usize)>,
+    v_map: Vec<(usize, usize, usize)>,
+    q: DVector<f64>,
+    v: DVector<f64>,
+}
+
+impl RigidState {
+    fn new(elastic: &Vehicle, rigid: &Vehicle) -> Self {
+        let (from, to) = (&elastic.layout, &rigid.layout);
+        let mut q_map = vec![(from.structure.idx_q, to.structure.idx_q, 7)];
+        let mut v_map = vec![(from.structure.idx_v, to.structure.idx_v, 6)];
+        for (a, b) in from.rotors.iter().zip(&to.rotors) {
+            q_map.push((a.idx_q, b.idx_q, 1));
+            v_map.push((a.idx_v, b.idx_v, 1));
+        }
+        Self {
+            q_map,
+            v_map,
+            q: rigid.model.neutral_configuration(),
+            v: DVector::zeros(rigid.model.nv),
+        }
+    }
+
+    fn update(&mut self, q: &DVector<f64>, v: &DVector<f64>) {
+        for &(src, dst, n) in &self.q_map {
+            self.q.rows_mut(dst, n).copy_from(&q.rows(src, n));
+        }
+        for &(src, dst, n) in &self.v_map {
+            self.v.rows_mut(dst, n).copy_from(&v.rows(src, n));
+        }
+    }
+}
+

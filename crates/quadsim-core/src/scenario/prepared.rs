@@ -1,0 +1,144 @@
+//! What a run needs, built once from a scenario and shared by its runs: the validated scenario,
+//! the vehicle and its aerodynamics, the rigid-simple twin of the adaptive correction, and the
+//! trimmed starting state.
+//!
+//! The vehicle starts trimmed in hover ([`crate::rotorcraft::trim`]) in still air at the
+//! reference's initial position (at rest if the scenario has no aerodynamics, or with
+//! `[initial] type = "rest"`); an `[initial]` state overrides parts of it.
+
+use nalgebra::DVector;
+
+use crate::control::AccelerationFeedback;
+use crate::error::Result;
+use crate::multibody::model::Model;
+use crate::rotorcraft::aero::{
+    hover_drag_moment, hover_speed, AeroModelKind, AeroParams, Aerodynamics,
+};
+use crate::rotorcraft::trim::hover_trim;
+use crate::rotorcraft::vehicle::{BladeStructure, VehicleParams};
+use crate::rotorcraft::Vehicle;
+use crate::scenario::initial::InitialState;
+use crate::scenario::metrics::Metrics;
+use crate::scenario::recorder::Recorder;
+use crate::scenario::run::{Run, Simulation};
+use crate::scenario::Scenario;
+
+/// Everything a run needs, built once from a scenario and shareable between runs.
+pub struct Prepared {
+    /// The scenario.
+    pub scenario: Scenario,
+    /// The vehicle: its model and layout.
+    pub vehicle: Vehicle,
+    /// Its aerodynamics.
+    pub aero: Aerodynamics,
+    /// The rigid-simple vehicle for the adaptive correction.
+    pub(super) rigid: Option<(Vehicle, Aerodynamics)>,
+    /// The starting state and torques.
+    pub(super) q0: DVector<f64>,
+    pub(super) v0: DVector<f64>,
+    pub(super) u0: Vec<f64>,
+    /// The start time (s): 0, or `[initial] time`.
+    pub(super) t0: f64,
+    pub(super) hover_speed: f64,
+    pub(super) cdm0: f64,
+}
+
+impl Prepared {
+    /// Validates the scenario, builds the models and trims the vehicle.
+    pub fn new(scenario: &Scenario) -> Result<Self> {
+        scenario.validate()?;
+        let vehicle = scenario.vehicle.build()?;
+        let aero = Aerodynamics::new(&vehicle.layout, &scenario.vehicle, &scenario.aero)?;
+        let model = &vehicle.model;
+        let trimmed =
+            scenario.aero.model != AeroModelKind::None && scenario.initial != InitialState::Rest;
+        let (mut q0, mut v0, mut u0) = if trimmed {
+            // Trimmed in still air: a horizontal wind has no hover with the structure level, so
+            // the wind acts from t = 0 on a vehicle trimmed without it, like a gust front
+            // arriving as the run starts (docs/physics.md §5).
+            let still_air = AeroParams {
+                wind: [0.0; 3],
+                ..scenario.aero.clone()
+            };
+            let trim = hover_trim(&vehicle, &scenario.vehicle, &still_air)?;
+            (trim.q, trim.v, trim.motor_torques)
+        } else {
+            (
+                model.neutral_configuration(),
+                DVector::zeros(model.nv),
+                vec![0.0; model.inputs.len()],
+            )
+        };
+        let p0 = scenario.reference.initial_position();
+        let iq = vehicle.layout.structure.idx_q;
+        for k in 0..3 {
+            q0[iq + k] = p0[k];
+        }
+        let mut t0 = 0.0;
+        if let InitialState::State(overrides) = &scenario.initial {
+            overrides.apply(&vehicle.layout, &mut q0, &mut v0, &mut u0)?;
+            if let Some(t) = overrides.time {
+                let d = scenario.simulation.duration;
+                if !(t.is_finite() && (0.0..d - 0.5 / scenario.controller.rate_hz).contains(&t)) {
+                    return Err(crate::error::Error::OutOfRange {
+                        key: "initial.time".into(),
+                        value: t,
+                        allowed: format!("it must lie in [0, simulation.duration = {d} s) with at least one control period left"),
+                    });
+                }
+                t0 = t;
+            }
+        }
+        let rigid = if matches!(
+            scenario.controller.acceleration_feedback,
+            AccelerationFeedback::Adaptive { .. }
+        ) {
+            let params = VehicleParams {
+                blade_structure: BladeStructure::Rigid,
+                ..scenario.vehicle.clone()
+            };
+            let aero_params = AeroParams {
+                model: AeroModelKind::Simple,
+                ..scenario.aero.clone()
+            };
+            let v = params.build()?;
+            let a = Aerodynamics::new(&v.layout, &params, &aero_params)?;
+            Some((v, a))
+        } else {
+            None
+        };
+        Ok(Self {
+            hover_speed: hover_speed(&scenario.aero, &scenario.vehicle),
+            cdm0: hover_drag_moment(&scenario.aero, &scenario.vehicle),
+            scenario: scenario.clone(),
+            vehicle,
+            aero,
+            rigid,
+            q0,
+            v0,
+            u0,
+            t0,
+        })
+    }
+
+    /// The vehicle's body tree.
+    pub fn model(&self) -> &Model {
+        &self.vehicle.model
+    }
+
+    /// The hover speed Ω0 (rad/s).
+    pub fn hover_speed(&self) -> f64 {
+        self.hover_speed
+    }
+
+    /// Runs the scenario, sending samples to `recorder` at the log rate and calling
+    /// `progress(t)` now and then.
+    pub fn run(&self, recorder: &mut dyn Recorder, progress: &mut dyn FnMut(f64)) -> Metrics {
+        Run::new(self).execute(recorder, progress)
+    }
+
+    /// A run to step by hand ([`Simulation::step`]).
+    pub fn simulation(&self) -> Simulation<'_> {
+        Simulation::new(self)
+    }
+}
