@@ -1,11 +1,11 @@
 //! The PVA controller closed around the multibody model: signs, hover, the paper's cases.
 
 use quadsim_core::control::reference::{PathSpec, ReferenceSpec, Timing, YawSpec};
-use quadsim_core::control::AccelerationFeedback;
+use quadsim_core::control::{AccelerationFeedback, AdaptiveSource};
 use quadsim_core::rotorcraft::aero::AeroModelKind;
 use quadsim_core::rotorcraft::vehicle::BladeStructure;
 use quadsim_core::scenario::Scenario;
-use quadsim_core::scenario::{Metrics, Prepared, Recorder, Sample, Status};
+use quadsim_core::scenario::{Metrics, NoRecorder, Prepared, Recorder, Sample, Status};
 
 fn rigid_simple() -> Scenario {
     let mut s = Scenario::paper();
@@ -200,6 +200,7 @@ fn elastic_complete_torques_oscillate_and_the_adaptive_correction_cuts_it() {
     adaptive.controller.acceleration_feedback = AccelerationFeedback::Adaptive {
         tolerance: 0.1,
         max_weight: 1.0,
+        source: AdaptiveSource::Online,
     };
     let (corr, _) = run(&adaptive);
     let mut lowpass = base.clone();
@@ -385,6 +386,7 @@ fn stepping_by_hand_and_with_given_torques_is_the_run() {
     s.controller.acceleration_feedback = AccelerationFeedback::Adaptive {
         tolerance: 0.05,
         max_weight: 0.9,
+        source: AdaptiveSource::Online,
     };
     s.simulation.duration = 1.2;
     let p = Prepared::new(&s).unwrap();
@@ -486,6 +488,7 @@ fn calling_the_builtin_pva_from_outside_is_the_builtin_run() {
     s.controller.acceleration_feedback = AccelerationFeedback::Adaptive {
         tolerance: 0.05,
         max_weight: 0.9,
+        source: AdaptiveSource::Online,
     };
     s.controller.noise.position = 1e-4;
     s.controller.noise.angular_acceleration = 0.05;
@@ -502,7 +505,15 @@ fn calling_the_builtin_pva_from_outside_is_the_builtin_run() {
     loop {
         let (q, v) = sim.state();
         let held = sim.torques().total.clone();
-        pva.update(q, v, sim.measurement(), sim.reference(), &held, &mut out);
+        pva.update(
+            sim.time(),
+            q,
+            v,
+            sim.measurement(),
+            sim.reference(),
+            &held,
+            &mut out,
+        );
         if !sim.step(Some(&out.total), &mut none).unwrap() {
             break;
         }
@@ -512,4 +523,29 @@ fn calling_the_builtin_pva_from_outside_is_the_builtin_run() {
     assert_eq!(a.max_torque, b.max_torque);
     assert_eq!(a.torque_oscillation_rms, b.torque_oscillation_rms);
     assert_eq!(a.simulated_time, b.simulated_time);
+}
+
+/// The recorded reading of (36) on the rigid-simple vehicle itself: its recording is the
+/// vehicle's own measured acceleration at every instant, so the correction adds nothing and
+/// the run is the measured-feedback run (to rounding: `m + w (r − m)` with r = m).
+#[test]
+fn the_recorded_adaptive_reading_on_the_rigid_simple_vehicle_changes_nothing() {
+    let mut s = Scenario::paper();
+    s.vehicle.blade_structure = BladeStructure::Rigid;
+    s.aero.model = AeroModelKind::Simple;
+    s.simulation.duration = 2.0;
+    s.controller.acceleration_feedback = AccelerationFeedback::Measured;
+    let plain = Prepared::new(&s).unwrap().run(&mut NoRecorder, &mut |_| {});
+    s.controller.acceleration_feedback = AccelerationFeedback::Adaptive {
+        tolerance: 0.1,
+        max_weight: 1.0,
+        source: AdaptiveSource::Recorded,
+    };
+    let recorded = Prepared::new(&s).unwrap().run(&mut NoRecorder, &mut |_| {});
+    for k in 0..3 {
+        assert!((recorded.rms_error[k] - plain.rms_error[k]).abs() <= 1e-12);
+    }
+    for (a, b) in recorded.max_torque.iter().zip(&plain.max_torque) {
+        assert!((a - b).abs() <= 1e-12, "{a} vs {b}");
+    }
 }

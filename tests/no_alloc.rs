@@ -80,7 +80,7 @@ fn integrating_the_elastic_quadrotor_allocates_nothing() {
 
 /// Allocations made by one closed-loop run of `duration` seconds.
 fn run_allocations(duration: f64) -> usize {
-    use quadsim_core::control::AccelerationFeedback;
+    use quadsim_core::control::{AccelerationFeedback, AdaptiveSource};
     use quadsim_core::scenario::{NoRecorder, Prepared};
     let mut s = quadsim_core::scenario::Scenario::paper();
     s.simulation.duration = duration;
@@ -89,6 +89,7 @@ fn run_allocations(duration: f64) -> usize {
     s.controller.acceleration_feedback = AccelerationFeedback::Adaptive {
         tolerance: 0.1,
         max_weight: 1.0,
+        source: AdaptiveSource::Online,
     };
     s.controller.noise.attitude = 1e-5;
     let p = Prepared::new(&s).unwrap();

@@ -7,6 +7,7 @@
 //! errors are `OSError`. Results cross as Python objects built directly, never as JSON text.
 
 mod batch;
+mod blade;
 mod pva;
 mod scenario;
 mod simulate;
@@ -567,6 +568,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<pva::Pva>()?;
     m.add_class::<batch::BatchSimulator>()?;
     m.add_function(wrap_pyfunction!(simulate::simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(blade::blade_analysis, m)?)?;
     m.add_function(wrap_pyfunction!(write_linear_model, m)?)?;
     m.add_function(wrap_pyfunction!(run, m)?)?;
     m.add_function(wrap_pyfunction!(sweep_file, m)?)?;

@@ -86,6 +86,7 @@ impl Pva {
         let out = &mut self.torques;
         self.cell.with_dependent_mut(|_, c| {
             c.update(
+                sim.time(),
                 q,
                 v,
                 sim.measurement(),

@@ -181,7 +181,36 @@ pub enum AccelerationFeedback {
         tolerance: f64,
         /// Largest weight on the rigid-simple model's acceleration, in [0, 1].
         max_weight: f64,
+        /// Where the rigid-simple model's acceleration comes from.
+        #[serde(default, skip_serializing_if = "AdaptiveSource::is_online")]
+        source: AdaptiveSource,
     },
+}
+
+/// The two readings of the paper's "rigid simple simulation's acceleration" in (36).
+///
+/// The paper fixes only that the fed-back acceleration lies between the measured one and the
+/// rigid-simple model's, with a weight that depends on the position error and a tolerance; it
+/// does not say whether the model's acceleration is computed at the vehicle's current state or
+/// taken from a separate simulation of the same trajectory ("for one particular choice of
+/// trajectory" suggests the latter). quadsim offers both.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum AdaptiveSource {
+    /// The rigid-simple twin evaluated online at the vehicle's current state and held torques:
+    /// a model-based estimate of what the vehicle would do without blade dynamics.
+    #[default]
+    Online,
+    /// A time series recorded beforehand: the rigid-simple model flying the same reference with
+    /// its own PVA controller (measured feedback, no sensor noise), its φ̈, θ̈, ψ̈ interpolated
+    /// linearly in time. It knows nothing of the vehicle's actual state.
+    Recorded,
+}
+
+impl AdaptiveSource {
+    fn is_online(&self) -> bool {
+        *self == AdaptiveSource::Online
+    }
 }
 
 /// White measurement noise, as spectral densities (units per √Hz); the sample standard deviation
@@ -293,6 +322,7 @@ impl ControllerParams {
             AccelerationFeedback::Adaptive {
                 tolerance,
                 max_weight,
+                ..
             } => {
                 check_min(key("acceleration_feedback.tolerance"), tolerance, 0.0, true)?;
                 if !(0.0..=1.0).contains(&max_weight) {
@@ -651,6 +681,7 @@ impl Pva {
             AccelerationFeedback::Adaptive {
                 tolerance,
                 max_weight,
+                ..
             } => {
                 let ep = (r.pos[0] - m.pos).norm();
                 weight = max_weight / (1.0 + (ep / tolerance).powi(2));

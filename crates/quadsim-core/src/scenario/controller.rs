@@ -6,7 +6,9 @@
 use nalgebra::{DVector, Vector3};
 
 use crate::control::reference::RefSample;
-use crate::control::{euler_derivatives, ControllerKind, CounterDrag, Measurement, Pva, TorqueBreakdown};
+use crate::control::{
+    euler_derivatives, ControllerKind, CounterDrag, Measurement, Pva, TorqueBreakdown,
+};
 use crate::multibody::data::Data;
 use crate::multibody::dynamics::frame_kinematics;
 use crate::multibody::model::Model;
@@ -50,8 +52,8 @@ impl<'a> PvaLoop<'a> {
             measurement: Measurement::default(),
         });
         let spin: Vec<f64> = layout.rotors.iter().map(|r| r.spin_sign).collect();
-        let counter_drag = (s.controller.counter_drag == CounterDrag::Model).then(|| {
-            CounterDragModel {
+        let counter_drag =
+            (s.controller.counter_drag == CounterDrag::Model).then(|| CounterDragModel {
                 system: System::with_loads(
                     model,
                     &p.aero,
@@ -61,8 +63,7 @@ impl<'a> PvaLoop<'a> {
                 .expect("same model"),
                 v_hover: DVector::zeros(model.nv),
                 moments: vec![0.0; n_rotors],
-            }
-        });
+            });
         Some(Self {
             p,
             pva: Pva::new(&s.controller, &spin, p.cdm0),
@@ -80,12 +81,14 @@ impl<'a> PvaLoop<'a> {
         self.p
     }
 
-    /// One update at state (q, v) with the true measurement `truth`, the reference there and
+    /// One update at time `t` and state (q, v) with the true measurement `truth`, the reference there and
     /// the torques `held` over the last interval (the rigid twin is evaluated under them): the
     /// noise, the adaptive rule's rigid-model acceleration, the counter-drag, then the torques
     /// to hold, by loop, into `out` (sized by [`TorqueBreakdown::zeros`]).
+    #[allow(clippy::too_many_arguments)]
     pub fn update(
         &mut self,
+        t: f64,
         q: &DVector<f64>,
         v: &DVector<f64>,
         truth: &Measurement,
@@ -112,6 +115,7 @@ impl<'a> PvaLoop<'a> {
                 );
                 Some(rigid.measurement.euler[2])
             }
+            _ if pva.needs_model_acceleration() => p.recorded.as_ref().map(|r| r.at(t)),
             _ => None,
         };
         let cdm = self.counter_drag.as_mut().map(|cd| {
@@ -215,4 +219,3 @@ impl RigidState {
         }
     }
 }
-

@@ -16,11 +16,11 @@ pub mod recorder;
 pub mod run;
 pub mod simulation;
 
+pub use controller::PvaLoop;
 pub use initial::{InitialState, StateOverrides};
 pub use metrics::{Metrics, Status};
-pub use recorder::{NoRecorder, Recorder, Sample};
-pub use controller::PvaLoop;
 pub use prepared::Prepared;
+pub use recorder::{NoRecorder, Recorder, Sample};
 pub use run::Simulation;
 pub use simulation::{IntegratorKind, SimulationParams};
 

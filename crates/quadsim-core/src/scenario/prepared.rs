@@ -8,7 +8,9 @@
 
 use nalgebra::DVector;
 
-use crate::control::AccelerationFeedback;
+use nalgebra::Vector3;
+
+use crate::control::{AccelerationFeedback, AdaptiveSource, Noise};
 use crate::error::Result;
 use crate::multibody::model::Model;
 use crate::rotorcraft::aero::{
@@ -33,6 +35,8 @@ pub struct Prepared {
     pub aero: Aerodynamics,
     /// The rigid-simple vehicle for the adaptive correction.
     pub(super) rigid: Option<(Vehicle, Aerodynamics)>,
+    /// The rigid-simple run's Euler accelerations, for the adaptive rule's recorded reading.
+    pub(super) recorded: Option<RecordedAcceleration>,
     /// The starting state and torques.
     pub(super) q0: DVector<f64>,
     pub(super) v0: DVector<f64>,
@@ -89,10 +93,15 @@ impl Prepared {
                 t0 = t;
             }
         }
-        let rigid = if matches!(
-            scenario.controller.acceleration_feedback,
-            AccelerationFeedback::Adaptive { .. }
-        ) {
+        let source = match scenario.controller.acceleration_feedback {
+            AccelerationFeedback::Adaptive { source, .. } => Some(source),
+            _ => None,
+        };
+        let recorded = match source {
+            Some(AdaptiveSource::Recorded) => Some(RecordedAcceleration::fly(scenario)?),
+            _ => None,
+        };
+        let rigid = if source == Some(AdaptiveSource::Online) {
             let params = VehicleParams {
                 blade_structure: BladeStructure::Rigid,
                 ..scenario.vehicle.clone()
@@ -114,6 +123,7 @@ impl Prepared {
             vehicle,
             aero,
             rigid,
+            recorded,
             q0,
             v0,
             u0,
@@ -140,5 +150,59 @@ impl Prepared {
     /// A run to step by hand ([`Simulation::step`]).
     pub fn simulation(&self) -> Simulation<'_> {
         Simulation::new(self)
+    }
+}
+
+/// The Euler accelerations (φ̈, θ̈, ψ̈) of the rigid-simple model flying the scenario's reference
+/// with its own PVA controller, at every control instant: the adaptive rule's `"recorded"`
+/// reading of (36).
+pub(super) struct RecordedAcceleration {
+    t0: f64,
+    dt: f64,
+    values: Vec<Vector3<f64>>,
+}
+
+impl RecordedAcceleration {
+    /// Flies the rigid-simple twin of `scenario`: rigid blades, simple aerodynamics, measured
+    /// acceleration feedback, no sensor noise, the same reference, start and control rate.
+    fn fly(scenario: &Scenario) -> Result<Self> {
+        let mut twin = scenario.clone();
+        twin.vehicle.blade_structure = BladeStructure::Rigid;
+        twin.aero.model = AeroModelKind::Simple;
+        twin.controller.acceleration_feedback = AccelerationFeedback::Measured;
+        twin.controller.noise = Noise::default();
+        let failed = |reason: String| crate::error::Error::Numerical {
+            what: "the rigid-simple run of controller.acceleration_feedback.source = \"recorded\""
+                .into(),
+            reason,
+        };
+        let p = Prepared::new(&twin).map_err(|e| failed(e.to_string()))?;
+        let mut sim = p.simulation();
+        let mut values = vec![sim.measurement().euler[2]];
+        let mut none = crate::scenario::NoRecorder;
+        while sim.step(None, &mut none)? {
+            values.push(sim.measurement().euler[2]);
+        }
+        if let Some(crate::scenario::Status::Diverged { time, reason }) = sim.status() {
+            return Err(failed(format!("it diverged at t = {time} s: {reason}")));
+        }
+        Ok(Self {
+            t0: p.t0,
+            dt: 1.0 / scenario.controller.rate_hz,
+            values,
+        })
+    }
+
+    /// The recorded accelerations at time `t`, linear between control instants and held beyond
+    /// the last.
+    pub(super) fn at(&self, t: f64) -> Vector3<f64> {
+        let x = ((t - self.t0) / self.dt).max(0.0);
+        let k = x.floor() as usize;
+        let last = self.values.len() - 1;
+        if k >= last {
+            return self.values[last];
+        }
+        let f = x - k as f64;
+        self.values[k] * (1.0 - f) + self.values[k + 1] * f
     }
 }

@@ -177,7 +177,11 @@ impl<'a> Run<'a> {
         }
     }
 
-    pub(super) fn execute(mut self, recorder: &mut dyn Recorder, progress: &mut dyn FnMut(f64)) -> Metrics {
+    pub(super) fn execute(
+        mut self,
+        recorder: &mut dyn Recorder,
+        progress: &mut dyn FnMut(f64),
+    ) -> Metrics {
         self.observe();
         loop {
             let k = self.k;
@@ -306,6 +310,7 @@ impl<'a> Run<'a> {
     fn control(&mut self) {
         if let Some(c) = self.control.as_mut() {
             c.update(
+                self.t,
                 &self.q,
                 &self.v,
                 &self.truth,

@@ -110,7 +110,7 @@ impl ClampedBlade {
     /// one, `ζ_r = φᵣᵀ C φᵣ / (2 ω_r φᵣᵀ M φᵣ)`: exact here, since identical hinges make C
     /// proportional to the spring matrix, and meaningful beyond ζ = 1, where the damped eigenvalues
     /// turn real and no longer show a frequency.
-    pub(crate) fn modes(&mut self, omega: f64) -> Vec<FlapMode> {
+    pub(crate) fn modes(&mut self, omega: f64) -> Vec<(FlapMode, DVector<f64>)> {
         let blade = self;
         let n = blade.flaps.len();
         let zero = vec![0.0; n];
@@ -150,17 +150,19 @@ impl ClampedBlade {
         let ks = &l_inv * k * l_inv.transpose();
         let cs = &l_inv * c * l_inv.transpose();
         let eig = (0.5 * (&ks + ks.transpose())).symmetric_eigen();
-        let mut modes: Vec<FlapMode> = (0..n)
+        let mut modes: Vec<(FlapMode, DVector<f64>)> = (0..n)
             .map(|r| {
                 let w = eig.eigenvalues[r].max(0.0).sqrt();
                 let y = eig.eigenvectors.column(r);
-                FlapMode {
+                let mode = FlapMode {
                     frequency: w,
                     damping_ratio: (y.transpose() * &cs * y)[(0, 0)] / (2.0 * w),
-                }
+                };
+                // Back from the mass-weighted coordinates: φ = L⁻ᵀ y, the hinge angles.
+                (mode, l_inv.transpose() * y)
             })
             .collect();
-        modes.sort_by(|x, y| x.frequency.total_cmp(&y.frequency));
+        modes.sort_by(|x, y| x.0.frequency.total_cmp(&y.0.frequency));
         modes
     }
 }

@@ -79,7 +79,7 @@ impl VehicleParams {
                     .expect("a validated blade has a flap model")
                     .modes(0.0)
                     .first()
-                    .map(|m| m.frequency)
+                    .map(|m| m.0.frequency)
                     .unwrap_or(f64::NAN);
                 self.eq5_spring() * (self.continuous_flap_frequency() / discrete).powi(2)
             }
@@ -112,7 +112,71 @@ impl VehicleParams {
 /// The flap modes of the clamped blade at hub speed `omega` (rad/s), lowest first, with the
 /// vehicle's hinge springs and dampers (see [`clamped`] for the method).
 pub fn flap_modes(vehicle: &VehicleParams, omega: f64) -> Result<Vec<FlapMode>> {
-    Ok(ClampedBlade::new(vehicle, vehicle.hinge_spring_damper())?.modes(omega))
+    Ok(ClampedBlade::new(vehicle, vehicle.hinge_spring_damper())?
+        .modes(omega)
+        .into_iter()
+        .map(|(m, _)| m)
+        .collect())
+}
+
+/// One flap mode of the clamped blade with its shape: the flap deflection at the end of the
+/// fixed root part and of every hinged segment, for small angles (each segment rigid and
+/// straight, its slope the sum of the hinge angles inboard of it), scaled to +1 at the tip.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FlapModeShape {
+    /// Frequency and damping ratio.
+    pub mode: FlapMode,
+    /// Span stations from the hub axis (m): the root part's end, then each segment's end.
+    pub station: Vec<f64>,
+    /// Deflection at each station, tip = 1.
+    pub deflection: Vec<f64>,
+}
+
+/// The flap modes of the clamped blade at hub speed `omega` (rad/s), lowest first, with their
+/// shapes (for comparison with the cantilever's, [`cantilever_mode_shape`]).
+pub fn flap_mode_shapes(vehicle: &VehicleParams, omega: f64) -> Result<Vec<FlapModeShape>> {
+    let fractions = vehicle.segment_fractions();
+    let l = vehicle.blade_length;
+    let root = vehicle.blade_root_radius + fractions[0] * l;
+    Ok(ClampedBlade::new(vehicle, vehicle.hinge_spring_damper())?
+        .modes(omega)
+        .into_iter()
+        .map(|(mode, phi)| {
+            let mut station = vec![root];
+            let mut deflection = vec![0.0];
+            let (mut slope, mut w) = (0.0, 0.0);
+            for (beta, f) in phi.iter().zip(&fractions[1..]) {
+                slope += beta;
+                w += slope * f * l;
+                station.push(station.last().copied().unwrap_or(root) + f * l);
+                deflection.push(w);
+            }
+            let tip = w;
+            for d in &mut deflection {
+                *d /= tip;
+            }
+            FlapModeShape {
+                mode,
+                station,
+                deflection,
+            }
+        })
+        .collect())
+}
+
+/// The Euler-Bernoulli cantilever's mode shape for the root `beta_l` = βₙL of
+/// `cos βL cosh βL = −1`, at span fractions `x` (0 at the clamp, 1 at the tip), scaled to +1 at
+/// the tip: `φ(ξ) = cosh βLξ − cos βLξ − σ (sinh βLξ − sin βLξ)`,
+/// `σ = (cosh βL + cos βL) / (sinh βL + sin βL)`.
+pub fn cantilever_mode_shape(beta_l: f64, x: &[f64]) -> Vec<f64> {
+    let b = beta_l;
+    let sigma = (b.cosh() + b.cos()) / (b.sinh() + b.sin());
+    let phi = |xi: f64| {
+        let z = b * xi;
+        z.cosh() - z.cos() - sigma * (z.sinh() - z.sin())
+    };
+    let tip = phi(1.0);
+    x.iter().map(|&xi| phi(xi) / tip).collect()
 }
 
 /// The discretised blade against the Euler-Bernoulli cantilever, non-rotating.
