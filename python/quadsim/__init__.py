@@ -19,9 +19,10 @@ from quadsim._core import (
     ScenarioError,
     Simulator,
     __version__,
+    blade_analysis,
     run,
     sweep_file,
     write_linear_model,
 )
 
-__all__ = ["BatchSimulator", "DimensionError", "InvalidValueError", "LogError", "Model", "ModelError", "Pva", "QuadsimError", "Scenario", "ScenarioError", "Simulator", "__version__", "run", "simulate", "Result", "Metrics", "sweep", "sweep_file", "SweepRow", "write_linear_model", "load_csv", "plot_run"]
+__all__ = ["BatchSimulator", "DimensionError", "InvalidValueError", "LogError", "Model", "ModelError", "Pva", "QuadsimError", "Scenario", "ScenarioError", "Simulator", "__version__", "blade_analysis", "run", "simulate", "Result", "Metrics", "sweep", "sweep_file", "SweepRow", "write_linear_model", "load_csv", "plot_run"]

@@ -32,6 +32,7 @@ pub struct Series {
 /// | `thrust`, `rotor_drag_moment` | (N, R) | N, N m | aerodynamic loads per rotor |
 /// | `blade_lift`, `blade_drag` | (N, R·B) | N | per blade, index rotor·B + blade |
 /// | `reference_position` | (N, 3) | m | reference |
+/// | `reference_velocity`, `reference_acceleration`, `reference_jerk` | (N, 3) | m/s, m/s², m/s³ | its derivatives |
 /// | `reference_yaw` | (N,) | rad | reference |
 /// | `q`, `v` | (N, nq), (N, nv) | - | the full state, restartable |
 #[derive(Default)]
@@ -106,6 +107,9 @@ impl Recorder for ArrayRecorder {
         self.push("blade_lift", "N", Some(a.blade_lift.len()), &a.blade_lift);
         self.push("blade_drag", "N", Some(a.blade_drag.len()), &a.blade_drag);
         self.push("reference_position", "m", Some(3), &v3(r.pos[0]));
+        self.push("reference_velocity", "m/s", Some(3), &v3(r.pos[1]));
+        self.push("reference_acceleration", "m/s^2", Some(3), &v3(r.pos[2]));
+        self.push("reference_jerk", "m/s^3", Some(3), &v3(r.pos[3]));
         self.push("reference_yaw", "rad", None, &[r.yaw[0]]);
         self.push("q", "-", Some(s.q.len()), s.q.as_slice());
         self.push("v", "-", Some(s.v.len()), s.v.as_slice());

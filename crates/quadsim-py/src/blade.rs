@@ -14,7 +14,8 @@ use quadsim_core::rotorcraft::vehicle::VehicleParams;
 use crate::core_err;
 use crate::scenario::scenario_arg;
 
-/// The blade of `scenario`'s vehicle (elastic blades needed): a dict with
+/// The blade of `scenario`'s vehicle (elastic blades needed): a dict with `hinge_spring` b_n
+/// (N m/rad) and `hinge_damper` c_n (N m s/rad) of its rules,
 /// `cantilever` (tip_load_ratio, uniform_load_ratio, discrete and continuous frequencies
 /// (rad/s), damping ratios), `modes` at hub speed `omega` (rad/s; each with frequency,
 /// damping_ratio, station (m from the hub axis) and deflection (tip = 1)), `beam_shapes`
@@ -67,6 +68,8 @@ pub fn blade_analysis<'py>(
         cmp.discrete_damping_ratios.clone().into_pyarray(py),
     )?;
     d.set_item("cantilever", c)?;
+    d.set_item("hinge_spring", v.hinge_spring())?;
+    d.set_item("hinge_damper", v.hinge_damper())?;
     let modes = PyList::empty(py);
     for m in shapes {
         let e = PyDict::new(py);
