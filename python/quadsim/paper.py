@@ -59,7 +59,8 @@ IN_PLANE = {"aero.drag_model": "in_plane"}
 
 # name -> (scenario file, overrides)
 RUNS: dict[str, tuple[str, dict[str, Any]]] = {
-    **{f"fig08_{kind}_{d}m": (f"fig08_{kind}_{d}m", {}) for kind in ("step", "smooth") for d in (1, 5, 10, 20)},
+    # Fig. 9's step kick lasts a few control periods: its runs are logged at the control rate.
+    **{f"fig08_{kind}_{d}m": (f"fig08_{kind}_{d}m", FULL_RATE if d in (1, 5) else {}) for kind in ("step", "smooth") for d in (1, 5, 10, 20)},
     "fig11_rigid_simple": ("fig11_rigid_simple", FULL_RATE),
     "fig11_rigid_complete": ("fig11_rigid_complete", FULL_RATE),
     "fig11_elastic_complete": ("fig11_elastic_complete", FULL_RATE),
@@ -202,7 +203,7 @@ def fig09(runs, path):
                 a.axhline(s * _cm_max(r), color="k", linestyle=":", linewidth=0.8)
             a.set_title(f"{d} m, {kind} reference (rigid simple)")
             a.set_ylabel("control moment (N m)")
-            a.set_xlim(0, min(r.time[-1], 10.0))
+            a.set_xlim(0, min(r.time[-1], 6.0))
     ax[1, 0].set_xlabel("time (s)")
     ax[1, 1].set_xlabel("time (s)")
     ax[0, 0].legend(ncol=4, fontsize=7)
