@@ -89,6 +89,8 @@ pub const KEYS: &[KeyInfo] = &[
     k("aero.drag_model", "", "\"rotor_moment\" (paper (7)) | \"in_plane\"", "blade drag as a moment about the rotor axis, or as in-plane forces (with the H-force)"),
     k("aero.gauss_points", "-", "integer 1..=16", "Gauss-Legendre points per blade element"),
     k("aero.structure_drag", "N s/m", ">= 0", "structure translational drag coefficient c_TD"),
+    k("aero.inflow", "", "\"none\" (paper) | \"uniform\"", "induced inflow through each rotor disc: none, as in the paper, or quasi-steady momentum theory (Glauert), solved at every evaluation"),
+    k("aero.calibrate", "", "\"none\" | \"pitch_for_omega0\"", "solve the blade pitch so that the hover trim is at the paper model's Omega0 (for comparing controllers across inflow models)"),
     k("aero.wind", "m/s", "three finite values", "constant wind in world axes; it acts from t = 0 on a vehicle trimmed in still air"),
     k("controller.kind", "", "\"pva\" | \"none\"", "the paper's PVA controller, or constant torques"),
     k("controller.rate_hz", "Hz", "> 0", "control rate; torques are held between updates"),

@@ -137,3 +137,38 @@ pub fn hover_trim(
         iterations,
     })
 }
+
+/// The blade pitch α_s (rad) at which `vehicle` (built as `built`) hovers at `target` rad/s
+/// under `aero_params` in still air: the secant method on the trim's |Ω|, from the vehicle's
+/// own pitch, to 1e-9 relative. Used by `aero.calibrate = "pitch_for_omega0"`.
+pub fn pitch_for_hover_speed(
+    vehicle: &VehicleParams,
+    aero_params: &AeroParams,
+    target: f64,
+) -> Result<f64> {
+    let speed = |pitch: f64| -> Result<f64> {
+        let v = VehicleParams {
+            blade_pitch: pitch,
+            ..vehicle.clone()
+        };
+        let built = v.build()?;
+        Ok(hover_trim(&built, &v, aero_params)?.rotor_speed - target)
+    };
+    let (mut p0, mut p1) = (vehicle.blade_pitch, vehicle.blade_pitch * 1.2);
+    let (mut f0, mut f1) = (speed(p0)?, speed(p1)?);
+    for _ in 0..30 {
+        if f1.abs() <= 1e-9 * target {
+            return Ok(p1);
+        }
+        let p2 = p1 - f1 * (p1 - p0) / (f1 - f0);
+        // Keep the pitch in (0, 45°): beyond that the lift model has no meaning for a hover.
+        let p2 = p2.clamp(1e-3, std::f64::consts::FRAC_PI_4);
+        (p0, f0) = (p1, f1);
+        p1 = p2;
+        f1 = speed(p1)?;
+    }
+    Err(crate::error::Error::Numerical {
+        what: "aero.calibrate = \"pitch_for_omega0\"".into(),
+        reason: format!("no blade pitch in (0, 45 deg) found that hovers at {target:.3} rad/s; the last tried was {:.3} deg, hovering {f1:+.3} rad/s off", p1.to_degrees()),
+    })
+}

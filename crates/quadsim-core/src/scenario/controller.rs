@@ -13,7 +13,7 @@ use crate::multibody::data::Data;
 use crate::multibody::dynamics::frame_kinematics;
 use crate::multibody::model::Model;
 use crate::multibody::system::System;
-use crate::rotorcraft::aero::Aerodynamics;
+use crate::rotorcraft::aero::{Aerodynamics, InflowModel};
 use crate::rotorcraft::layout::{RotorLayout, StructureLayout};
 use crate::rotorcraft::Vehicle;
 use crate::scenario::prepared::Prepared;
@@ -125,12 +125,16 @@ impl<'a> PvaLoop<'a> {
             }
             // Only the drag moments are read: no accelerations needed.
             cd.system.evaluate_loads(q, &cd.v_hover);
-            for (m, d) in cd
-                .moments
-                .iter_mut()
-                .zip(&cd.system.loads_out.rotor_drag_moment)
-            {
-                *m = -d;
+            let out = &cd.system.loads_out;
+            // With induced inflow the tilted lift's torque (the induced power) is part of what
+            // the motors must hold at σΩ0 too; without it the paper's (34)-(35) drag moment.
+            let inflow = p.scenario.aero.inflow != InflowModel::None;
+            for (i, m) in cd.moments.iter_mut().enumerate() {
+                *m = if inflow {
+                    -(out.rotor_drag_moment[i] + out.rotor_lift_moment[i])
+                } else {
+                    -out.rotor_drag_moment[i]
+                };
             }
             cd.moments.as_slice()
         });

@@ -14,9 +14,10 @@ use crate::control::{AccelerationFeedback, AdaptiveSource, Noise};
 use crate::error::Result;
 use crate::multibody::model::Model;
 use crate::rotorcraft::aero::{
-    hover_drag_moment, hover_speed, AeroModelKind, AeroParams, Aerodynamics,
+    hover_drag_moment, hover_speed, AeroModelKind, AeroParams, Aerodynamics, Calibration,
+    InducedDrag, InflowModel,
 };
-use crate::rotorcraft::trim::hover_trim;
+use crate::rotorcraft::trim::{hover_trim, pitch_for_hover_speed};
 use crate::rotorcraft::vehicle::{BladeStructure, VehicleParams};
 use crate::rotorcraft::Vehicle;
 use crate::scenario::initial::InitialState;
@@ -51,11 +52,36 @@ impl Prepared {
     /// Validates the scenario, builds the models and trims the vehicle.
     pub fn new(scenario: &Scenario) -> Result<Self> {
         scenario.validate()?;
+        let calibrated;
+        let scenario = if scenario.aero.calibrate == Calibration::PitchForOmega0
+            && scenario.aero.model != AeroModelKind::None
+        {
+            let mut s = scenario.clone();
+            // The airfoil's polar stays the paper's: k is fixed at its value for the given
+            // pitch before the pitch moves.
+            s.aero.induced_drag = InducedDrag::Factor(s.aero.induced_drag_factor(&s.vehicle));
+            let still_air = AeroParams {
+                wind: [0.0; 3],
+                ..s.aero.clone()
+            };
+            let target = hover_speed(&s.aero, &s.vehicle);
+            s.vehicle.blade_pitch = pitch_for_hover_speed(&s.vehicle, &still_air, target)?;
+            calibrated = s;
+            &calibrated
+        } else {
+            scenario
+        };
         let vehicle = scenario.vehicle.build()?;
         let aero = Aerodynamics::new(&vehicle.layout, &scenario.vehicle, &scenario.aero)?;
         let model = &vehicle.model;
         let trimmed =
             scenario.aero.model != AeroModelKind::None && scenario.initial != InitialState::Rest;
+        // With induced inflow the hover speed and the hover drag moment are the trim's, not the
+        // paper model's closed forms.
+        let mut hover = (
+            hover_speed(&scenario.aero, &scenario.vehicle),
+            hover_drag_moment(&scenario.aero, &scenario.vehicle),
+        );
         let (mut q0, mut v0, mut u0) = if trimmed {
             // Trimmed in still air: a horizontal wind has no hover with the structure level, so
             // the wind acts from t = 0 on a vehicle trimmed without it, like a gust front
@@ -65,6 +91,13 @@ impl Prepared {
                 ..scenario.aero.clone()
             };
             let trim = hover_trim(&vehicle, &scenario.vehicle, &still_air)?;
+            if scenario.aero.inflow != InflowModel::None {
+                let n = trim.motor_torques.len() as f64;
+                hover = (
+                    trim.rotor_speed,
+                    trim.motor_torques.iter().map(|t| t.abs()).sum::<f64>() / n,
+                );
+            }
             (trim.q, trim.v, trim.motor_torques)
         } else {
             (
@@ -117,8 +150,8 @@ impl Prepared {
             None
         };
         Ok(Self {
-            hover_speed: hover_speed(&scenario.aero, &scenario.vehicle),
-            cdm0: hover_drag_moment(&scenario.aero, &scenario.vehicle),
+            hover_speed: hover.0,
+            cdm0: hover.1,
             scenario: scenario.clone(),
             vehicle,
             aero,

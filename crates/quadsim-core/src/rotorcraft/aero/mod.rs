@@ -41,6 +41,11 @@
 //!   the scenario check that the blades are elastic. The default is `complete`, so a scenario with
 //!   rigid blades needs no aero section.
 //!
+//! **Induced inflow** (beyond the paper, `aero.inflow`; docs/physics.md §3): none by default;
+//! `uniform` solves momentum theory with Glauert's form per rotor at every evaluation
+//! ([`Aerodynamics::uniform_inflow`]) and adds the induced velocity v_i, down the rotor axis,
+//! to the air every element of that rotor sees.
+//!
 //! **Structure drag**: `TD = −c_TD (v − wind)` at the structure's origin (Section III).
 //!
 //! No allocation happens in [`Aerodynamics::apply`].
@@ -83,6 +88,43 @@ pub enum DragModel {
     InPlane,
 }
 
+/// Induced inflow through each rotor disc (beyond the paper, docs/physics.md §3).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum InflowModel {
+    /// None, as in the paper: the blades see only the vehicle's motion and the wind.
+    #[default]
+    None,
+    /// Quasi-steady uniform inflow from momentum theory with Glauert's forward-flight form,
+    /// solved at every evaluation: `T = 2ρA v_i √(V_t² + (V_n + v_i)²)`.
+    Uniform,
+}
+
+impl InflowModel {
+    fn is_none(&self) -> bool {
+        *self == InflowModel::None
+    }
+}
+
+/// What the scenario adjusts so that models stay comparable.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Calibration {
+    /// Nothing: the blade pitch is `vehicle.blade_pitch`.
+    #[default]
+    None,
+    /// The blade pitch α_s is solved so that the hover trim (with this scenario's inflow and
+    /// aerodynamic model) is at the paper model's Ω0, the closed form of [`hover_speed`]: a
+    /// controller tuned on the paper's model then meets the same hover.
+    PitchForOmega0,
+}
+
+impl Calibration {
+    fn is_none(&self) -> bool {
+        *self == Calibration::None
+    }
+}
+
 /// The induced-drag factor k of (4).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case", deny_unknown_fields)]
@@ -120,6 +162,14 @@ pub struct AeroParams {
     pub structure_drag: f64,
     /// Constant wind in world axes (m/s).
     pub wind: [f64; 3],
+    /// Induced inflow (the paper has none). Left out of a serialised scenario when "none", so
+    /// the paper's scenarios (and their sweep run ids) are unchanged.
+    #[serde(skip_serializing_if = "InflowModel::is_none")]
+    pub inflow: InflowModel,
+    /// A calibration of the blade pitch (none by default, then left out of a serialised
+    /// scenario).
+    #[serde(skip_serializing_if = "Calibration::is_none")]
+    pub calibrate: Calibration,
 }
 
 impl Default for AeroParams {
@@ -136,6 +186,8 @@ impl Default for AeroParams {
             gauss_points: 4,
             structure_drag: 0.005,
             wind: [0.0; 3],
+            inflow: InflowModel::None,
+            calibrate: Calibration::None,
         }
     }
 }
@@ -285,6 +337,8 @@ pub struct Aerodynamics {
     layout: VehicleLayout,
     rule: Vec<(f64, f64)>,
     blade_length: f64,
+    /// R = e + l_b, the radius of the momentum disc.
+    tip_radius: f64,
 }
 
 /// Per-step aerodynamic results, preallocated (for logs and metrics).
@@ -305,6 +359,13 @@ pub struct AeroOutput {
     pub rotor_thrust: Vec<f64>,
     /// Aerodynamic drag moment on each rotor about +Z of its axis (N m).
     pub rotor_drag_moment: Vec<f64>,
+    /// Moment of the blades' lift forces about each rotor's axis (+Z, N m): the induced torque
+    /// (in hover with uniform inflow, Ω times it is −T v_i) and the torque of the incidence
+    /// the vehicle's motion causes.
+    pub rotor_lift_moment: Vec<f64>,
+    /// Induced velocity through each rotor disc, along −axis (m/s); 0 without inflow. Also the
+    /// next evaluation's starting guess.
+    pub rotor_inflow: Vec<f64>,
     /// Section points beyond the stall angle in this evaluation.
     pub stalled_points: usize,
     /// All section points evaluated.
@@ -327,6 +388,7 @@ impl Aerodynamics {
             layout: layout.clone(),
             rule: gauss_legendre_unit(params.gauss_points),
             blade_length: vehicle.blade_length,
+            tip_radius: blade_span(vehicle).1,
         })
     }
 
@@ -351,6 +413,8 @@ impl Aerodynamics {
             blade_representative_radius: vec![0.0; nb],
             rotor_thrust: vec![0.0; self.layout.rotors.len()],
             rotor_drag_moment: vec![0.0; self.layout.rotors.len()],
+            rotor_lift_moment: vec![0.0; self.layout.rotors.len()],
+            rotor_inflow: vec![0.0; self.layout.rotors.len()],
             stalled_points: 0,
             total_points: 0,
         }
@@ -381,6 +445,7 @@ impl Aerodynamics {
         out.blade_representative_radius.fill(0.0);
         out.rotor_thrust.fill(0.0);
         out.rotor_drag_moment.fill(0.0);
+        out.rotor_lift_moment.fill(0.0);
         out.stalled_points = 0;
         out.total_points = 0;
         let wind = Vector3::from(p.wind);
@@ -394,9 +459,16 @@ impl Aerodynamics {
         if p.model == AeroModelKind::None {
             return;
         }
+        if p.inflow == InflowModel::Uniform {
+            for r in 0..self.layout.rotors.len() {
+                let vi = self.uniform_inflow(data, v, r, out.rotor_inflow[r]);
+                out.rotor_inflow[r] = vi;
+            }
+        }
         for (slot, blade) in self.layout.blades.iter().enumerate() {
+            let vi = out.rotor_inflow[blade.rotor];
             for el in &blade.elements {
-                self.apply_element(data, v, slot, el, out);
+                self.element(data, v, slot, el, vi, Some(out));
             }
         }
         let span = self.blade_length;
@@ -415,16 +487,20 @@ impl Aerodynamics {
         }
     }
 
-    /// The loads of one element `el` of blade `slot`: its point forces summed into one wrench on
-    /// the carrier body, its drag moment on the hub, and its share of `out`.
-    fn apply_element(
+    /// The loads of one element `el` of blade `slot` with the rotor's induced velocity `vi`:
+    /// with `out`, its point forces summed into one wrench on the carrier body, its drag moment
+    /// on the hub, and its share of `out`; without, nothing is applied (the inflow solve's
+    /// passes). Returns the element's thrust along the rotor axis (N) and its derivative with
+    /// respect to vi (N s/m, the leading small-angle term, for the inflow solve's Newton steps).
+    fn element(
         &self,
         data: &mut Data,
         v: &DVector<f64>,
         slot: usize,
         el: &BladeElement,
-        out: &mut AeroOutput,
-    ) {
+        vi: f64,
+        out: Option<&mut AeroOutput>,
+    ) -> (f64, f64) {
         let p = &self.params;
         let blade = &self.layout.blades[slot];
         let rotor = &self.layout.rotors[blade.rotor];
@@ -439,7 +515,12 @@ impl Aerodynamics {
         // Rotor axis in carrier-body axes (the simple model's lift direction).
         let axis_b = body_w.rot.transpose() * axis_w;
         let vb = data.vel[b];
-        let wind_b = body_w.rot.transpose() * wind;
+        // The induced velocity is air moving down the rotor axis, an extra wind at the disc.
+        let wind_b = if vi == 0.0 {
+            body_w.rot.transpose() * wind
+        } else {
+            body_w.rot.transpose() * wind - axis_b * vi
+        };
         // The element is straight and rigid: a point s along it is p(s) = p₀ + x̂ s, so the
         // relative air is affine in s, w(s) = a − b s (element axes), and the wrench of the
         // point forces is Σ F about p₀ plus x̂ × Σ s F. Both are formed once per element.
@@ -453,11 +534,19 @@ impl Aerodynamics {
         let (mut f_sum, mut fs_sum) = (Vector3::zeros(), Vector3::zeros());
         let (mut lift, mut drag, mut lift_r, mut lift_alpha) = (0.0, 0.0, 0.0, 0.0);
         let (mut thrust, mut drag_moment, mut v2_span) = (0.0, 0.0, 0.0);
+        let (mut lift_moment, mut dthrust) = (0.0, 0.0);
+        let mut stalled_points = 0;
+        // The simple model with inflow: the rotor's own speed and the induced velocity only.
+        let simple_u_p = -vi * axis_b.dot(&z_hat);
         for &(x, w) in &self.rule {
             let s_pt = x * el.length;
             let r = el.r_root + s_pt;
             let (u_t, u_p, alpha) = match p.model {
-                AeroModelKind::Simple => (omega.abs() * r, 0.0, self.pitch),
+                AeroModelKind::Simple if vi == 0.0 => (omega.abs() * r, 0.0, self.pitch),
+                AeroModelKind::Simple => {
+                    let u_t = omega.abs() * r;
+                    (u_t, simple_u_p, self.pitch + simple_u_p.atan2(u_t))
+                }
                 _ => {
                     let air_e = air_a - air_b * s_pt;
                     let (u_t, u_p) = (-sigma * air_e.y, air_e.z);
@@ -467,19 +556,28 @@ impl Aerodynamics {
             let v2 = u_t * u_t + u_p * u_p;
             v2_span += v2 * w * el.length;
             let (cl, cd, stalled) = self.coefficients(alpha);
-            out.stalled_points += stalled as usize;
-            out.total_points += 1;
+            stalled_points += stalled as usize;
             let q_dyn = half_rho_c * v2 * w * el.length;
             let (dl, dd) = (q_dyn * cl, q_dyn * cd);
             let inv_v = if v2 > 0.0 { 1.0 / v2.sqrt() } else { 0.0 };
             let lift_b = match p.model {
-                AeroModelKind::Simple => axis_b * dl,
+                AeroModelKind::Simple if vi == 0.0 => axis_b * dl,
+                AeroModelKind::Simple => {
+                    let k = dl * inv_v;
+                    y_hat * (sigma * u_p * k) + axis_b * (u_t * k)
+                }
                 _ => {
                     let k = dl * inv_v;
                     y_hat * (sigma * u_p * k) + z_hat * (u_t * k)
                 }
             };
             thrust += axis_b.dot(&lift_b);
+            // ∂T/∂v_i ≈ −½ρc C_Lα U_T dr: lift falls as the inflow lowers α. Stalled points
+            // count too: the Newton steps only need a slope of the right sign and size, and the
+            // residual they drive to zero is exact.
+            dthrust -= half_rho_c * p.lift_slope * u_t.abs() * w * el.length;
+            // The point's lever arm from the hub (world), for moments about the rotor axis.
+            let lever_w = body_w.transform_point(&(e.pos + x_hat * s_pt)) - rotor_w.pos;
             let force_b = match p.drag_model {
                 DragModel::RotorMoment => {
                     drag_moment -= omega.signum() * dd * r;
@@ -487,16 +585,17 @@ impl Aerodynamics {
                 }
                 DragModel::InPlane => {
                     let dir = match p.model {
-                        AeroModelKind::Simple => Vector3::new(0.0, -omega.signum(), 0.0),
+                        AeroModelKind::Simple if vi == 0.0 => {
+                            Vector3::new(0.0, -omega.signum(), 0.0)
+                        }
                         _ => Vector3::new(0.0, -sigma * u_t, u_p) * inv_v,
                     };
                     let drag_b = e.rot * dir * dd;
-                    let point_b = e.pos + x_hat * s_pt;
-                    let lever_w = body_w.transform_point(&point_b) - rotor_w.pos;
                     drag_moment += axis_w.dot(&lever_w.cross(&(body_w.rot * drag_b)));
                     lift_b + drag_b
                 }
             };
+            lift_moment += axis_w.dot(&lever_w.cross(&(body_w.rot * lift_b)));
             f_sum += force_b;
             fs_sum += force_b * s_pt;
             lift += dl;
@@ -504,20 +603,79 @@ impl Aerodynamics {
             lift_r += dl * r;
             lift_alpha += dl * alpha;
         }
+        let Some(out) = out else {
+            return (thrust, dthrust);
+        };
         let wrench = Force::new(e.pos.cross(&f_sum) + x_hat.cross(&fs_sum), f_sum);
         data.f_ext[b] += wrench;
         if p.drag_model == DragModel::RotorMoment {
             data.f_ext[rotor_body] +=
                 Force::new(Vector3::new(0.0, 0.0, drag_moment), Vector3::zeros());
         }
+        out.stalled_points += stalled_points;
+        out.total_points += self.rule.len();
         out.rotor_thrust[blade.rotor] += thrust;
         out.rotor_drag_moment[blade.rotor] += drag_moment;
+        out.rotor_lift_moment[blade.rotor] += lift_moment;
         out.blade_lift[slot] += lift;
         out.blade_drag[slot] += drag;
         out.blade_pressure_centre[slot] += lift_r;
         out.blade_alpha[slot] += lift_alpha;
         // Accumulate ∫V² dr here; divided by the blade length and Ω² below.
         out.blade_representative_radius[slot] += v2_span;
+        (thrust, dthrust)
+    }
+
+    /// The uniform induced velocity of rotor `r` (m/s, along −axis) from momentum theory with
+    /// Glauert's form, `T(v_i) = 2ρA v_i √(V_t² + (V_n + v_i)²)`, A = πR² the disc of the tip
+    /// radius, V_n the hub's speed through the air along the axis (climb positive) and V_t its
+    /// in-plane speed; T(v_i) is the blade-element thrust with that inflow. Newton's method from
+    /// `guess` (the last evaluation's value), to 1e-12 relative.
+    ///
+    /// Momentum theory has no solution in the vortex-ring state (descent at about the hover
+    /// induced velocity); there the iteration stops after 50 steps at its last value.
+    fn uniform_inflow(&self, data: &mut Data, v: &DVector<f64>, r: usize, guess: f64) -> f64 {
+        let p = &self.params;
+        let rotor = &self.layout.rotors[r];
+        let rotor_w = data.world_from_body[rotor.body];
+        let axis_w = rotor_w.rot * Vector3::z();
+        let hub_w = rotor_w.rot * data.vel[rotor.body].lin - Vector3::from(p.wind);
+        let v_n = hub_w.dot(&axis_w);
+        let v_t2 = (hub_w - axis_w * v_n).norm_squared();
+        let two_rho_a = 2.0 * p.air_density * std::f64::consts::PI * self.tip_radius.powi(2);
+        let mut vi = if guess.is_finite() { guess } else { 0.0 };
+        for _ in 0..50 {
+            let (mut t, mut dt) = (0.0, 0.0);
+            for (slot, blade) in self.layout.blades.iter().enumerate() {
+                if blade.rotor != r {
+                    continue;
+                }
+                for el in &blade.elements {
+                    let (a, b) = self.element(data, v, slot, el, vi, None);
+                    t += a;
+                    dt += b;
+                }
+            }
+            let root = (v_t2 + (v_n + vi).powi(2)).sqrt();
+            let f = two_rho_a * vi * root - t;
+            let df = two_rho_a
+                * (root
+                    + if root > 0.0 {
+                        vi * (v_n + vi) / root
+                    } else {
+                        0.0
+                    })
+                - dt;
+            if df == 0.0 || !df.is_finite() {
+                break;
+            }
+            let step = f / df;
+            vi -= step;
+            if step.abs() <= 1e-12 * vi.abs().max(1e-3) {
+                break;
+            }
+        }
+        vi
     }
 }
 
