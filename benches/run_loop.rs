@@ -1,14 +1,15 @@
 //! One simulated second of the paper's 1 m X case (PVA at 1 kHz, the default ROS2 at 5e-4 s) for
 //! the rigid simple, rigid complete and elastic complete models; the elastic complete run with
 //! the former default, RK4 at 1e-4 s, whose ratio to the ROS2 run is what the stiff integrator
-//! gains; and the elastic complete run with and without MCAP + CSV logging at the default
+//! gains; the rigid and elastic complete runs with uniform induced inflow, whose ratio to the
+//! runs without is the inflow solve's cost; and the elastic complete run with and without MCAP + CSV logging at the default
 //! 100 Hz, whose ratio is the cost of logging.
 
 // criterion_group! generates an undocumented function.
 #![allow(missing_docs)]
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use quadsim_core::rotorcraft::aero::AeroModelKind;
+use quadsim_core::rotorcraft::aero::{AeroModelKind, InflowModel};
 use quadsim_core::rotorcraft::vehicle::BladeStructure;
 use quadsim_core::scenario::{IntegratorKind, Scenario};
 use quadsim_core::scenario::{NoRecorder, Prepared, Recorder};
@@ -31,6 +32,16 @@ fn bench_models(c: &mut Criterion) {
         ("rigid_simple", scenario(true, AeroModelKind::Simple)),
         ("rigid_complete", scenario(true, AeroModelKind::Complete)),
         ("elastic_complete", scenario(false, AeroModelKind::Complete)),
+        ("rigid_complete_uniform_inflow", {
+            let mut s = scenario(true, AeroModelKind::Complete);
+            s.aero.inflow = InflowModel::Uniform;
+            s
+        }),
+        ("elastic_complete_uniform_inflow", {
+            let mut s = scenario(false, AeroModelKind::Complete);
+            s.aero.inflow = InflowModel::Uniform;
+            s
+        }),
         ("elastic_complete_rk4_1e-4", {
             let mut s = scenario(false, AeroModelKind::Complete);
             s.simulation.integrator = IntegratorKind::Rk4;

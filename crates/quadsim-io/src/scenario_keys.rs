@@ -91,6 +91,7 @@ pub const KEYS: &[KeyInfo] = &[
     k("aero.structure_drag", "N s/m", ">= 0", "structure translational drag coefficient c_TD"),
     k("aero.inflow", "", "\"none\" (paper) | \"uniform\"", "induced inflow through each rotor disc: none, as in the paper, or quasi-steady momentum theory (Glauert), solved at every evaluation"),
     k("aero.calibrate", "", "\"none\" | \"pitch_for_omega0\"", "solve the blade pitch so that the hover trim is at the paper model's Omega0 (for comparing controllers across inflow models)"),
+    k("aero.post_stall", "", "\"clip\" (default) | \"viterna\"", "the polar past the stall angle: C_L held (and C_D with it), or Viterna-Corrigan to +-180 deg (C_D rising to 1.11 + 0.018 AR at 90 deg, continuous in reverse flow)"),
     k("aero.wind", "m/s", "three finite values", "constant wind in world axes; it acts from t = 0 on a vehicle trimmed in still air"),
     k("controller.kind", "", "\"pva\" | \"none\"", "the paper's PVA controller, or constant torques"),
     k("controller.rate_hz", "Hz", "> 0", "control rate; torques are held between updates"),

@@ -41,6 +41,8 @@ impl LinearizedVehicle {
 /// Linearises a scenario's vehicle about `point`.
 pub fn linearize_scenario(scenario: &Scenario, point: OperatingPoint) -> Result<LinearizedVehicle> {
     scenario.validate()?;
+    let calibrated = crate::scenario::prepared::calibrate(scenario)?;
+    let scenario = calibrated.as_ref().unwrap_or(scenario);
     let (vehicle, aero_params) = match point {
         // In still air, as a run starts (docs/physics.md §3): a horizontal wind has no level
         // hover to linearise about.

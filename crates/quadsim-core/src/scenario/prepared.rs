@@ -52,25 +52,8 @@ impl Prepared {
     /// Validates the scenario, builds the models and trims the vehicle.
     pub fn new(scenario: &Scenario) -> Result<Self> {
         scenario.validate()?;
-        let calibrated;
-        let scenario = if scenario.aero.calibrate == Calibration::PitchForOmega0
-            && scenario.aero.model != AeroModelKind::None
-        {
-            let mut s = scenario.clone();
-            // The airfoil's polar stays the paper's: k is fixed at its value for the given
-            // pitch before the pitch moves.
-            s.aero.induced_drag = InducedDrag::Factor(s.aero.induced_drag_factor(&s.vehicle));
-            let still_air = AeroParams {
-                wind: [0.0; 3],
-                ..s.aero.clone()
-            };
-            let target = hover_speed(&s.aero, &s.vehicle);
-            s.vehicle.blade_pitch = pitch_for_hover_speed(&s.vehicle, &still_air, target)?;
-            calibrated = s;
-            &calibrated
-        } else {
-            scenario
-        };
+        let calibrated = calibrate(scenario)?;
+        let scenario = calibrated.as_ref().unwrap_or(scenario);
         let vehicle = scenario.vehicle.build()?;
         let aero = Aerodynamics::new(&vehicle.layout, &scenario.vehicle, &scenario.aero)?;
         let model = &vehicle.model;
@@ -238,4 +221,25 @@ impl RecordedAcceleration {
         let f = x - k as f64;
         self.values[k] * (1.0 - f) + self.values[k + 1] * f
     }
+}
+
+/// `scenario` with its blade pitch calibrated when `aero.calibrate = "pitch_for_omega0"` (None
+/// when there is nothing to calibrate): α_s solved so that the hover trim in still air is at
+/// the paper model's Ω0, with k of (4) held at its value for the given pitch (the airfoil's
+/// polar stays the paper's). Runs and linear models both start from it.
+pub fn calibrate(scenario: &Scenario) -> Result<Option<Scenario>> {
+    if scenario.aero.calibrate != Calibration::PitchForOmega0
+        || scenario.aero.model == AeroModelKind::None
+    {
+        return Ok(None);
+    }
+    let mut s = scenario.clone();
+    s.aero.induced_drag = InducedDrag::Factor(s.aero.induced_drag_factor(&s.vehicle));
+    let still_air = AeroParams {
+        wind: [0.0; 3],
+        ..s.aero.clone()
+    };
+    let target = hover_speed(&s.aero, &s.vehicle);
+    s.vehicle.blade_pitch = pitch_for_hover_speed(&s.vehicle, &still_air, target)?;
+    Ok(Some(s))
 }

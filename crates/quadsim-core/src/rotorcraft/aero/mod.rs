@@ -15,10 +15,12 @@
 //! `α = α_s + α_i`, `α_i = atan2(U_P, U_T)` (12): air arriving from below raises α.
 //!
 //! **Coefficients**, (3)-(4): `C_L = C_L0 + C_Lα α`, `C_D = c_d + k C_L²`. Beyond the stall angle
-//! (default 12°) a point is counted as stalled and its C_L is held at its value at the stall
-//! angle (with the sign of α): a continuous "clipped-linear" lift, chosen because a drop in lift
-//! would make the right-hand side discontinuous for the integrators, and because the paper's
-//! cases should never reach it (a stall count above zero is a warning sign).
+//! (default 12°) a point is counted as stalled and, by default, its C_L is held at its value at
+//! the stall angle (with the sign of α): a continuous "clipped-linear" lift, chosen because a
+//! drop in lift would make the right-hand side discontinuous for the integrators, and because
+//! the paper's cases should never reach it (a stall count above zero is a warning sign).
+//! `aero.post_stall = "viterna"` replaces the clipping by the Viterna-Corrigan polar to ±180°
+//! ([`viterna`]), in which C_D rises past stall and reverse flow is continuous.
 //!
 //! **Loads per point**, (1)-(2) per unit span: `dL = ½ρ c C_L V² dr`, `dD = ½ρ c C_D V² dr`, with
 //! `V² = U_T² + U_P²`. Lift is perpendicular to the relative air in the section plane:
@@ -43,7 +45,7 @@
 //!
 //! **Induced inflow** (beyond the paper, `aero.inflow`; docs/physics.md §3): none by default;
 //! `uniform` solves momentum theory with Glauert's form per rotor at every evaluation
-//! ([`Aerodynamics::uniform_inflow`]) and adds the induced velocity v_i, down the rotor axis,
+//! (`Aerodynamics::uniform_inflow`) and adds the induced velocity v_i, down the rotor axis,
 //! to the air every element of that rotor sees.
 //!
 //! **Structure drag**: `TD = −c_TD (v − wind)` at the structure's origin (Section III).
@@ -103,6 +105,88 @@ pub enum InflowModel {
 impl InflowModel {
     fn is_none(&self) -> bool {
         *self == InflowModel::None
+    }
+}
+
+/// The lift and drag coefficients beyond the stall angle.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PostStall {
+    /// C_L held at its stall value (with the sign of α), C_D = c_d + k C_L² held with it: the
+    /// default, continuous, and never reached in the paper's cases.
+    #[default]
+    Clip,
+    /// Viterna & Corrigan (1982) from the stall angle to 90°, mirrored to ±180° so that
+    /// reverse flow (U_T < 0) is continuous: C_D rises to C_D,max = 1.11 + 0.018 AR at 90°
+    /// (AR = l_b / c), C_L falls to 0 there ([`viterna`]).
+    Viterna,
+}
+
+impl PostStall {
+    fn is_clip(&self) -> bool {
+        *self == PostStall::Clip
+    }
+}
+
+/// The Viterna-Corrigan post-stall extension (Viterna & Corrigan, "Fixed pitch rotor performance
+/// of large horizontal axis wind turbines", NASA CP-2230, 1982) of the linear polar
+/// `C_L = C_L0 + C_Lα α`, `C_D = c_d + k C_L²` beyond the stall angle α_s, for α in radians
+/// (wrapped to (−π, π]). For α_s ≤ α ≤ π/2:
+///
+/// ```text
+/// C_L = A₁ sin 2α + A₂ cos²α / sin α,   C_D = B₁ sin²α + B₂ cos α,
+/// B₁ = C_D,max, A₁ = B₁ / 2, A₂ = (C_Ls − C_D,max sin α_s cos α_s) sin α_s / cos²α_s,
+/// B₂ = (C_Ds − C_D,max sin²α_s) / cos α_s,
+/// ```
+///
+/// (C_Ls, C_Ds the linear polar at α_s, so both are continuous there); for π/2 < α ≤ π the
+/// mirror `C_L(α) = −C_L(π − α)`, `C_D(α) = C_D(π − α)` (the linear polar again within α_s of
+/// π: the flow from the trailing edge); negative α is the same construction for the polar with
+/// C_L0 → −C_L0, so C_L and C_D are continuous over the whole circle. Returns (C_L, C_D).
+pub fn viterna(
+    alpha: f64,
+    cl0: f64,
+    cla: f64,
+    cd0: f64,
+    k: f64,
+    stall: f64,
+    cd_max: f64,
+) -> (f64, f64) {
+    use std::f64::consts::{FRAC_PI_2, PI, TAU};
+    let a = alpha - TAU * ((alpha + PI) / TAU).floor();
+    let a = if a == -PI { PI } else { a };
+    // One side: the polar with zero-lift coefficient `c0`, at |α| = `x` in [0, π].
+    let side = |c0: f64, x: f64| -> (f64, f64) {
+        let linear = |y: f64| {
+            let cl = c0 + cla * y;
+            (cl, cd0 + k * cl * cl)
+        };
+        let upto_90 = |y: f64| -> (f64, f64) {
+            if y <= stall {
+                return linear(y);
+            }
+            let (cls, cds) = linear(stall);
+            let (ss, cs) = stall.sin_cos();
+            let a2 = (cls - cd_max * ss * cs) * ss / (cs * cs);
+            let b2 = (cds - cd_max * ss * ss) / cs;
+            let (sy, cy) = y.sin_cos();
+            (
+                0.5 * cd_max * (2.0 * y).sin() + a2 * cy * cy / sy,
+                cd_max * sy * sy + b2 * cy,
+            )
+        };
+        if x <= FRAC_PI_2 {
+            upto_90(x)
+        } else {
+            let (cl, cd) = upto_90(PI - x);
+            (-cl, cd)
+        }
+    };
+    if a >= 0.0 {
+        side(cl0, a)
+    } else {
+        let (cl, cd) = side(-cl0, -a);
+        (-cl, cd)
     }
 }
 
@@ -170,6 +254,9 @@ pub struct AeroParams {
     /// scenario).
     #[serde(skip_serializing_if = "Calibration::is_none")]
     pub calibrate: Calibration,
+    /// The polar beyond stall (clipped by default, then left out of a serialised scenario).
+    #[serde(skip_serializing_if = "PostStall::is_clip")]
+    pub post_stall: PostStall,
 }
 
 impl Default for AeroParams {
@@ -188,6 +275,7 @@ impl Default for AeroParams {
             wind: [0.0; 3],
             inflow: InflowModel::None,
             calibrate: Calibration::None,
+            post_stall: PostStall::Clip,
         }
     }
 }
@@ -339,6 +427,8 @@ pub struct Aerodynamics {
     blade_length: f64,
     /// R = e + l_b, the radius of the momentum disc.
     tip_radius: f64,
+    /// C_D,max = 1.11 + 0.018 AR of the Viterna post-stall polar, AR = l_b / c (at most 50).
+    max_drag: f64,
 }
 
 /// Per-step aerodynamic results, preallocated (for logs and metrics).
@@ -389,6 +479,7 @@ impl Aerodynamics {
             rule: gauss_legendre_unit(params.gauss_points),
             blade_length: vehicle.blade_length,
             tip_radius: blade_span(vehicle).1,
+            max_drag: 1.11 + 0.018 * (vehicle.blade_length / vehicle.blade_chord).min(50.0),
         })
     }
 
@@ -425,6 +516,18 @@ impl Aerodynamics {
     fn coefficients(&self, alpha: f64) -> (f64, f64, bool) {
         let p = &self.params;
         let stalled = alpha.abs() > p.stall_angle;
+        if p.post_stall == PostStall::Viterna {
+            let (cl, cd) = viterna(
+                alpha,
+                p.lift_coefficient_zero,
+                p.lift_slope,
+                p.profile_drag,
+                self.induced_drag,
+                p.stall_angle,
+                self.max_drag,
+            );
+            return (cl, cd, stalled);
+        }
         let a = if stalled {
             p.stall_angle.copysign(alpha)
         } else {

@@ -1,11 +1,14 @@
-//! Induced inflow (docs/physics.md §3) against momentum theory: the uniform model in hover and
-//! climb, its induced power, and hover trim, the pitch calibration and the closed loop with it.
+//! The rotor physics beyond the paper (docs/physics.md §3) against closed forms: uniform
+//! inflow against momentum theory in hover and climb, its induced power, hover trim and the
+//! pitch calibration with it; the Viterna-Corrigan post-stall polar; and the paper's 1 m X
+//! closed loop with every combination.
 
 use nalgebra::DVector;
 
 use quadsim_core::multibody::system::System;
 use quadsim_core::rotorcraft::aero::{
-    hover_speed, AeroModelKind, AeroOutput, AeroParams, Aerodynamics, InflowModel,
+    hover_speed, viterna, AeroModelKind, AeroOutput, AeroParams, Aerodynamics, InflowModel,
+    PostStall,
 };
 use quadsim_core::rotorcraft::trim::hover_trim;
 use quadsim_core::rotorcraft::vehicle::{BladeStructure, VehicleParams};
@@ -124,17 +127,23 @@ fn hover_trim_with_inflow_needs_more_speed_and_the_pitch_calibration_restores_om
 
 #[test]
 fn the_paper_1m_x_runs_with_uniform_inflow_in_every_aero_model() {
-    for (model, elastic, calibrate) in [
-        (AeroModelKind::Simple, false, false),
-        (AeroModelKind::Complete, false, true),
-        (AeroModelKind::ElasticComplete, true, true),
-        (AeroModelKind::ElasticComplete, true, false),
+    for (model, elastic, calibrate, post_stall) in [
+        (AeroModelKind::Simple, false, false, PostStall::Clip),
+        (AeroModelKind::Complete, false, true, PostStall::Viterna),
+        (AeroModelKind::ElasticComplete, true, true, PostStall::Clip),
+        (
+            AeroModelKind::ElasticComplete,
+            true,
+            false,
+            PostStall::Viterna,
+        ),
     ] {
         let mut s = Scenario::paper();
         if !elastic {
             s.vehicle.blade_structure = BladeStructure::Rigid;
         }
         s.aero = uniform(model);
+        s.aero.post_stall = post_stall;
         if calibrate {
             s.aero.calibrate = quadsim_core::rotorcraft::aero::Calibration::PitchForOmega0;
         }
@@ -153,4 +162,106 @@ fn the_paper_1m_x_runs_with_uniform_inflow_in_every_aero_model() {
         // 0.15 m when only the drag moment was fed forward).
         assert!(m.rms_error[2] < 0.005, "z RMS {}", m.rms_error[2]);
     }
+}
+
+/// The paper's polar: C_L0 = 0, C_Lα = 5.7, c_d = 0.03, k = 0.255, stall at 12°, and
+/// C_D,max = 1.11 + 0.018 · 3.5 for its blade of aspect ratio 3.5.
+const POLAR: (f64, f64, f64, f64) = (5.7, 0.03, 0.255, 0.2094395102393195);
+const CD_MAX: f64 = 1.11 + 0.018 * 3.5;
+
+#[test]
+fn the_viterna_polar_is_continuous_around_the_circle_and_matches_its_closed_form() {
+    let (cla, cd0, k, stall) = POLAR;
+    for cl0 in [0.0, 0.25] {
+        let f = |a: f64| viterna(a, cl0, cla, cd0, k, stall, CD_MAX);
+        // Continuity: over 0.001° steps no coefficient jumps by more than its largest slope
+        // (|dC/dα| < 10 /rad here) allows.
+        let n = 360_000;
+        let step = std::f64::consts::TAU / n as f64;
+        let mut prev = f(-std::f64::consts::PI);
+        for i in 1..=n {
+            let a = -std::f64::consts::PI + i as f64 * step;
+            let now = f(a);
+            assert!(
+                (now.0 - prev.0).abs() < 10.0 * step,
+                "C_L jumps at {:.4} deg (C_L0 {cl0})",
+                a.to_degrees()
+            );
+            assert!(
+                (now.1 - prev.1).abs() < 10.0 * step,
+                "C_D jumps at {:.4} deg",
+                a.to_degrees()
+            );
+            prev = now;
+        }
+        // Linear within stall, on both sides.
+        for a in [-0.9 * stall, 0.0, 0.5 * stall, stall] {
+            let cl = cl0 + cla * a;
+            let (l, d) = f(a);
+            assert!((l - cl).abs() < 1e-12 && (d - (cd0 + k * cl * cl)).abs() < 1e-12);
+        }
+        // The closed form between stall and 90°, written out again here.
+        let (cls, cds) = (cl0 + cla * stall, cd0 + k * (cl0 + cla * stall).powi(2));
+        let a2 = (cls - CD_MAX * stall.sin() * stall.cos()) * stall.sin() / stall.cos().powi(2);
+        let b2 = (cds - CD_MAX * stall.sin().powi(2)) / stall.cos();
+        for deg in [20.0f64, 45.0, 70.0, 90.0] {
+            let a = deg.to_radians();
+            let (l, d) = f(a);
+            let cl = CD_MAX / 2.0 * (2.0 * a).sin() + a2 * a.cos().powi(2) / a.sin();
+            let cd = CD_MAX * a.sin().powi(2) + b2 * a.cos();
+            assert!(
+                (l - cl).abs() < 1e-12 && (d - cd).abs() < 1e-12,
+                "{deg} deg"
+            );
+        }
+        // C_L vanishes and C_D peaks at 90°; drag rises past stall instead of being held.
+        let (l90, d90) = f(std::f64::consts::FRAC_PI_2);
+        assert!(l90.abs() < 1e-12 && (d90 - CD_MAX).abs() < 1e-12);
+        assert!(f(0.5).1 > f(stall).1 && f(1.0).1 > f(0.5).1);
+        // Reverse flow: the same at +180° and −180°; flow from the trailing edge has the
+        // linear polar's slope again.
+        let (lp, dp) = f(std::f64::consts::PI);
+        let (lm, dm) = f(-std::f64::consts::PI + 1e-12);
+        assert!((lp - lm).abs() < 1e-9 && (dp - dm).abs() < 1e-9);
+        assert!((lp + cl0).abs() < 1e-12);
+    }
+}
+
+/// The linear model at hover with uniform inflow (and the pitch calibration): the
+/// finite-difference error stays small and the heave motion is damped, less than without
+/// inflow, since climbing lowers the induced velocity and gives back part of the incidence
+/// (the classic momentum-theory reduction of heave damping).
+#[test]
+fn hover_linear_models_with_inflow_and_the_heave_damping() {
+    use quadsim_core::scenario::linear::{linearize_scenario, OperatingPoint};
+    let heave = |inflow: InflowModel, calibrate: bool| {
+        let mut s = Scenario::paper();
+        s.vehicle.blade_structure = BladeStructure::Rigid;
+        s.aero.inflow = inflow;
+        if calibrate {
+            s.aero.calibrate = quadsim_core::rotorcraft::aero::Calibration::PitchForOmega0;
+        }
+        let lin = linearize_scenario(&s, OperatingPoint::Hover)
+            .unwrap()
+            .linear;
+        assert!(
+            lin.error_estimate < 1e-6,
+            "error estimate {}",
+            lin.error_estimate
+        );
+        let i = lin
+            .state_names
+            .iter()
+            .position(|n| n.ends_with("vz") || n.ends_with("v_z") || n == "str.vz")
+            .unwrap_or_else(|| panic!("no vertical velocity in {:?}", lin.state_names));
+        lin.a[(i, i)]
+    };
+    let (none, uniform, calibrated) = (
+        heave(InflowModel::None, false),
+        heave(InflowModel::Uniform, false),
+        heave(InflowModel::Uniform, true),
+    );
+    eprintln!("heave damping Z_w: no inflow {none:.4} /s, uniform {uniform:.4} /s, uniform calibrated {calibrated:.4} /s");
+    assert!(none < 0.0 && uniform < 0.0 && calibrated < 0.0);
+    assert!(uniform > none, "inflow reduces the heave damping");
 }
