@@ -19,7 +19,7 @@ releases the GIL), with a progress bar on stderr; then ``DIR`` receives:
 - ``metrics.csv``: every run's metrics (one row per run);
 - ``figures.json``: per figure, its panels with their line and point counts and whether every
   plotted value is finite;
-- ``numbers.json``: the closed-form and blade numbers REPRODUCTION.md quotes.
+- ``numbers.json``: the closed-form, blade and pitch-damping numbers REPRODUCTION.md quotes.
 
 The variants beside the paper's files: the 1 m X case with the adaptive rule read as a
 recorded rigid-simple time series (``source = "recorded"``), Figs. 11-20's scenarios with
@@ -487,6 +487,23 @@ def closed_form_numbers(paper: Path) -> dict[str, Any]:
     }
 
 
+def pitch_damping(paper: Path) -> dict[str, float]:
+    """The pitch-rate damping M_q = ∂q̇/∂q (1/s) of each model at hover, from its linear model:
+    the part of the measured pitch acceleration that the adaptive rule (36) replaces. With
+    weight w, the online reading feeds back (1 − w) M_q + w M_q(rigid simple) and the recorded
+    one (1 − w) M_q, so each removes the share w (1 − M_q(rigid simple) / M_q) or w of it."""
+    import tempfile
+
+    out = {}
+    with tempfile.TemporaryDirectory(prefix="quadsim-paper-") as tmp:
+        for name in ("fig11_rigid_simple", "fig11_rigid_complete", "fig11_elastic_complete"):
+            j, _ = quadsim.write_linear_model(Path(tmp) / name, paper / f"{name}.toml")
+            d = json.loads(Path(j).read_text())
+            i = d["states"].index("str.wy")
+            out[name.removeprefix("fig11_")] = float(d["A"][i][i])
+    return out
+
+
 def write_metrics(runs: dict[str, quadsim.Result], path: Path) -> None:
     fields = ["run", "status", "final_error_x_m", "rms_error_x_m", "rms_error_y_m", "rms_error_z_m", "max_error_x_m", "max_error_y_m", "max_error_z_m", "max_torque_Nm", "torque_oscillation_rms_cm1_Nm", "torque_oscillation_rms_cm2_Nm", "max_pitch_acceleration_radps2", "max_tip_deflection_m", "max_flap_angle_rad", "stall_fraction", "settling_time_s", "wall_time_s"]
     with open(path, "w", newline="") as f:
@@ -523,6 +540,7 @@ def regenerate(
     runs = simulate_all(paper, list(RUNS), jobs, max_duration)
     numbers = closed_form_numbers(paper)
     numbers["blade"] = blade_numbers(paper)
+    numbers["pitch_damping"] = pitch_damping(paper)
     numbers["rotating_modes"] = _plain(quadsim.blade_analysis(paper / "fig11_elastic_complete.toml", omega=numbers["hover_speed"])["modes"])
     paths = {}
     for name, draw in DRAWN.items():

@@ -281,7 +281,7 @@ mod tests {
             "",
             "[vehicle]\nblade_structure = { type = \"rigid\" }\nhinge_stiffness = 0.1\nhinge_damping = 0.001\nmaterial = { name = \"x\", youngs_modulus = 2e9, density = 1000.0, damping_ratio = 0.02 }\n[aero]\ninduced_drag = { factor = 0.2 }\n[controller]\nkind = \"none\"\nconstant_torques = [0.0, 0.0, 0.0, 0.0]\nacceleration_feedback = { type = \"low_pass\", cutoff_hz = 20.0 }\n[simulation]\noscillation_cutoff_hz = 30.0\n[reference]\npath = { type = \"waypoints\", points = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0]], timing = { limits = { max_speed = 1.0, max_acceleration = 1.0 } }, dwell = 1.0 }\nyaw = { type = \"quintic\", from = 0.0, to = 1.0, duration = 2.0 }\n",
             "[controller]\nacceleration_feedback = { type = \"adaptive\", tolerance = 0.05, max_weight = 0.9, source = \"recorded\" }\n[reference]\npath = { type = \"helix\", center = [0.0, 0.0, 0.0], radius = 1.0, climb = 1.0, turns = 1.0, duration = 10.0 }\n",
-            "[reference]\npath = { type = \"hold\", position = [0.0, 0.0, 1.0] }\n",
+            "[aero]\ninflow = \"uniform\"\ncalibrate = \"pitch_for_omega0\"\npost_stall = \"viterna\"\n[reference]\npath = { type = \"hold\", position = [0.0, 0.0, 1.0] }\n",
             "[reference]\npath = { type = \"step\", from = [0.0, 0.0, 0.0], to = [1.0, 0.0, 0.0] }\n",
             "[initial]\ntype = \"state\"\ntime = 0.5\nposition = [0.0, 0.0, 1.0]\nattitude = [0.1, 0.0, 0.0]\nvelocity = [0.0, 0.0, 0.0]\nbody_rates = [0.0, 0.0, 0.0]\nrotor_speeds = [1.0, -1.0, 1.0, -1.0]\nflap_angles = []\nflap_rates = []\nq = []\nv = []\ntorques = [0.0, 0.0, 0.0, 0.0]\n",
         ];
