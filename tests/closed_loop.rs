@@ -375,12 +375,9 @@ fn an_odd_rotor_count_is_refused_by_the_pva_controller() {
     );
 }
 
-/// The run loop is the stepping API driven by the built-in controller: stepping by hand gives
-/// the same metrics bit for bit, and holding the controller's own torques from outside gives the
-/// same states bit for bit (the path a user's own controller takes), for the elastic model with
-/// the adaptive correction.
-#[test]
-fn stepping_by_hand_and_with_given_torques_is_the_run() {
+/// The paper's vehicle, elastic complete, with the adaptive correction (online, tolerance 0.05 m,
+/// largest weight 0.9): the controller with the most state.
+fn elastic_adaptive() -> Scenario {
     let mut s = Scenario::paper();
     s.aero.model = AeroModelKind::ElasticComplete;
     s.controller.acceleration_feedback = AccelerationFeedback::Adaptive {
@@ -388,6 +385,16 @@ fn stepping_by_hand_and_with_given_torques_is_the_run() {
         max_weight: 0.9,
         source: AdaptiveSource::Online,
     };
+    s
+}
+
+/// The run loop is the stepping API driven by the built-in controller: stepping by hand gives
+/// the same metrics bit for bit, and holding the controller's own torques from outside gives the
+/// same states bit for bit (the path a user's own controller takes), for the elastic model with
+/// the adaptive correction.
+#[test]
+fn stepping_by_hand_and_with_given_torques_is_the_run() {
+    let mut s = elastic_adaptive();
     s.simulation.duration = 1.2;
     let p = Prepared::new(&s).unwrap();
     let whole = p.run(&mut quadsim_core::scenario::NoRecorder, &mut |_| {});
@@ -483,13 +490,7 @@ fn a_run_started_from_another_runs_state_continues_it() {
 /// the model counter-drag included.
 #[test]
 fn calling_the_builtin_pva_from_outside_is_the_builtin_run() {
-    let mut s = Scenario::paper();
-    s.aero.model = AeroModelKind::ElasticComplete;
-    s.controller.acceleration_feedback = AccelerationFeedback::Adaptive {
-        tolerance: 0.05,
-        max_weight: 0.9,
-        source: AdaptiveSource::Online,
-    };
+    let mut s = elastic_adaptive();
     s.controller.noise.position = 1e-4;
     s.controller.noise.angular_acceleration = 0.05;
     s.controller.counter_drag = quadsim_core::control::CounterDrag::Model;
