@@ -265,3 +265,104 @@ fn hover_linear_models_with_inflow_and_the_heave_damping() {
     assert!(none < 0.0 && uniform < 0.0 && calibrated < 0.0);
     assert!(uniform > none, "inflow reduces the heave damping");
 }
+
+#[test]
+fn the_dc_motor_follows_its_torque_speed_line_and_its_limits() {
+    use quadsim_core::rotorcraft::motor::DcMotor;
+    let m = DcMotor::paper_example();
+    let (kt, r, vs, imax, cf) = (
+        m.torque_constant,
+        m.resistance,
+        m.supply_voltage,
+        m.current_limit,
+        m.friction,
+    );
+    // Full command: the current limit at low speed, then the back-EMF line τ = K_t (V_s − K_t ω)/R − c_f.
+    let corner = (vs - imax * r) / kt;
+    for omega in [
+        1.0,
+        100.0,
+        0.5 * corner,
+        0.99 * corner,
+        1.01 * corner,
+        420.0,
+        500.0,
+        0.999 * vs / kt,
+    ] {
+        let s = m.limit(1.0, omega);
+        let line = kt * (vs - kt * omega) / r - cf;
+        let expected = line.min(kt * imax - cf);
+        assert!(
+            (s.torque - expected).abs() < 1e-12,
+            "ω {omega}: {} vs {expected}",
+            s.torque
+        );
+        assert_eq!(s.at_current_limit, omega < corner, "ω {omega}");
+        assert_eq!(s.at_voltage_limit, omega > corner, "ω {omega}");
+    }
+    // A command inside the limits passes unchanged, with current (τ + c_f)/K_t.
+    let s = m.limit(0.0561, 420.0);
+    assert!((s.torque - 0.0561).abs() < 1e-15 && (s.current - (0.0561 + cf) / kt).abs() < 1e-12);
+    assert!(!s.at_current_limit && !s.at_voltage_limit);
+    // The paper's hover: 2.9 A at 9.3 V, a 20 % voltage margin.
+    let volts = s.current * r + kt * 420.0;
+    assert!(
+        (volts - 9.27).abs() < 0.01 && (s.current - 2.905).abs() < 0.001,
+        "{volts} V, {} A",
+        s.current
+    );
+}
+
+#[test]
+fn a_command_step_through_the_esc_shows_its_time_constant() {
+    use quadsim_core::rotorcraft::motor::{DcMotor, Motors};
+    let m = DcMotor::paper_example();
+    let dt = 1e-3;
+    let mut motors = Motors::new(m, dt, &[0.0]);
+    let mut at_tau = f64::NAN;
+    for k in 1..=100 {
+        let mut t = [0.05];
+        motors.apply(&mut t, &[100.0], &[1.0], dt);
+        // First order, exact for a held command: τ_k = 0.05 (1 − e^{−k Δt/τ_esc}) less friction.
+        let expected = 0.05 * (1.0 - (-(k as f64) * dt / m.esc_time_constant).exp());
+        assert!((t[0] - expected).abs() < 1e-15, "step {k}");
+        if k == 20 {
+            at_tau = t[0];
+        }
+    }
+    // At t = τ_esc = 20 ms it has covered 1 − 1/e = 63.2 % of the step.
+    assert!((at_tau / 0.05 - (1.0 - (-1.0f64).exp())).abs() < 1e-12);
+}
+
+#[test]
+fn the_paper_1m_x_flies_on_the_example_dc_motor_and_a_weak_motor_is_refused() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let text =
+        std::fs::read_to_string(root.join("scenarios/rotor_physics/fig13_dc_motor.toml")).unwrap();
+    let s = quadsim_io::scenario_file::parse(&text, "fig13_dc_motor.toml").unwrap();
+    let motor = Prepared::new(&s).unwrap().run(&mut NoRecorder, &mut |_| {});
+    let mut ideal_s = s.clone();
+    ideal_s.vehicle.motor = quadsim_core::rotorcraft::motor::MotorModel::Ideal;
+    let ideal = Prepared::new(&ideal_s)
+        .unwrap()
+        .run(&mut NoRecorder, &mut |_| {});
+    let mm = motor.motor.clone().expect("motor metrics");
+    eprintln!("DC motor: RMS {:?} m (ideal {:?}), max current {:?} A, at current limit {:?} s, at voltage limit {:?} s", motor.rms_error, ideal.rms_error, mm.max_current, mm.current_limit_time, mm.voltage_limit_time);
+    assert_eq!(motor.status, quadsim_core::scenario::Status::Completed);
+    assert!(ideal.motor.is_none());
+    // The ESC lag costs a little tracking, not the manoeuvre.
+    assert!(motor.rms_error[0] < 1.5 * ideal.rms_error[0]);
+    for i in 0..4 {
+        assert!(mm.max_current[i] > 2.5 && mm.max_current[i] < 10.0);
+        assert_eq!(mm.current_limit_time[i], 0.0);
+    }
+    let mut weak = s;
+    if let quadsim_core::rotorcraft::motor::MotorModel::Dc(m) = &mut weak.vehicle.motor {
+        m.supply_voltage = 8.0;
+    }
+    let e = Prepared::new(&weak).err().expect("refused").to_string();
+    assert!(
+        e.contains("vehicle.motor") && e.contains("to hover") && e.contains("voltage"),
+        "{e}"
+    );
+}

@@ -42,6 +42,9 @@ class Metrics:
     max_pitch_acceleration: float
     steps: int
     evaluations: int
+    motor: dict[str, list[float]] | None = None
+    """With DC motors: max_current (A), current_limit_time and voltage_limit_time (s) per
+    rotor; None with ideal motors."""
 
     @staticmethod
     def from_dict(d: dict[str, Any]) -> "Metrics":

@@ -1329,6 +1329,7 @@ range = { from = 0.001, to = 0.01, count = 3, scale = "log" }
             max_pitch_acceleration: 0.0,
             steps: 1,
             evaluations: 4,
+            motor: None,
         };
         let rows: Vec<Row> = s.runs[..2]
             .iter()

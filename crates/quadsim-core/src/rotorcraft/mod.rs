@@ -8,6 +8,7 @@ pub mod blade;
 pub mod builder;
 pub mod layout;
 pub mod materials;
+pub mod motor;
 pub mod observation;
 pub mod trim;
 pub mod vehicle;

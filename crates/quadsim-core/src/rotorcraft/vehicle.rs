@@ -15,6 +15,7 @@ use crate::multibody::model::InertiaDescription;
 use crate::rotorcraft::materials::{
     cantilever_frequency, flap_spring, section_second_moment, Material, BETA1_L,
 };
+use crate::rotorcraft::motor::MotorModel;
 
 /// Whether the blades bend.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -117,6 +118,9 @@ pub struct VehicleParams {
     pub hinge_damping: Option<f64>,
     /// Gravitational acceleration g (m/s²), acting along −Z.
     pub gravity: f64,
+    /// The motors (ideal by default, then left out of a serialised scenario).
+    #[serde(skip_serializing_if = "MotorModel::is_ideal")]
+    pub motor: MotorModel,
 }
 
 /// The paper's flap spring b_n (N m/rad), Section IV.
@@ -164,6 +168,7 @@ impl VehicleParams {
             flap_damper_rule: FlapDamperRule::Paper,
             hinge_damping: None,
             gravity: 9.81,
+            motor: MotorModel::Ideal,
         }
     }
 
@@ -205,6 +210,7 @@ impl VehicleParams {
             });
         }
         check_min(key("gravity"), self.gravity, 0.0, false)?;
+        self.motor.validate(&key("motor"))?;
         self.material.validate(&key("material"))?;
         if let Some(k) = self.hinge_stiffness {
             check_min(key("hinge_stiffness"), k, 0.0, true)?;

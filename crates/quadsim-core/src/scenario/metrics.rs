@@ -64,6 +64,20 @@ pub struct Metrics {
     pub steps: u64,
     /// Dynamics evaluations.
     pub evaluations: u64,
+    /// The DC motors' current and limits (absent with ideal motors).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub motor: Option<MotorMetrics>,
+}
+
+/// What the DC motors did over a run, per rotor.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct MotorMetrics {
+    /// Largest |winding current| (A).
+    pub max_current: Vec<f64>,
+    /// Time the current limit cut the command (s).
+    pub current_limit_time: Vec<f64>,
+    /// Time the supply voltage cut the command (s).
+    pub voltage_limit_time: Vec<f64>,
 }
 
 /// RMS of the part of `x` (sampled at `rate` Hz) above `cutoff` Hz, by Parseval on its FFT.
@@ -205,6 +219,7 @@ impl Accumulator {
             max_pitch_acceleration: self.max_pitch_acc,
             steps: stats.steps,
             evaluations: stats.evaluations,
+            motor: None,
         }
     }
 }

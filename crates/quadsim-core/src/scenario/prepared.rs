@@ -17,6 +17,7 @@ use crate::rotorcraft::aero::{
     hover_drag_moment, hover_speed, AeroModelKind, AeroParams, Aerodynamics, Calibration,
     InducedDrag, InflowModel,
 };
+use crate::rotorcraft::motor::MotorModel;
 use crate::rotorcraft::trim::{hover_trim, pitch_for_hover_speed};
 use crate::rotorcraft::vehicle::{BladeStructure, VehicleParams};
 use crate::rotorcraft::Vehicle;
@@ -89,6 +90,26 @@ impl Prepared {
                 vec![0.0; model.inputs.len()],
             )
         };
+        if let (MotorModel::Dc(m), true) = (scenario.vehicle.motor, trimmed) {
+            // The motors must hold the hover the run starts from.
+            for (i, r) in vehicle.layout.rotors.iter().enumerate() {
+                let (tau, omega) = (r.spin_sign * u0[i], r.spin_sign * v0[r.idx_v]);
+                let s = m.limit(tau, omega);
+                if s.at_current_limit || s.at_voltage_limit {
+                    return Err(crate::error::Error::NotAllowed {
+                        key: "vehicle.motor".into(),
+                        value: format!("{m:?}"),
+                        allowed: format!(
+                            "rotor {} must hold {tau:.4} N m at {omega:.1} rad/s to hover, and this motor gives at most {:.4} N m there ({} limit, {:.2} A); raise supply_voltage, current_limit or torque_constant",
+                            i + 1,
+                            s.torque,
+                            if s.at_current_limit { "current" } else { "voltage" },
+                            s.current
+                        ),
+                    });
+                }
+            }
+        }
         let p0 = scenario.reference.initial_position();
         let iq = vehicle.layout.structure.idx_q;
         for k in 0..3 {

@@ -18,8 +18,9 @@ use crate::error::Result;
 use crate::integrate::Integrator;
 use crate::multibody::system::System;
 use crate::rotorcraft::aero::Aerodynamics;
+use crate::rotorcraft::motor::{MotorModel, Motors};
 use crate::scenario::controller::{measure, PvaLoop};
-use crate::scenario::metrics::{rms_above, Accumulator, Metrics, Status};
+use crate::scenario::metrics::{rms_above, Accumulator, Metrics, MotorMetrics, Status};
 use crate::scenario::prepared::Prepared;
 use crate::scenario::recorder::{Recorder, Sample};
 use crate::scenario::Scenario;
@@ -131,6 +132,9 @@ pub(super) struct Run<'a> {
     log_every: usize,
     /// How the run ended, once it has.
     status: Option<Status>,
+    /// The DC motors between the commands and the rotors, and each rotor's spin sense.
+    motors: Option<Motors>,
+    spin: Vec<f64>,
 }
 
 impl<'a> Run<'a> {
@@ -155,6 +159,11 @@ impl<'a> Run<'a> {
             rotor_speed: vec![0.0; n_rotors],
             ..Default::default()
         };
+        let dt_c = 1.0 / s.controller.rate_hz;
+        let motors = match s.vehicle.motor {
+            MotorModel::Ideal => None,
+            MotorModel::Dc(m) => Some(Motors::new(m, dt_c, &held)),
+        };
         Self {
             p,
             system,
@@ -171,9 +180,11 @@ impl<'a> Run<'a> {
             t: p.t0,
             reference: RefSample::default(),
             n_ctrl,
-            dt_c: 1.0 / s.controller.rate_hz,
+            dt_c,
             log_every: ((s.controller.rate_hz / s.simulation.log_rate_hz).round() as usize).max(1),
             status: None,
+            motors,
+            spin: layout.rotors.iter().map(|r| r.spin_sign).collect(),
         }
     }
 
@@ -243,6 +254,16 @@ impl<'a> Run<'a> {
             }
             None => self.control(),
         }
+        // The command (the controller's, or the caller's) through the motors.
+        if let Some(m) = self.motors.as_mut() {
+            self.held.copy_from_slice(&self.torques.total);
+            m.apply(
+                &mut self.held,
+                &self.truth.rotor_speed,
+                &self.spin,
+                self.dt_c,
+            );
+        }
         let reference = self.reference;
         self.record(
             k.is_multiple_of(self.log_every),
@@ -300,9 +321,16 @@ impl<'a> Run<'a> {
             .map(|h| rms_above(h, rate, cutoff))
             .collect();
         let status = self.status.clone().unwrap_or(Status::Completed);
-        self.metrics
+        let mut m = self
+            .metrics
             .clone()
-            .finish(status, self.t, osc, cutoff, self.stepper.stats)
+            .finish(status, self.t, osc, cutoff, self.stepper.stats);
+        m.motor = self.motors.as_ref().map(|motors| MotorMetrics {
+            max_current: motors.max_current.clone(),
+            current_limit_time: motors.current_limit_time.clone(),
+            voltage_limit_time: motors.voltage_limit_time.clone(),
+        });
+        m
     }
 
     /// One PVA update at the current state, its torques held over the next interval; nothing
