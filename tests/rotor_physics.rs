@@ -366,3 +366,79 @@ fn the_paper_1m_x_flies_on_the_example_dc_motor_and_a_weak_motor_is_refused() {
         "{e}"
     );
 }
+
+#[test]
+fn ground_effect_thrust_ratio_matches_cheeseman_bennett() {
+    use quadsim_core::rotorcraft::aero::{ground_effect_factor, GroundPlane};
+    let vehicle = VehicleParams::paper_rigid();
+    let free = AeroParams {
+        model: AeroModelKind::Simple,
+        ..AeroParams::default()
+    };
+    let built = vehicle.build().unwrap();
+    let trim = hover_trim(&built, &vehicle, &free).unwrap();
+    let thrust = |params: &AeroParams, height: f64| {
+        let aero = Aerodynamics::new(&built.layout, &vehicle, params).unwrap();
+        let model = &built.model;
+        let mut system = System::with_loads(
+            model,
+            &aero,
+            DVector::zeros(model.nv),
+            trim.motor_torques.clone(),
+        )
+        .unwrap();
+        let mut q = trim.q.clone();
+        q[built.layout.structure.idx_q + 2] = height;
+        system.evaluate(&q, &trim.v);
+        let hub = system.data.world_from_body[built.layout.rotors[0].body]
+            .pos
+            .z;
+        (system.loads_out.rotor_thrust[0], hub)
+    };
+    for z_over_r in [1.0, 2.0, 4.0] {
+        let ground = AeroParams {
+            ground: Some(GroundPlane { height: 0.0 }),
+            ..free.clone()
+        };
+        // Put the hub at z = (z/R) R above the ground (the hub may sit off the structure's origin).
+        let (_, hub0) = thrust(&free, 0.0);
+        let h = z_over_r * 0.12 - hub0;
+        let (t_ige, hub) = thrust(&ground, h);
+        let (t_oge, _) = thrust(&free, h);
+        let exact = 1.0 / (1.0 - 1.0 / (16.0 * z_over_r * z_over_r));
+        eprintln!(
+            "z/R = {:.3}: T/T_inf = {:.6}, closed form {exact:.6}",
+            hub / 0.12,
+            t_ige / t_oge
+        );
+        assert!((t_ige / t_oge - exact).abs() < 1e-12);
+        assert!((ground_effect_factor(z_over_r * 0.12, 0.12) - exact).abs() < 1e-15);
+    }
+    // Held below z/R = 0.5.
+    assert_eq!(ground_effect_factor(0.01, 0.12), 4.0 / 3.0);
+}
+
+#[test]
+fn the_takeoff_and_land_scenario_trims_in_ground_effect_and_flies() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(root.join("scenarios/rotor_physics/takeoff_and_land.toml"))
+        .unwrap();
+    let s = quadsim_io::scenario_file::parse(&text, "takeoff_and_land.toml").unwrap();
+    let p = Prepared::new(&s).unwrap();
+    let mut free = s.clone();
+    free.aero.ground = None;
+    let omega_free = Prepared::new(&free).unwrap().hover_speed();
+    // In ground effect the start hover needs less speed: T ∝ Ω², so by √(factor) at z/R = 0.83.
+    let sim = p.simulation();
+    let omega_ige = sim.measurement().rotor_speed[0].abs();
+    let factor = quadsim_core::rotorcraft::aero::ground_effect_factor(0.1, 0.12);
+    eprintln!("start hover {omega_ige:.3} rad/s in ground effect, {omega_free:.3} free; factor {factor:.4}");
+    assert!((omega_ige * factor.sqrt() - omega_free).abs() < 1e-6 * omega_free);
+    let m = p.run(&mut NoRecorder, &mut |_| {});
+    eprintln!(
+        "{:?}, RMS {:?} m, final {:?} m",
+        m.status, m.rms_error, m.final_error
+    );
+    assert_eq!(m.status, quadsim_core::scenario::Status::Completed);
+    assert!(m.rms_error[2] < 0.05 && m.final_error[2].abs() < 0.01);
+}

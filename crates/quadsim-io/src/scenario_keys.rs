@@ -100,6 +100,8 @@ pub const KEYS: &[KeyInfo] = &[
     k("aero.inflow", "", "\"none\" (paper) | \"uniform\"", "induced inflow through each rotor disc: none, as in the paper, or quasi-steady momentum theory (Glauert), solved at every evaluation"),
     k("aero.calibrate", "", "\"none\" | \"pitch_for_omega0\"", "solve the blade pitch so that the hover trim is at the paper model's Omega0 (for comparing controllers across inflow models)"),
     k("aero.post_stall", "", "\"clip\" (default) | \"viterna\"", "the polar past the stall angle: C_L held (and C_D with it), or Viterna-Corrigan to +-180 deg (C_D rising to 1.11 + 0.018 AR at 90 deg, continuous in reverse flow)"),
+    k("aero.ground", "", "{ height = ... }", "a ground plane for ground effect (Cheeseman-Bennett thrust factor on each rotor's lift); none by default"),
+    k("aero.ground.height", "m", "finite", "height of the ground plane in world Z"),
     k("aero.wind", "m/s", "three finite values", "constant wind in world axes; it acts from t = 0 on a vehicle trimmed in still air"),
     k("controller.kind", "", "\"pva\" | \"none\"", "the paper's PVA controller, or constant torques"),
     k("controller.rate_hz", "Hz", "> 0", "control rate; torques are held between updates"),
@@ -289,7 +291,7 @@ mod tests {
             "",
             "[vehicle]\nblade_structure = { type = \"rigid\" }\nhinge_stiffness = 0.1\nhinge_damping = 0.001\nmaterial = { name = \"x\", youngs_modulus = 2e9, density = 1000.0, damping_ratio = 0.02 }\n[aero]\ninduced_drag = { factor = 0.2 }\n[controller]\nkind = \"none\"\nconstant_torques = [0.0, 0.0, 0.0, 0.0]\nacceleration_feedback = { type = \"low_pass\", cutoff_hz = 20.0 }\n[simulation]\noscillation_cutoff_hz = 30.0\n[reference]\npath = { type = \"waypoints\", points = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0]], timing = { limits = { max_speed = 1.0, max_acceleration = 1.0 } }, dwell = 1.0 }\nyaw = { type = \"quintic\", from = 0.0, to = 1.0, duration = 2.0 }\n",
             "[controller]\nacceleration_feedback = { type = \"adaptive\", tolerance = 0.05, max_weight = 0.9, source = \"recorded\" }\n[reference]\npath = { type = \"helix\", center = [0.0, 0.0, 0.0], radius = 1.0, climb = 1.0, turns = 1.0, duration = 10.0 }\n",
-            "[vehicle]\nmotor = { type = \"dc\", torque_constant = 0.02, resistance = 0.3, supply_voltage = 11.1, current_limit = 10.0, friction = 0.002, esc_time_constant = 0.02 }\n[aero]\ninflow = \"uniform\"\ncalibrate = \"pitch_for_omega0\"\npost_stall = \"viterna\"\n[reference]\npath = { type = \"hold\", position = [0.0, 0.0, 1.0] }\n",
+            "[vehicle]\nmotor = { type = \"dc\", torque_constant = 0.02, resistance = 0.3, supply_voltage = 11.1, current_limit = 10.0, friction = 0.002, esc_time_constant = 0.02 }\n[aero]\ninflow = \"uniform\"\ncalibrate = \"pitch_for_omega0\"\npost_stall = \"viterna\"\nground = { height = 0.0 }\n[reference]\npath = { type = \"hold\", position = [0.0, 0.0, 1.0] }\n",
             "[reference]\npath = { type = \"step\", from = [0.0, 0.0, 0.0], to = [1.0, 0.0, 0.0] }\n",
             "[initial]\ntype = \"state\"\ntime = 0.5\nposition = [0.0, 0.0, 1.0]\nattitude = [0.1, 0.0, 0.0]\nvelocity = [0.0, 0.0, 0.0]\nbody_rates = [0.0, 0.0, 0.0]\nrotor_speeds = [1.0, -1.0, 1.0, -1.0]\nflap_angles = []\nflap_rates = []\nq = []\nv = []\ntorques = [0.0, 0.0, 0.0, 0.0]\n",
         ];

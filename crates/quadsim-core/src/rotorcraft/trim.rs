@@ -39,11 +39,23 @@ pub struct HoverTrim {
     pub iterations: usize,
 }
 
-/// Solves the hover trim of the vehicle `built` from `vehicle` under `aero_params`.
+/// Solves the hover trim of the vehicle `built` from `vehicle` under `aero_params`, with the
+/// structure at the origin.
 pub fn hover_trim(
     built: &Vehicle,
     vehicle: &VehicleParams,
     aero_params: &AeroParams,
+) -> Result<HoverTrim> {
+    hover_trim_at(built, vehicle, aero_params, [0.0; 3])
+}
+
+/// Solves the hover trim with the structure at `position` (world, m): the height matters in
+/// ground effect (`aero.ground`); the returned `q` holds the position.
+pub fn hover_trim_at(
+    built: &Vehicle,
+    vehicle: &VehicleParams,
+    aero_params: &AeroParams,
+    position: [f64; 3],
 ) -> Result<HoverTrim> {
     let (model, layout) = (&built.model, &built.layout);
     let aero = Aerodynamics::new(layout, vehicle, aero_params)?;
@@ -59,6 +71,9 @@ pub fn hover_trim(
     // Unknowns x = [|Ω|, τ, β_1..β_nf].
     let build = |x: &DVector<f64>| -> (DVector<f64>, DVector<f64>, Vec<f64>) {
         let mut q = model.neutral_configuration();
+        for (k, p) in position.iter().enumerate() {
+            q[layout.structure.idx_q + k] = *p;
+        }
         let mut v = DVector::zeros(model.nv);
         for blade in &layout.blades {
             for (k, h) in blade.hinges.iter().enumerate() {

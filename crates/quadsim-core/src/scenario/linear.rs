@@ -7,7 +7,7 @@ use crate::error::Result;
 use crate::multibody::system::System;
 use crate::rotorcraft::aero::{AeroModelKind, AeroParams, Aerodynamics};
 use crate::rotorcraft::observation::VehicleObservation;
-use crate::rotorcraft::trim::hover_trim;
+use crate::rotorcraft::trim::hover_trim_at;
 use crate::rotorcraft::vehicle::VehicleParams;
 use crate::rotorcraft::Vehicle;
 use crate::scenario::Scenario;
@@ -70,7 +70,7 @@ pub fn linearize_scenario(scenario: &Scenario, point: OperatingPoint) -> Result<
     let aero = Aerodynamics::new(&built.layout, &vehicle, &aero_params)?;
     let (q0, v0, u0) = match point {
         OperatingPoint::Hover => {
-            let trim = hover_trim(&built, &vehicle, &aero_params)?;
+            let trim = hover_trim_at(&built, &vehicle, &aero_params, scenario.trim_position())?;
             (trim.q, trim.v, trim.motor_torques)
         }
         OperatingPoint::Rest => (

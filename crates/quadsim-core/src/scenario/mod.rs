@@ -82,6 +82,16 @@ impl Scenario {
         Self::default()
     }
 
+    /// Where the structure sits for its hover trim: at the reference's start when a ground
+    /// plane makes the height matter, else at the origin (the dynamics do not depend on the
+    /// position there, and trimming at the origin keeps the arithmetic of every earlier run).
+    pub fn trim_position(&self) -> [f64; 3] {
+        match self.aero.ground {
+            Some(_) => self.reference.initial_position().into(),
+            None => [0.0; 3],
+        }
+    }
+
     /// Checks every section, naming keys as `section.key`.
     pub fn validate(&self) -> Result<()> {
         self.vehicle.validate("vehicle")?;

@@ -18,7 +18,7 @@ use crate::rotorcraft::aero::{
     InducedDrag, InflowModel,
 };
 use crate::rotorcraft::motor::MotorModel;
-use crate::rotorcraft::trim::{hover_trim, pitch_for_hover_speed};
+use crate::rotorcraft::trim::{hover_trim_at, pitch_for_hover_speed};
 use crate::rotorcraft::vehicle::{BladeStructure, VehicleParams};
 use crate::rotorcraft::Vehicle;
 use crate::scenario::initial::InitialState;
@@ -74,7 +74,12 @@ impl Prepared {
                 wind: [0.0; 3],
                 ..scenario.aero.clone()
             };
-            let trim = hover_trim(&vehicle, &scenario.vehicle, &still_air)?;
+            let trim = hover_trim_at(
+                &vehicle,
+                &scenario.vehicle,
+                &still_air,
+                scenario.trim_position(),
+            )?;
             if scenario.aero.inflow != InflowModel::None {
                 let n = trim.motor_torques.len() as f64;
                 hover = (
@@ -256,8 +261,10 @@ pub fn calibrate(scenario: &Scenario) -> Result<Option<Scenario>> {
     }
     let mut s = scenario.clone();
     s.aero.induced_drag = InducedDrag::Factor(s.aero.induced_drag_factor(&s.vehicle));
+    // In still air and out of ground effect.
     let still_air = AeroParams {
         wind: [0.0; 3],
+        ground: None,
         ..s.aero.clone()
     };
     let target = hover_speed(&s.aero, &s.vehicle);

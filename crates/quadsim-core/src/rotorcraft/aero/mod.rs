@@ -190,6 +190,23 @@ pub fn viterna(
     }
 }
 
+/// A ground plane under the vehicle, for ground effect.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GroundPlane {
+    /// Height of the ground plane in world Z (m).
+    pub height: f64,
+}
+
+/// Cheeseman & Bennett's ground-effect thrust factor, `T/T∞ = 1 / (1 − (R / 4z)²)`, for a
+/// rotor of radius `radius` with its hub `z` above the ground (ARC R&M 3021, 1955: the image
+/// method with uniform inflow, at constant power). Below z/R = 0.5, where the image model has no
+/// meaning, it is held at its value there, 4/3.
+pub fn ground_effect_factor(z: f64, radius: f64) -> f64 {
+    let x = (z / radius).max(0.5);
+    1.0 / (1.0 - 1.0 / (16.0 * x * x))
+}
+
 /// What the scenario adjusts so that models stay comparable.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -257,6 +274,9 @@ pub struct AeroParams {
     /// The polar beyond stall (clipped by default, then left out of a serialised scenario).
     #[serde(skip_serializing_if = "PostStall::is_clip")]
     pub post_stall: PostStall,
+    /// A ground plane for ground effect (none by default).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ground: Option<GroundPlane>,
 }
 
 impl Default for AeroParams {
@@ -276,6 +296,7 @@ impl Default for AeroParams {
             inflow: InflowModel::None,
             calibrate: Calibration::None,
             post_stall: PostStall::Clip,
+            ground: None,
         }
     }
 }
@@ -302,6 +323,9 @@ impl AeroParams {
             });
         }
         check_min(key("structure_drag"), self.structure_drag, 0.0, false)?;
+        if let Some(g) = self.ground {
+            check_min(key("ground.height"), g.height, f64::NEG_INFINITY, false)?;
+        }
         for (i, w) in self.wind.iter().enumerate() {
             check_min(key(&format!("wind[{i}]")), *w, f64::NEG_INFINITY, false)?;
         }
@@ -429,6 +453,15 @@ pub struct Aerodynamics {
     tip_radius: f64,
     /// C_D,max = 1.11 + 0.018 AR of the Viterna post-stall polar, AR = l_b / c (at most 50).
     max_drag: f64,
+}
+
+/// What a rotor's blade elements see beyond the vehicle's motion and the wind.
+#[derive(Clone, Copy, Debug)]
+struct RotorAir {
+    /// Induced velocity down the rotor axis (m/s).
+    inflow: f64,
+    /// Factor on the lift: ground effect, 1 in free air.
+    lift_factor: f64,
 }
 
 /// Per-step aerodynamic results, preallocated (for logs and metrics).
@@ -570,8 +603,19 @@ impl Aerodynamics {
         }
         for (slot, blade) in self.layout.blades.iter().enumerate() {
             let vi = out.rotor_inflow[blade.rotor];
+            let ground = match p.ground {
+                None => 1.0,
+                Some(g) => {
+                    let hub = data.world_from_body[self.layout.rotors[blade.rotor].body].pos;
+                    ground_effect_factor(hub.z - g.height, self.tip_radius)
+                }
+            };
             for el in &blade.elements {
-                self.element(data, v, slot, el, vi, Some(out));
+                let air = RotorAir {
+                    inflow: vi,
+                    lift_factor: ground,
+                };
+                self.element(data, v, slot, el, air, Some(out));
             }
         }
         let span = self.blade_length;
@@ -590,7 +634,8 @@ impl Aerodynamics {
         }
     }
 
-    /// The loads of one element `el` of blade `slot` with the rotor's induced velocity `vi`:
+    /// The loads of one element `el` of blade `slot` in its rotor's `air` (induced velocity
+    /// `vi`, lift multiplied by `lift_factor`):
     /// with `out`, its point forces summed into one wrench on the carrier body, its drag moment
     /// on the hub, and its share of `out`; without, nothing is applied (the inflow solve's
     /// passes). Returns the element's thrust along the rotor axis (N) and its derivative with
@@ -601,9 +646,13 @@ impl Aerodynamics {
         v: &DVector<f64>,
         slot: usize,
         el: &BladeElement,
-        vi: f64,
+        air: RotorAir,
         out: Option<&mut AeroOutput>,
     ) -> (f64, f64) {
+        let RotorAir {
+            inflow: vi,
+            lift_factor,
+        } = air;
         let p = &self.params;
         let blade = &self.layout.blades[slot];
         let rotor = &self.layout.rotors[blade.rotor];
@@ -661,7 +710,7 @@ impl Aerodynamics {
             let (cl, cd, stalled) = self.coefficients(alpha);
             stalled_points += stalled as usize;
             let q_dyn = half_rho_c * v2 * w * el.length;
-            let (dl, dd) = (q_dyn * cl, q_dyn * cd);
+            let (dl, dd) = (q_dyn * cl * lift_factor, q_dyn * cd);
             let inv_v = if v2 > 0.0 { 1.0 / v2.sqrt() } else { 0.0 };
             let lift_b = match p.model {
                 AeroModelKind::Simple if vi == 0.0 => axis_b * dl,
@@ -754,7 +803,11 @@ impl Aerodynamics {
                     continue;
                 }
                 for el in &blade.elements {
-                    let (a, b) = self.element(data, v, slot, el, vi, None);
+                    let air = RotorAir {
+                        inflow: vi,
+                        lift_factor: 1.0,
+                    };
+                    let (a, b) = self.element(data, v, slot, el, air, None);
                     t += a;
                     dt += b;
                 }
