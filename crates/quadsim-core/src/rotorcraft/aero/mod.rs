@@ -653,6 +653,7 @@ impl Aerodynamics {
             inflow: vi,
             lift_factor,
         } = air;
+        let apply = out.is_some();
         let p = &self.params;
         let blade = &self.layout.blades[slot];
         let rotor = &self.layout.rotors[blade.rotor];
@@ -728,6 +729,10 @@ impl Aerodynamics {
             // count too: the Newton steps only need a slope of the right sign and size, and the
             // residual they drive to zero is exact.
             dthrust -= half_rho_c * p.lift_slope * u_t.abs() * w * el.length;
+            if !apply {
+                // The inflow solve's passes need the thrust only.
+                continue;
+            }
             // The point's lever arm from the hub (world), for moments about the rotor axis.
             let lever_w = body_w.transform_point(&(e.pos + x_hat * s_pt)) - rotor_w.pos;
             let force_b = match p.drag_model {
@@ -796,6 +801,9 @@ impl Aerodynamics {
         let v_t2 = (hub_w - axis_w * v_n).norm_squared();
         let two_rho_a = 2.0 * p.air_density * std::f64::consts::PI * self.tip_radius.powi(2);
         let mut vi = if guess.is_finite() { guess } else { 0.0 };
+        // The last iterate and its thrust: after the first step the thrust's slope comes from
+        // the two (a secant), which converges much faster than the small-angle slope alone.
+        let mut last: Option<(f64, f64)> = None;
         for _ in 0..50 {
             let (mut t, mut dt) = (0.0, 0.0);
             for (slot, blade) in self.layout.blades.iter().enumerate() {
@@ -812,6 +820,12 @@ impl Aerodynamics {
                     dt += b;
                 }
             }
+            if let Some((v0, t0)) = last {
+                if (vi - v0).abs() > 1e-9 * vi.abs().max(1e-3) {
+                    dt = (t - t0) / (vi - v0);
+                }
+            }
+            last = Some((vi, t));
             let root = (v_t2 + (v_n + vi).powi(2)).sqrt();
             let f = two_rho_a * vi * root - t;
             let df = two_rho_a
