@@ -52,8 +52,12 @@
 //!
 //! No allocation happens in [`Aerodynamics::apply`].
 
+mod ground;
+mod polar;
 mod quadrature;
 
+pub use ground::{ground_effect_factor, GroundPlane};
+pub use polar::{viterna, PostStall};
 pub use quadrature::gauss_legendre_unit;
 
 use nalgebra::{DVector, Vector3};
@@ -106,105 +110,6 @@ impl InflowModel {
     fn is_none(&self) -> bool {
         *self == InflowModel::None
     }
-}
-
-/// The lift and drag coefficients beyond the stall angle.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum PostStall {
-    /// C_L held at its stall value (with the sign of α), C_D = c_d + k C_L² held with it: the
-    /// default, continuous, and never reached in the paper's cases.
-    #[default]
-    Clip,
-    /// Viterna & Corrigan (1982) from the stall angle to 90°, mirrored to ±180° so that
-    /// reverse flow (U_T < 0) is continuous: C_D rises to C_D,max = 1.11 + 0.018 AR at 90°
-    /// (AR = l_b / c), C_L falls to 0 there ([`viterna`]).
-    Viterna,
-}
-
-impl PostStall {
-    fn is_clip(&self) -> bool {
-        *self == PostStall::Clip
-    }
-}
-
-/// The Viterna-Corrigan post-stall extension (Viterna & Corrigan, "Fixed pitch rotor performance
-/// of large horizontal axis wind turbines", NASA CP-2230, 1982) of the linear polar
-/// `C_L = C_L0 + C_Lα α`, `C_D = c_d + k C_L²` beyond the stall angle α_s, for α in radians
-/// (wrapped to (−π, π]). For α_s ≤ α ≤ π/2:
-///
-/// ```text
-/// C_L = A₁ sin 2α + A₂ cos²α / sin α,   C_D = B₁ sin²α + B₂ cos α,
-/// B₁ = C_D,max, A₁ = B₁ / 2, A₂ = (C_Ls − C_D,max sin α_s cos α_s) sin α_s / cos²α_s,
-/// B₂ = (C_Ds − C_D,max sin²α_s) / cos α_s,
-/// ```
-///
-/// (C_Ls, C_Ds the linear polar at α_s, so both are continuous there); for π/2 < α ≤ π the
-/// mirror `C_L(α) = −C_L(π − α)`, `C_D(α) = C_D(π − α)` (the linear polar again within α_s of
-/// π: the flow from the trailing edge); negative α is the same construction for the polar with
-/// C_L0 → −C_L0, so C_L and C_D are continuous over the whole circle. Returns (C_L, C_D).
-pub fn viterna(
-    alpha: f64,
-    cl0: f64,
-    cla: f64,
-    cd0: f64,
-    k: f64,
-    stall: f64,
-    cd_max: f64,
-) -> (f64, f64) {
-    use std::f64::consts::{FRAC_PI_2, PI, TAU};
-    let a = alpha - TAU * ((alpha + PI) / TAU).floor();
-    let a = if a == -PI { PI } else { a };
-    // One side: the polar with zero-lift coefficient `c0`, at |α| = `x` in [0, π].
-    let side = |c0: f64, x: f64| -> (f64, f64) {
-        let linear = |y: f64| {
-            let cl = c0 + cla * y;
-            (cl, cd0 + k * cl * cl)
-        };
-        let upto_90 = |y: f64| -> (f64, f64) {
-            if y <= stall {
-                return linear(y);
-            }
-            let (cls, cds) = linear(stall);
-            let (ss, cs) = stall.sin_cos();
-            let a2 = (cls - cd_max * ss * cs) * ss / (cs * cs);
-            let b2 = (cds - cd_max * ss * ss) / cs;
-            let (sy, cy) = y.sin_cos();
-            (
-                0.5 * cd_max * (2.0 * y).sin() + a2 * cy * cy / sy,
-                cd_max * sy * sy + b2 * cy,
-            )
-        };
-        if x <= FRAC_PI_2 {
-            upto_90(x)
-        } else {
-            let (cl, cd) = upto_90(PI - x);
-            (-cl, cd)
-        }
-    };
-    if a >= 0.0 {
-        side(cl0, a)
-    } else {
-        let (cl, cd) = side(-cl0, -a);
-        (-cl, cd)
-    }
-}
-
-/// A ground plane under the vehicle, for ground effect.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct GroundPlane {
-    /// Height of the ground plane in world Z (m).
-    pub height: f64,
-}
-
-/// Cheeseman & Bennett's ground-effect thrust factor, `T/T∞ = 1 / (1 − (R / 4z)²)`, for a
-/// rotor of radius `radius` with its hub `z` above the ground (ARC R&M 3021, 1955: the image
-/// method with uniform inflow, at constant power). Below z/R = 0.5, where the image model has no
-/// meaning, it is held at its value there, 4/3.
-pub fn ground_effect_factor(z: f64, radius: f64) -> f64 {
-    let x = (z / radius).max(0.5);
-    1.0 / (1.0 - 1.0 / (16.0 * x * x))
 }
 
 /// What the scenario adjusts so that models stay comparable.
