@@ -592,10 +592,12 @@ impl Aerodynamics {
         let (mut f_sum, mut fs_sum) = (Vector3::zeros(), Vector3::zeros());
         let (mut lift, mut drag, mut lift_r, mut lift_alpha) = (0.0, 0.0, 0.0, 0.0);
         let (mut thrust, mut drag_moment, mut v2_span) = (0.0, 0.0, 0.0);
-        let (mut lift_moment, mut dthrust) = (0.0, 0.0);
+        let (mut lift_sum, mut lift_s_sum) = (Vector3::zeros(), Vector3::zeros());
+        let mut dthrust = 0.0;
         let mut stalled_points = 0;
         // The simple model with inflow: the rotor's own speed and the induced velocity only.
         let simple_u_p = -vi * axis_b.dot(&z_hat);
+        let simple_free = p.model == AeroModelKind::Simple && vi == 0.0;
         for &(x, w) in &self.rule {
             let s_pt = x * el.length;
             let r = el.r_root + s_pt;
@@ -617,7 +619,13 @@ impl Aerodynamics {
             stalled_points += stalled as usize;
             let q_dyn = half_rho_c * v2 * w * el.length;
             let (dl, dd) = (q_dyn * cl * lift_factor, q_dyn * cd);
-            let inv_v = if v2 > 0.0 { 1.0 / v2.sqrt() } else { 0.0 };
+            // 1/V, which the simple model without inflow does not need (lift along the axis,
+            // drag in-plane): a square root and a division per point saved on its hot path.
+            let inv_v = if simple_free || v2 <= 0.0 {
+                0.0
+            } else {
+                1.0 / v2.sqrt()
+            };
             let lift_b = match p.model {
                 AeroModelKind::Simple if vi == 0.0 => axis_b * dl,
                 AeroModelKind::Simple => {
@@ -638,8 +646,6 @@ impl Aerodynamics {
                 // The inflow solve's passes need the thrust only.
                 continue;
             }
-            // The point's lever arm from the hub (world), for moments about the rotor axis.
-            let lever_w = body_w.transform_point(&(e.pos + x_hat * s_pt)) - rotor_w.pos;
             let force_b = match p.drag_model {
                 DragModel::RotorMoment => {
                     drag_moment -= omega.signum() * dd * r;
@@ -653,11 +659,13 @@ impl Aerodynamics {
                         _ => Vector3::new(0.0, -sigma * u_t, u_p) * inv_v,
                     };
                     let drag_b = e.rot * dir * dd;
+                    let lever_w = body_w.transform_point(&(e.pos + x_hat * s_pt)) - rotor_w.pos;
                     drag_moment += axis_w.dot(&lever_w.cross(&(body_w.rot * drag_b)));
                     lift_b + drag_b
                 }
             };
-            lift_moment += axis_w.dot(&lever_w.cross(&(body_w.rot * lift_b)));
+            lift_sum += lift_b;
+            lift_s_sum += lift_b * s_pt;
             f_sum += force_b;
             fs_sum += force_b * s_pt;
             lift += dl;
@@ -668,6 +676,11 @@ impl Aerodynamics {
         let Some(out) = out else {
             return (thrust, dthrust);
         };
+        // The lift's moment about the rotor axis, from its resultant about the carrier body's
+        // origin (as the wrench below) moved to the hub.
+        let hub_b = body_w.rot.transpose() * (rotor_w.pos - body_w.pos);
+        let lift_moment = axis_b
+            .dot(&(e.pos.cross(&lift_sum) + x_hat.cross(&lift_s_sum) - hub_b.cross(&lift_sum)));
         let wrench = Force::new(e.pos.cross(&f_sum) + x_hat.cross(&fs_sum), f_sum);
         data.f_ext[b] += wrench;
         if p.drag_model == DragModel::RotorMoment {
