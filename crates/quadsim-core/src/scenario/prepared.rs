@@ -103,7 +103,10 @@ impl Prepared {
                 if s.at_current_limit || s.at_voltage_limit {
                     return Err(crate::error::Error::NotAllowed {
                         key: "vehicle.motor".into(),
-                        value: format!("{m:?}"),
+                        value: format!(
+                            "{{ type = \"dc\", torque_constant = {}, resistance = {}, supply_voltage = {}, current_limit = {}, friction = {}, esc_time_constant = {} }}",
+                            m.torque_constant, m.resistance, m.supply_voltage, m.current_limit, m.friction, m.esc_time_constant
+                        ),
                         allowed: format!(
                             "rotor {} must hold {tau:.4} N m at {omega:.1} rad/s to hover, and this motor gives at most {:.4} N m there ({} limit, {:.2} A); raise supply_voltage, current_limit or torque_constant",
                             i + 1,
