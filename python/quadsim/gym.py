@@ -70,40 +70,16 @@ def _task_scenario(task: str, scenario: Any) -> Any:
     return quadsim.Scenario.from_dict(TASKS[task])
 
 
-def _features(obs: np.ndarray, rotors: int) -> np.ndarray:
-    """The agent's observation from BatchSimulator rows (see quadsim.BatchSimulator.observation_names)."""
-    pos, vel = obs[:, 1:4], obs[:, 4:7]
-    euler, rates = obs[:, 7:10], obs[:, 10:13]
-    ref_pos, ref_vel = obs[:, 13:16], obs[:, 16:19]
-    omega = obs[:, 20 : 20 + rotors] / 1000.0
-    return np.concatenate([pos - ref_pos, vel - ref_vel, euler, rates, omega], axis=1)
-
-
-def _reward(features: np.ndarray) -> np.ndarray:
-    e_p, e_v, rates = features[:, 0:3], features[:, 3:6], features[:, 9:12]
-    return -(np.sum(e_p**2, axis=1) + 0.1 * np.sum(e_v**2, axis=1) + 0.01 * np.sum(rates**2, axis=1))
-
-
 class _Batch:
-    """The shared core of both environments: a BatchSimulator and the action mapping."""
+    """The shared core of both environments: a BatchSimulator, whose ``task_step`` does the
+    action mapping, features, rewards, terminations and autoreset in Rust."""
 
     def __init__(self, scenario: Any, n: int, threads: int | None, randomize: dict | None, seed: int) -> None:
         self.sim = quadsim.BatchSimulator(scenario, n, randomize=randomize, seed=seed, threads=threads)
         self.rotors = self.sim.n_rotors
-        self.scale = np.asarray(self.sim.spin_signs) * self.sim.max_torque / 2.0
 
-    def torques(self, actions: np.ndarray) -> np.ndarray:
-        a = np.clip(np.asarray(actions, dtype=np.float64).reshape(-1, self.rotors), -1.0, 1.0)
-        return np.ascontiguousarray((a + 1.0) * self.scale)
-
-    def outcome(self, raw: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        f = _features(raw, self.rotors)
-        running = np.asarray(self.sim.running)
-        escaped = np.linalg.norm(f[:, 0:3], axis=1) > ESCAPE_M
-        finished = ~running
-        terminated = np.asarray(self.sim.diverged) | escaped
-        truncated = finished & ~terminated
-        return f, _reward(f), terminated, truncated
+    def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        return self.sim.task_step(np.asarray(actions).reshape(-1, self.rotors), ESCAPE_M)
 
 
 def _spaces(rotors: int) -> tuple[spaces.Box, spaces.Box]:
@@ -127,14 +103,12 @@ class QuadsimEnv(gymnasium.Env):
         super().reset(seed=seed)
         if seed is not None:
             self._batch = _Batch(self._scenario, 1, 1, self._randomize, seed)
-            raw = self._batch.sim.observe()
         else:
-            raw = self._batch.sim.reset()
-        return _features(raw, self._batch.rotors)[0], {}
+            self._batch.sim.reset()
+        return self._batch.sim.task_observe()[0], {}
 
     def step(self, action):
-        raw = self._batch.sim.step(self._batch.torques(action))
-        f, r, term, trunc = self._batch.outcome(raw)
+        f, r, term, trunc = self._batch.step(action)
         return f[0], float(r[0]), bool(term[0]), bool(trunc[0]), {}
 
 
@@ -161,29 +135,17 @@ class QuadsimVectorEnv(gymnasium.vector.VectorEnv):
         self.single_observation_space, self.single_action_space = _spaces(self._batch.rotors)
         self.observation_space = batch_space(self.single_observation_space, num_envs)
         self.action_space = batch_space(self.single_action_space, num_envs)
-        self._autoreset = np.zeros(num_envs, dtype=bool)
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
         if seed is not None:
             self._batch = _Batch(self._scenario, self.num_envs, self._threads, self._randomize, seed)
-            raw = self._batch.sim.observe()
         else:
-            raw = self._batch.sim.reset()
-        self._autoreset[:] = False
-        return _features(raw, self._batch.rotors), {}
+            self._batch.sim.reset()
+        return self._batch.sim.task_observe(), {}
 
     def step(self, actions):
-        sim = self._batch.sim
-        again = np.flatnonzero(self._autoreset).tolist()
-        if again:
-            sim.reset(again)
-        raw = sim.step(self._batch.torques(actions), mask=(~self._autoreset).tolist())
-        f, r, term, trunc = self._batch.outcome(raw)
-        r[self._autoreset] = 0.0
-        term[self._autoreset] = False
-        trunc[self._autoreset] = False
-        self._autoreset = term | trunc
+        f, r, term, trunc = self._batch.step(actions)
         return f, r, term, trunc, {}
 
 

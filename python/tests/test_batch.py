@@ -119,3 +119,37 @@ def test_both_environments_pass_gymnasium_checks():
     # gymnasium's own vector-env checks on the spaces.
     assert vec.single_action_space.shape == (4,)
     assert vec.action_space.shape == (3, 4)
+
+
+def test_the_rust_task_step_is_the_documented_features_reward_and_terminations():
+    """quadsim.gym's arithmetic runs in Rust (task_step); here it is recomputed from the raw
+    observation columns with the definitions of the module docstring."""
+    import quadsim.gym as qgym
+
+    env = qgym.QuadsimVectorEnv(5, task="hover")
+    env.reset(seed=2)
+    sim = env._batch.sim
+    rng = np.random.default_rng(0)
+    for _ in range(20):
+        a = rng.uniform(-0.3, 0.3, size=(5, 4))
+        f, r, term, trunc, _ = env.step(a)
+        raw = sim.observe()
+        names = sim.observation_names
+        col = {n: raw[:, i] for i, n in enumerate(names)}
+        e_p = np.stack([col[k] - col[f"ref_{k}"] for k in "xyz"], axis=1)
+        e_v = np.stack([col[f"v{k}"] - col[f"ref_v{k}"] for k in "xyz"], axis=1)
+        euler = np.stack([col[k] for k in ("roll", "pitch", "yaw")], axis=1)
+        rates = np.stack([col[f"{k}_rate"] for k in ("roll", "pitch", "yaw")], axis=1)
+        omega = np.stack([col[f"omega{i}"] for i in range(1, 5)], axis=1) / 1000.0
+        np.testing.assert_allclose(f, np.concatenate([e_p, e_v, euler, rates, omega], axis=1), rtol=0, atol=1e-15)
+        expected = -((e_p**2).sum(1) + 0.1 * (e_v**2).sum(1) + 0.01 * (rates**2).sum(1))
+        np.testing.assert_allclose(r, expected, rtol=1e-15, atol=0)
+        assert not term.any() and not trunc.any()
+    # The torques the actions became: σ (a + 1) / 2 · CM_max, the actions clipped to [-1, 1]
+    # (read back as the metrics' largest |torque| after one step of a fresh vehicle).
+    one = quadsim.BatchSimulator(qgym.TASKS["hover"], 1)
+    one.task_step(np.array([[2.0, -2.0, 0.0, 0.5]]), 2.0)
+    cm_max = one.max_torque
+    np.testing.assert_allclose(one.metrics(0)["max_torque"], [cm_max, 0.0, 0.5 * cm_max, 0.75 * cm_max], rtol=1e-15)
+    with pytest.raises(quadsim.DimensionError, match=r"actions must be a 2-D array of shape \(5, 4\)"):
+        sim.task_step(np.zeros((5, 3)), 2.0)

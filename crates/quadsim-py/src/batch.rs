@@ -128,6 +128,78 @@ pub fn observe_into(sim: &Simulation<'_>, out: &mut [f64]) {
     put(&m.rotor_speed);
 }
 
+/// The Gymnasium tasks' features of one vehicle (12 + R): position error to the reference (m,
+/// world), velocity error (m/s), Z-Y-X Euler angles (rad), their rates (rad/s), and the rotor
+/// speeds / 1000 (signed, rad/s / 1000).
+fn task_features(sim: &Simulation<'_>, out: &mut [f64]) {
+    let m = sim.measurement();
+    let r = sim.reference();
+    let (e_p, e_v) = (m.pos - r.pos[0], m.vel - r.pos[1]);
+    out[0..3].copy_from_slice(e_p.as_slice());
+    out[3..6].copy_from_slice(e_v.as_slice());
+    out[6..9].copy_from_slice(m.euler[0].as_slice());
+    out[9..12].copy_from_slice(m.euler[1].as_slice());
+    for (o, w) in out[12..].iter_mut().zip(&m.rotor_speed) {
+        *o = w / 1000.0;
+    }
+}
+
+/// `name`, an array-like of shape (n, r), as a float64 array: a float64 array is borrowed as
+/// it is (no copy), anything else converted once; a wrong shape is named.
+fn matrix_arg<'py>(
+    py: Python<'py>,
+    x: &Bound<'py, PyAny>,
+    name: &str,
+    n: usize,
+    r: usize,
+) -> PyResult<PyReadonlyArray2<'py, f64>> {
+    let wrong = |got: String| {
+        DimensionError::new_err(format!(
+            "{name} must be a 2-D array of shape ({n}, {r}), float64; got {got}"
+        ))
+    };
+    let a = match x.downcast::<numpy::PyArray2<f64>>() {
+        Ok(a) => a.clone(),
+        Err(_) => {
+            let kwargs = PyDict::new(py);
+            kwargs.set_item("dtype", "float64")?;
+            py.import("numpy")?
+                .call_method("ascontiguousarray", (x,), Some(&kwargs))
+                .map_err(|_| wrong("something that is not numeric".into()))?
+                .downcast_into::<numpy::PyArray2<f64>>()
+                .map_err(|_| wrong("an array that is not 2-D".into()))?
+        }
+    };
+    let a = a.readonly();
+    if a.shape() != [n, r] {
+        return Err(wrong(format!(
+            "shape ({})",
+            a.shape()
+                .iter()
+                .map(|d| d.to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
+        )));
+    }
+    Ok(a)
+}
+
+/// The elements of `a` in row-major order: borrowed when contiguous.
+fn row_major<'a>(a: &'a PyReadonlyArray2<'_, f64>) -> std::borrow::Cow<'a, [f64]> {
+    match a.as_slice() {
+        Ok(s) => std::borrow::Cow::Borrowed(s),
+        Err(_) => std::borrow::Cow::Owned(a.as_array().iter().copied().collect()),
+    }
+}
+
+/// What `task_step` returns: features, rewards, terminated, truncated.
+type TaskStep<'py> = (
+    Bound<'py, PyArray2<f64>>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<bool>>,
+    Bound<'py, PyArray1<bool>>,
+);
+
 /// A batch's (q, v), one row per vehicle.
 type StatePair<'py> = (Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>);
 
@@ -167,6 +239,9 @@ pub struct BatchSimulator {
     cells: Vec<Cell>,
     episodes: Vec<u64>,
     running: Vec<bool>,
+    /// The Gymnasium tasks' autoreset flags: the vehicles whose episode ended at the last
+    /// `task_step` and are reset at the next.
+    autoreset: Vec<bool>,
     rotors: usize,
     pool: rayon::ThreadPool,
 }
@@ -177,6 +252,44 @@ fn build(s: &CoreScenario) -> PyResult<Cell> {
 }
 
 impl BatchSimulator {
+    /// One control period for every running vehicle where `mask` is set, with `torques`
+    /// (n × R, row-major) or each scenario's own controller; the GIL released, one rayon task
+    /// per vehicle.
+    fn advance(&mut self, py: Python<'_>, torques: Option<&[f64]>, mask: &[bool]) -> PyResult<()> {
+        let r = self.rotors;
+        let (cells, running, pool) = (&mut self.cells, &mut self.running, &self.pool);
+        let result: Result<(), String> = py.allow_threads(|| {
+            pool.install(|| {
+                cells
+                    .par_iter_mut()
+                    .zip(running.par_iter_mut())
+                    .enumerate()
+                    .try_for_each(|(i, (c, go))| {
+                        if !*go || !mask[i] {
+                            return Ok(());
+                        }
+                        let t = torques.map(|s| &s[i * r..(i + 1) * r]);
+                        c.with_dependent_mut(|_, sim| sim.step(t, &mut NoRecorder))
+                            .map(|more| *go = more)
+                            .map_err(|e| e.to_string())
+                    })
+            })
+        });
+        result.map_err(InvalidValueError::new_err)
+    }
+
+    /// Restarts the vehicles `which` (valid indices) at t = 0 with their next episode's draws.
+    fn reset_vehicles(&mut self, which: &[usize]) -> PyResult<()> {
+        for &i in which {
+            self.episodes[i] += 1;
+            let s = vehicle_scenario(&self.base, &self.draws, self.seed, i, self.episodes[i])?;
+            self.cells[i] = build(&s)?;
+            self.running[i] = true;
+            self.autoreset[i] = false;
+        }
+        Ok(())
+    }
+
     fn observations<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let width = OBSERVATION.len() + self.rotors;
         let mut out = vec![0.0; self.cells.len() * width];
@@ -234,6 +347,7 @@ impl BatchSimulator {
             seed,
             episodes: vec![0; n],
             running: vec![true; n],
+            autoreset: vec![false; n],
             cells,
             rotors,
             pool,
@@ -328,47 +442,12 @@ impl BatchSimulator {
             )));
         }
         let r = self.rotors;
-        let owned: Option<PyReadonlyArray2<'py, f64>> = match torques.filter(|t| !t.is_none()) {
+        let given = match torques.filter(|t| !t.is_none()) {
             None => None,
-            Some(t) => {
-                let a = match t.downcast::<numpy::PyArray2<f64>>() {
-                    Ok(a) => a.clone(),
-                    Err(_) => {
-                        let kwargs = PyDict::new(py);
-                        kwargs.set_item("dtype", "float64")?;
-                        py.import("numpy")?
-                            .call_method("ascontiguousarray", (t,), Some(&kwargs))?
-                            .downcast_into::<numpy::PyArray2<f64>>()
-                            .map_err(|_| {
-                                DimensionError::new_err(format!(
-                                    "torques must be a 2-D array of shape ({n}, {r}), float64"
-                                ))
-                            })?
-                    }
-                };
-                Some(a.readonly())
-            }
+            Some(t) => Some(matrix_arg(py, t, "torques", n, r)?),
         };
-        let flat: Option<Vec<f64>>;
-        let slice: Option<&[f64]> =
-            match &owned {
-                None => None,
-                Some(a) => {
-                    if a.shape() != [n, r] {
-                        return Err(DimensionError::new_err(format!(
-                        "torques must be a 2-D array of shape ({n}, {r}), float64; got shape ({})",
-                        a.shape().iter().map(|d| d.to_string()).collect::<Vec<_>>().join(", ")
-                    )));
-                    }
-                    match a.as_slice() {
-                        Ok(s) => Some(s),
-                        Err(_) => {
-                            flat = Some(a.as_array().iter().copied().collect());
-                            flat.as_deref()
-                        }
-                    }
-                }
-            };
+        let flat = given.as_ref().map(row_major);
+        let slice = flat.as_deref();
         if let Some((i, x)) = slice.and_then(|s| s.iter().enumerate().find(|(_, x)| !x.is_finite()))
         {
             return Err(InvalidValueError::new_err(format!(
@@ -377,26 +456,85 @@ impl BatchSimulator {
                 i % r
             )));
         }
-        let (cells, running, pool) = (&mut self.cells, &mut self.running, &self.pool);
-        let result: Result<(), String> = py.allow_threads(|| {
-            pool.install(|| {
-                cells
-                    .par_iter_mut()
-                    .zip(running.par_iter_mut())
-                    .enumerate()
-                    .try_for_each(|(i, (c, go))| {
-                        if !*go || !mask[i] {
-                            return Ok(());
-                        }
-                        let t = slice.map(|s| &s[i * r..(i + 1) * r]);
-                        c.with_dependent_mut(|_, sim| sim.step(t, &mut NoRecorder))
-                            .map(|more| *go = more)
-                            .map_err(|e| e.to_string())
-                    })
-            })
-        });
-        result.map_err(InvalidValueError::new_err)?;
+        self.advance(py, slice, &mask)?;
         self.observations(py)
+    }
+
+    /// One step of the Gymnasium tasks (`quadsim.gym`), all in Rust: `actions` (n, R) in
+    /// [-1, 1] (clipped) become torques σ (a + 1) / 2 · CM_max; a vehicle whose episode ended at
+    /// the last step is reset instead of stepped (autoreset NEXT_STEP: reward 0, not
+    /// terminated or truncated). Returns the task features (n, 12 + R), rewards (n,),
+    /// terminated (n,) (diverged, or the position error beyond `escape` m) and truncated (n,)
+    /// (the duration reached). See `quadsim.gym` for the definitions.
+    fn task_step<'py>(
+        &mut self,
+        py: Python<'py>,
+        actions: &Bound<'py, PyAny>,
+        escape: f64,
+    ) -> PyResult<TaskStep<'py>> {
+        let (n, r) = (self.cells.len(), self.rotors);
+        let given = matrix_arg(py, actions, "actions", n, r)?;
+        let a = row_major(&given);
+        if let Some((i, x)) = a.iter().enumerate().find(|(_, x)| x.is_nan()) {
+            return Err(InvalidValueError::new_err(format!(
+                "actions[{}, {}] = {x} is not allowed; actions must be numbers in [-1, 1]",
+                i / r,
+                i % r
+            )));
+        }
+        // The vehicles whose episode ended last step start a new one and are not stepped.
+        let mask: Vec<bool> = self.autoreset.iter().map(|x| !x).collect();
+        let again: Vec<usize> = (0..n).filter(|&i| !mask[i]).collect();
+        self.reset_vehicles(&again)?;
+        let mut torques = vec![0.0; n * r];
+        for (i, c) in self.cells.iter().enumerate() {
+            let p = c.borrow_owner();
+            let half = 0.5 * p.scenario.controller.max_torque;
+            for (k, rotor) in p.vehicle.layout.rotors.iter().enumerate() {
+                let x = a[i * r + k].clamp(-1.0, 1.0);
+                torques[i * r + k] = rotor.spin_sign * (x + 1.0) * half;
+            }
+        }
+        self.advance(py, Some(&torques), &mask)?;
+        let width = 12 + r;
+        let mut features = vec![0.0; n * width];
+        let mut reward = vec![0.0; n];
+        let mut terminated = vec![false; n];
+        let mut truncated = vec![false; n];
+        for i in 0..n {
+            let f = &mut features[i * width..(i + 1) * width];
+            let sim = self.cells[i].borrow_dependent();
+            task_features(sim, f);
+            if !mask[i] {
+                // The autoreset step: a fresh episode's first observation, nothing else.
+                continue;
+            }
+            let sq = |xs: &[f64]| xs.iter().map(|x| x * x).sum::<f64>();
+            reward[i] = -(sq(&f[0..3]) + 0.1 * sq(&f[3..6]) + 0.01 * sq(&f[9..12]));
+            let diverged = matches!(
+                sim.status(),
+                Some(quadsim_core::scenario::Status::Diverged { .. })
+            );
+            terminated[i] = diverged || sq(&f[0..3]).sqrt() > escape;
+            truncated[i] = !self.running[i] && !terminated[i];
+            self.autoreset[i] = terminated[i] || truncated[i];
+        }
+        Ok((
+            features.into_pyarray(py).reshape([n, width])?,
+            reward.into_pyarray(py),
+            terminated.into_pyarray(py),
+            truncated.into_pyarray(py),
+        ))
+    }
+
+    /// The task features (n, 12 + R) now (see `task_step`).
+    fn task_observe<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let (n, width) = (self.cells.len(), 12 + self.rotors);
+        let mut out = vec![0.0; n * width];
+        for (c, row) in self.cells.iter().zip(out.chunks_mut(width)) {
+            task_features(c.borrow_dependent(), row);
+        }
+        out.into_pyarray(py).reshape([n, width])
     }
 
     /// Restarts the vehicles `indices` (all if None) at t = 0, each with new draws of the
@@ -409,17 +547,12 @@ impl BatchSimulator {
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let n = self.cells.len();
         let which = indices.unwrap_or_else(|| (0..n).collect());
-        for &i in &which {
-            if i >= n {
-                return Err(InvalidValueError::new_err(format!(
-                    "reset index {i} is not allowed; the batch has {n} vehicles"
-                )));
-            }
-            self.episodes[i] += 1;
-            let s = vehicle_scenario(&self.base, &self.draws, self.seed, i, self.episodes[i])?;
-            self.cells[i] = build(&s)?;
-            self.running[i] = true;
+        if let Some(&i) = which.iter().find(|&&i| i >= n) {
+            return Err(InvalidValueError::new_err(format!(
+                "reset index {i} is not allowed; the batch has {n} vehicles"
+            )));
         }
+        self.reset_vehicles(&which)?;
         self.observations(py)
     }
 
