@@ -53,8 +53,11 @@ def test_mcap_log_has_foxglove_schemas_ordered_times_and_matches_the_csv(tmp_pat
     with open(tmp_path / "short.csv") as f:
         rows = list(csv.DictReader(f))
     assert len(rows) == samples
-    # The same number, written by two writers: exact.
-    assert float(rows[37]["x_m"]) == state[37]["position"]["x"]
+    # The same number, written by two writers: the CSV exact, the MCAP log to its nine
+    # significant digits (a log for looking at), times exact in both.
+    x_csv, x_mcap = float(rows[37]["x_m"]), state[37]["position"]["x"]
+    assert abs(x_mcap - x_csv) <= 5e-9 * abs(x_csv)
+    assert len(f"{x_mcap:e}".split("e")[0].replace("-", "").replace(".", "").rstrip("0")) <= 9
     assert float(rows[37]["t_s"]) == state[37]["t"]
 
 

@@ -24,6 +24,7 @@ pub mod app;
 pub mod arrays;
 pub mod linear_export;
 pub mod mat5;
+mod mcap_messages;
 pub mod metric_table;
 pub mod recorders;
 pub mod run_files;

@@ -21,12 +21,13 @@ use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::Path;
 
-use nalgebra::{Quaternion, Rotation3, UnitQuaternion};
+use nalgebra::{Quaternion, UnitQuaternion};
 use quadsim_core::multibody::model::{Model, Shape};
 use quadsim_core::rotorcraft::VehicleLayout;
 use quadsim_core::scenario::{Metrics, Recorder, Sample};
 use serde_json::{json, Value};
 
+use crate::mcap_messages as msg;
 use crate::IoError;
 
 /// An MCAP writer's error, naming the log.
@@ -94,18 +95,16 @@ fn free_schema(title: &str, description: &str) -> String {
     json!({"title": title, "description": description, "type": "object"}).to_string()
 }
 
-fn time(t: f64) -> Value {
-    let ns = (t * 1e9).round() as u64;
-    json!({"sec": ns / 1_000_000_000, "nsec": ns % 1_000_000_000})
+fn time(t: f64) -> msg::Time {
+    msg::Time::at(t)
 }
 
-fn quat_json(rot: &nalgebra::Matrix3<f64>) -> Value {
-    let q = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(*rot));
-    json!({"x": q.i, "y": q.j, "z": q.k, "w": q.w})
+fn quat_json(rot: &nalgebra::Matrix3<f64>) -> msg::Quaternion {
+    msg::Quaternion::of_matrix(rot)
 }
 
-fn v3(v: &nalgebra::Vector3<f64>) -> Value {
-    json!({"x": v.x, "y": v.y, "z": v.z})
+fn v3(v: &nalgebra::Vector3<f64>) -> msg::Vector3 {
+    msg::Vector3::from(v)
 }
 
 /// Channel ids of the MCAP log.
@@ -136,10 +135,12 @@ impl McapRecorder {
             path: path.display().to_string(),
             error,
         })?;
-        // zstd chunks at zstd's default level: the JSON messages repeat their keys every tick and
-        // compress about 4x; levels 6-12 gain under 10 % more for up to twice the cost.
+        // zstd chunks at level 1 (zstd's fast strategy): on the default run (8 s at 100 Hz,
+        // values to nine digits) it gives 1.54 MB against 1.65 MB at the default level 3, in
+        // less time; level 9 was larger than level 1 on the 17-digit logs too.
         let mut w = mcap::WriteOptions::new()
             .compression(Some(mcap::Compression::Zstd))
+            .compression_level(1)
             // One thread: a sweep already runs one run per core.
             .compression_threads(0)
             .create(BufWriter::new(file))
@@ -183,7 +184,7 @@ impl McapRecorder {
         })
     }
 
-    fn write(&mut self, channel: u16, t: f64, value: &Value) {
+    fn write(&mut self, channel: u16, t: f64, value: &impl serde::Serialize) {
         if self.error.is_some() {
             return;
         }
@@ -280,7 +281,8 @@ impl Recorder for McapRecorder {
             self.scene_written = true;
         }
         // Every frame's world pose in one message per tick.
-        let transforms: Vec<Value> = s
+        let stamp = time(s.t);
+        let transforms: Vec<msg::FrameTransform> = s
             .model
             .frames
             .iter()
@@ -289,14 +291,23 @@ impl Recorder for McapRecorder {
                     Some(b) => s.data.world_from_body[b].compose(&f.body_from_frame),
                     None => f.body_from_frame,
                 };
-                json!({
-                    "timestamp": time(s.t), "parent_frame_id": "world", "child_frame_id": f.name,
-                    "translation": v3(&pose.pos), "rotation": quat_json(&pose.rot),
-                })
+                msg::FrameTransform {
+                    timestamp: stamp,
+                    parent_frame_id: "world",
+                    child_frame_id: &f.name,
+                    translation: v3(&pose.pos),
+                    rotation: quat_json(&pose.rot),
+                }
             })
             .collect();
         let c = self.channels.tf;
-        self.write(c, s.t, &json!({ "transforms": transforms }));
+        self.write(
+            c,
+            s.t,
+            &msg::FrameTransforms {
+                transforms: &transforms,
+            },
+        );
         let r = s.reference;
         let yaw_q = UnitQuaternion::from_quaternion(Quaternion::new(
             (0.5 * r.yaw[0]).cos(),
@@ -304,34 +315,70 @@ impl Recorder for McapRecorder {
             0.0,
             (0.5 * r.yaw[0]).sin(),
         ));
-        let msg = json!({"timestamp": time(s.t), "frame_id": "world", "pose": {"position": v3(&r.pos[0]), "orientation": {"x": yaw_q.i, "y": yaw_q.j, "z": yaw_q.k, "w": yaw_q.w}}});
         let c = self.channels.reference;
-        self.write(c, s.t, &msg);
+        self.write(
+            c,
+            s.t,
+            &msg::PoseInFrame {
+                timestamp: stamp,
+                frame_id: "world",
+                pose: msg::Pose {
+                    position: v3(&r.pos[0]),
+                    orientation: msg::Quaternion::of(&yaw_q),
+                },
+            },
+        );
         let m = s.measurement;
         let flaps: Vec<f64> = s.layout.hinges().map(|h| s.q[h.idx_q]).collect();
         let b_str = s.layout.structure.body;
-        let msg = json!({
-            "t": s.t, "position": v3(&m.pos), "velocity": v3(&m.vel), "acceleration": v3(&m.acc),
-            "euler": v3(&m.euler[0]), "euler_rates": v3(&m.euler[1]), "euler_accelerations": v3(&m.euler[2]),
-            "body_rates": v3(&s.data.vel[b_str].ang), "rotor_speeds": m.rotor_speed, "flap_angles": flaps,
-            "reference": v3(&r.pos[0]), "reference_yaw": r.yaw[0],
-        });
         let c = self.channels.state;
-        self.write(c, s.t, &msg);
+        self.write(
+            c,
+            s.t,
+            &msg::State {
+                t: s.t,
+                position: v3(&m.pos),
+                velocity: v3(&m.vel),
+                acceleration: v3(&m.acc),
+                euler: v3(&m.euler[0]),
+                euler_rates: v3(&m.euler[1]),
+                euler_accelerations: v3(&m.euler[2]),
+                body_rates: v3(&s.data.vel[b_str].ang),
+                rotor_speeds: &m.rotor_speed,
+                flap_angles: &flaps,
+                reference: v3(&r.pos[0]),
+                reference_yaw: r.yaw[0],
+            },
+        );
         let tq = s.torques;
-        let msg = json!({
-            "t": s.t, "height": tq.height, "roll": tq.roll, "pitch": tq.pitch, "yaw": tq.yaw,
-            "counter_drag": tq.counter_drag, "total": tq.total, "attitude_ref": tq.attitude_ref,
-            "feedback_acceleration": tq.feedback_acceleration, "adaptive_weight": tq.adaptive_weight,
-        });
         let c = self.channels.control;
-        self.write(c, s.t, &msg);
+        self.write(
+            c,
+            s.t,
+            &msg::Control {
+                t: s.t,
+                height: &tq.height,
+                roll: &tq.roll,
+                pitch: &tq.pitch,
+                yaw: &tq.yaw,
+                counter_drag: &tq.counter_drag,
+                total: &tq.total,
+                attitude_ref: tq.attitude_ref,
+                feedback_acceleration: tq.feedback_acceleration,
+                adaptive_weight: tq.adaptive_weight,
+            },
+        );
         let a = s.aero;
-        let msg = json!({
-            "t": s.t, "blade_lift": a.blade_lift, "blade_drag": a.blade_drag, "blade_pressure_centre": a.blade_pressure_centre,
-            "blade_alpha": a.blade_alpha, "rotor_thrust": a.rotor_thrust, "rotor_drag_moment": a.rotor_drag_moment,
-            "stalled_points": a.stalled_points,
-        });
+        let msg = msg::Aero {
+            t: s.t,
+            blade_lift: &a.blade_lift,
+            blade_drag: &a.blade_drag,
+            blade_pressure_centre: &a.blade_pressure_centre,
+            blade_alpha: &a.blade_alpha,
+            rotor_thrust: &a.rotor_thrust,
+            rotor_drag_moment: &a.rotor_drag_moment,
+            stalled_points: a.stalled_points,
+        };
         let c = self.channels.aero;
         self.write(c, s.t, &msg);
     }
