@@ -20,6 +20,8 @@ exceeds 2 m; **truncated** when the scenario's duration is reached.
 
 The vehicle is the paper's quadrotor with rigid blades and the simple aerodynamic model by
 default (the fastest); pass any scenario to use another (elastic blades, other aerodynamics).
+The arithmetic above (action mapping, features, reward, terminations, the autoreset) runs in
+Rust, in ``BatchSimulator.task_step``, in one call per step.
 """
 
 from __future__ import annotations
