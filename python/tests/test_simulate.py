@@ -38,9 +38,12 @@ def test_scenarios_build_from_file_text_and_dict_and_round_trip():
 def test_simulate_metrics_equal_the_cli_bit_for_bit(tmp_path):
     path = tmp_path / "quick.toml"
     path.write_text(QUICK)
-    exe = ROOT / "target/release/quadsim"
-    if not exe.exists():
-        pytest.skip("the release CLI is not built")
+    # The CLI that ./scripts/test has built (its cargo test builds the debug one); Rust does not
+    # contract floating-point operations, so debug and release give the same bits.
+    built = [ROOT / f"target/{p}/quadsim" for p in ("release", "debug") if (ROOT / f"target/{p}/quadsim").exists()]
+    if not built:
+        pytest.skip("the quadsim CLI is not built (cargo build -p quadsim-cli)")
+    exe = built[0]
     subprocess.run([exe, "run", path, "--out", tmp_path / "cli"], check=True, capture_output=True)
     cli = json.loads((tmp_path / "cli/run.metrics.json").read_text())["metrics"]
     for scenario in (path, str(path), QUICK, quadsim.Scenario.from_file(path)):
