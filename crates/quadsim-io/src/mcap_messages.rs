@@ -16,7 +16,7 @@ const DIGITS: i32 = 9;
 
 /// `x` rounded to [`DIGITS`] significant digits (exact zeros, and non-finite values, as they
 /// are).
-fn rounded(x: f64) -> f64 {
+pub fn rounded(x: f64) -> f64 {
     if x == 0.0 || !x.is_finite() {
         return x;
     }
@@ -35,16 +35,14 @@ fn rounded(x: f64) -> f64 {
     }
 }
 
-fn round_f64<S: Serializer>(x: &f64, s: S) -> Result<S::Ok, S::Error> {
-    s.serialize_f64(rounded(*x))
-}
+/// Logged values, each written to [`DIGITS`] significant digits.
+#[derive(Clone, Copy)]
+pub struct Rounded<'a>(pub &'a [f64]);
 
-fn round_slice<S: Serializer>(xs: &[f64], s: S) -> Result<S::Ok, S::Error> {
-    s.collect_seq(xs.iter().map(|x| rounded(*x)))
-}
-
-fn round_array<S: Serializer, const N: usize>(xs: &[f64; N], s: S) -> Result<S::Ok, S::Error> {
-    round_slice(xs, s)
+impl Serialize for Rounded<'_> {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_seq(self.0.iter().map(|x| rounded(*x)))
+    }
 }
 
 /// `foxglove.Time`.
@@ -65,37 +63,30 @@ impl Time {
     }
 }
 
-/// `foxglove.Vector3`.
+/// `foxglove.Vector3`, rounded when made.
 #[derive(Clone, Copy, Serialize)]
 pub struct Vector3 {
-    #[serde(serialize_with = "round_f64")]
     x: f64,
-    #[serde(serialize_with = "round_f64")]
     y: f64,
-    #[serde(serialize_with = "round_f64")]
     z: f64,
 }
 
 impl From<&nalgebra::Vector3<f64>> for Vector3 {
     fn from(v: &nalgebra::Vector3<f64>) -> Self {
         Self {
-            x: v.x,
-            y: v.y,
-            z: v.z,
+            x: rounded(v.x),
+            y: rounded(v.y),
+            z: rounded(v.z),
         }
     }
 }
 
-/// `foxglove.Quaternion`.
+/// `foxglove.Quaternion`, rounded when made.
 #[derive(Clone, Copy, Serialize)]
 pub struct Quaternion {
-    #[serde(serialize_with = "round_f64")]
     x: f64,
-    #[serde(serialize_with = "round_f64")]
     y: f64,
-    #[serde(serialize_with = "round_f64")]
     z: f64,
-    #[serde(serialize_with = "round_f64")]
     w: f64,
 }
 
@@ -110,10 +101,10 @@ impl Quaternion {
     /// Of a unit quaternion.
     pub fn of(q: &UnitQuaternion<f64>) -> Self {
         Self {
-            x: q.i,
-            y: q.j,
-            z: q.k,
-            w: q.w,
+            x: rounded(q.i),
+            y: rounded(q.j),
+            z: rounded(q.k),
+            w: rounded(q.w),
         }
     }
 }
@@ -160,12 +151,9 @@ pub struct State<'a> {
     pub euler_rates: Vector3,
     pub euler_accelerations: Vector3,
     pub body_rates: Vector3,
-    #[serde(serialize_with = "round_slice")]
-    pub rotor_speeds: &'a [f64],
-    #[serde(serialize_with = "round_slice")]
-    pub flap_angles: &'a [f64],
+    pub rotor_speeds: Rounded<'a>,
+    pub flap_angles: Rounded<'a>,
     pub reference: Vector3,
-    #[serde(serialize_with = "round_f64")]
     pub reference_yaw: f64,
 }
 
@@ -173,23 +161,14 @@ pub struct State<'a> {
 #[derive(Serialize)]
 pub struct Control<'a> {
     pub t: f64,
-    #[serde(serialize_with = "round_slice")]
-    pub height: &'a [f64],
-    #[serde(serialize_with = "round_slice")]
-    pub roll: &'a [f64],
-    #[serde(serialize_with = "round_slice")]
-    pub pitch: &'a [f64],
-    #[serde(serialize_with = "round_slice")]
-    pub yaw: &'a [f64],
-    #[serde(serialize_with = "round_slice")]
-    pub counter_drag: &'a [f64],
-    #[serde(serialize_with = "round_slice")]
-    pub total: &'a [f64],
-    #[serde(serialize_with = "round_array")]
-    pub attitude_ref: [f64; 2],
-    #[serde(serialize_with = "round_array")]
-    pub feedback_acceleration: [f64; 3],
-    #[serde(serialize_with = "round_f64")]
+    pub height: Rounded<'a>,
+    pub roll: Rounded<'a>,
+    pub pitch: Rounded<'a>,
+    pub yaw: Rounded<'a>,
+    pub counter_drag: Rounded<'a>,
+    pub total: Rounded<'a>,
+    pub attitude_ref: Rounded<'a>,
+    pub feedback_acceleration: Rounded<'a>,
     pub adaptive_weight: f64,
 }
 
@@ -197,18 +176,12 @@ pub struct Control<'a> {
 #[derive(Serialize)]
 pub struct Aero<'a> {
     pub t: f64,
-    #[serde(serialize_with = "round_slice")]
-    pub blade_lift: &'a [f64],
-    #[serde(serialize_with = "round_slice")]
-    pub blade_drag: &'a [f64],
-    #[serde(serialize_with = "round_slice")]
-    pub blade_pressure_centre: &'a [f64],
-    #[serde(serialize_with = "round_slice")]
-    pub blade_alpha: &'a [f64],
-    #[serde(serialize_with = "round_slice")]
-    pub rotor_thrust: &'a [f64],
-    #[serde(serialize_with = "round_slice")]
-    pub rotor_drag_moment: &'a [f64],
+    pub blade_lift: Rounded<'a>,
+    pub blade_drag: Rounded<'a>,
+    pub blade_pressure_centre: Rounded<'a>,
+    pub blade_alpha: Rounded<'a>,
+    pub rotor_thrust: Rounded<'a>,
+    pub rotor_drag_moment: Rounded<'a>,
     pub stalled_points: usize,
 }
 
