@@ -126,41 +126,44 @@ fn hover_trim_with_inflow_needs_more_speed_and_the_pitch_calibration_restores_om
 }
 
 #[test]
-fn the_paper_1m_x_runs_with_uniform_inflow_in_every_aero_model() {
-    for (model, elastic, calibrate, post_stall) in [
-        (AeroModelKind::Simple, false, false, PostStall::Clip),
-        (AeroModelKind::Complete, false, true, PostStall::Viterna),
-        (AeroModelKind::ElasticComplete, true, true, PostStall::Clip),
-        (
-            AeroModelKind::ElasticComplete,
-            true,
-            false,
-            PostStall::Viterna,
-        ),
-    ] {
-        let mut s = Scenario::paper();
-        if !elastic {
-            s.vehicle.blade_structure = BladeStructure::Rigid;
+fn the_paper_1m_x_runs_with_every_inflow_in_every_aero_model() {
+    for inflow in [InflowModel::Uniform, InflowModel::Bemt] {
+        for (model, elastic, calibrate, post_stall) in [
+            (AeroModelKind::Simple, false, false, PostStall::Clip),
+            (AeroModelKind::Complete, false, true, PostStall::Viterna),
+            (AeroModelKind::ElasticComplete, true, true, PostStall::Clip),
+            (
+                AeroModelKind::ElasticComplete,
+                true,
+                false,
+                PostStall::Viterna,
+            ),
+        ] {
+            let mut s = Scenario::paper();
+            if !elastic {
+                s.vehicle.blade_structure = BladeStructure::Rigid;
+            }
+            s.aero = uniform(model);
+            s.aero.inflow = inflow;
+            s.aero.post_stall = post_stall;
+            if calibrate {
+                s.aero.calibrate = quadsim_core::rotorcraft::aero::Calibration::PitchForOmega0;
+            }
+            let m = Prepared::new(&s).unwrap().run(&mut NoRecorder, &mut |_| {});
+            eprintln!(
+                "{inflow:?} {model:?} calibrated {calibrate}: {:?}, RMS {:?} m, max |CM| {:?}",
+                m.status, m.rms_error, m.max_torque
+            );
+            assert_eq!(
+                m.status,
+                quadsim_core::scenario::Status::Completed,
+                "{model:?}"
+            );
+            assert!(m.rms_error[0] < 0.05);
+            // The counter-drag holds the induced torque too, so height is kept (0.3 mm here; it was
+            // 0.15 m when only the drag moment was fed forward).
+            assert!(m.rms_error[2] < 0.005, "z RMS {}", m.rms_error[2]);
         }
-        s.aero = uniform(model);
-        s.aero.post_stall = post_stall;
-        if calibrate {
-            s.aero.calibrate = quadsim_core::rotorcraft::aero::Calibration::PitchForOmega0;
-        }
-        let m = Prepared::new(&s).unwrap().run(&mut NoRecorder, &mut |_| {});
-        eprintln!(
-            "{model:?} calibrated {calibrate}: {:?}, RMS {:?} m, max |CM| {:?}",
-            m.status, m.rms_error, m.max_torque
-        );
-        assert_eq!(
-            m.status,
-            quadsim_core::scenario::Status::Completed,
-            "{model:?}"
-        );
-        assert!(m.rms_error[0] < 0.05);
-        // The counter-drag holds the induced torque too, so height is kept (0.3 mm here; it was
-        // 0.15 m when only the drag moment was fed forward).
-        assert!(m.rms_error[2] < 0.005, "z RMS {}", m.rms_error[2]);
     }
 }
 
@@ -256,13 +259,14 @@ fn hover_linear_models_with_inflow_and_the_heave_damping() {
             .unwrap_or_else(|| panic!("no vertical velocity in {:?}", lin.state_names));
         lin.a[(i, i)]
     };
-    let (none, uniform, calibrated) = (
+    let (none, uniform, calibrated, bemt) = (
         heave(InflowModel::None, false),
         heave(InflowModel::Uniform, false),
         heave(InflowModel::Uniform, true),
+        heave(InflowModel::Bemt, true),
     );
-    eprintln!("heave damping Z_w: no inflow {none:.4} /s, uniform {uniform:.4} /s, uniform calibrated {calibrated:.4} /s");
-    assert!(none < 0.0 && uniform < 0.0 && calibrated < 0.0);
+    eprintln!("heave damping Z_w: no inflow {none:.4} /s, uniform {uniform:.4} /s, uniform calibrated {calibrated:.4} /s, BEMT calibrated {bemt:.4} /s");
+    assert!(none < 0.0 && uniform < 0.0 && calibrated < 0.0 && bemt < 0.0);
     assert!(uniform > none, "inflow reduces the heave damping");
 }
 

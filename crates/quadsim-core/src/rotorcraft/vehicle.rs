@@ -17,6 +17,47 @@ use crate::rotorcraft::materials::{
 };
 use crate::rotorcraft::motor::MotorModel;
 
+/// The blades' geometric twist (beyond the paper, whose blades are flat at α_s): the pitch
+/// θ(r) the aerodynamics see along the radius r. With twist, α_s (`vehicle.blade_pitch`) is
+/// the pitch at three-quarter radius, r₇₅ = 0.75 R, the rotorcraft convention for collective.
+/// The twist is aerodynamic geometry only: the blade's mass properties keep the section pitched
+/// at α_s (a twist of a few degrees moves the section's flap inertia by less than its square).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
+pub enum BladeTwist {
+    /// Flat blades, θ(r) = α_s: the paper's.
+    #[default]
+    None,
+    /// θ(r) = α_s + θ_tw (r − r₇₅) / (R − e): a linear twist of `tip_minus_root` (rad) from the
+    /// root e to the tip R (negative washes the tip out, as on most propellers).
+    Linear {
+        /// Tip pitch minus root pitch θ_tw (rad).
+        tip_minus_root: f64,
+    },
+    /// θ(r) = α_s r₇₅ / r: the hyperbolic twist that makes the small-angle blade-element
+    /// inflow uniform in hover (Leishman, *Principles of Helicopter Aerodynamics*, §3.3.4),
+    /// the ideal rotor of momentum theory.
+    Ideal,
+}
+
+impl BladeTwist {
+    pub(crate) fn is_none(&self) -> bool {
+        *self == BladeTwist::None
+    }
+
+    /// The pitch at radius `r` of blades with pitch `alpha_s` at 0.75 R, root `e`, tip `tip`.
+    #[inline]
+    pub fn pitch_at(&self, alpha_s: f64, r: f64, e: f64, tip: f64) -> f64 {
+        match *self {
+            BladeTwist::None => alpha_s,
+            BladeTwist::Linear { tip_minus_root } => {
+                alpha_s + tip_minus_root * (r - 0.75 * tip) / (tip - e)
+            }
+            BladeTwist::Ideal => alpha_s * 0.75 * tip / r,
+        }
+    }
+}
+
 /// Whether the blades bend.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
@@ -100,6 +141,9 @@ pub struct VehicleParams {
     pub blade_thickness: f64,
     /// Structural angle of attack α_s (rad): the blade pitch, nose up.
     pub blade_pitch: f64,
+    /// Geometric twist (none by default, then left out of a serialised scenario).
+    #[serde(skip_serializing_if = "BladeTwist::is_none")]
+    pub blade_twist: BladeTwist,
     /// Rigid or elastic blades.
     pub blade_structure: BladeStructure,
     /// Blade material: a built-in name (`"abs"`, `"pla"`, `"nylon"`, `"cfrp"`) or a table with
@@ -159,6 +203,7 @@ impl VehicleParams {
             blade_chord: chord,
             blade_thickness: thickness,
             blade_pitch: 9.5f64.to_radians(),
+            blade_twist: BladeTwist::None,
             blade_structure: BladeStructure::Elastic {
                 segments: vec![0.2, 0.4, 0.4],
             },
@@ -178,6 +223,43 @@ impl VehicleParams {
             blade_structure: BladeStructure::Rigid,
             ..Self::paper()
         }
+    }
+
+    /// The twisted pitch must stay within ±π/2 over the whole span (checked at the root and the
+    /// tip, where a linear or hyperbolic θ(r) is extreme).
+    fn validate_twist(&self, key: &str) -> Result<()> {
+        let (e, tip) = (
+            self.blade_root_radius,
+            self.blade_root_radius + self.blade_length,
+        );
+        if let BladeTwist::Linear { tip_minus_root } = self.blade_twist {
+            check_min(
+                format!("{key}.tip_minus_root"),
+                tip_minus_root,
+                f64::NEG_INFINITY,
+                false,
+            )?;
+        }
+        if self.blade_twist == BladeTwist::Ideal && e <= 0.0 {
+            return Err(Error::NotAllowed {
+                key: format!("{key}.type"),
+                value: "\"ideal\"".into(),
+                allowed: format!("the hyperbolic twist α_s·0.75R/r is infinite at r = 0; it needs vehicle.blade_root_radius > 0 (here {e} m)"),
+            });
+        }
+        for (where_, r) in [("root", e), ("tip", tip)] {
+            let theta = self.blade_twist.pitch_at(self.blade_pitch, r, e, tip);
+            if !(theta.abs() < std::f64::consts::FRAC_PI_2) {
+                return Err(Error::OutOfRange {
+                    key: key.into(),
+                    value: theta,
+                    allowed: format!(
+                        "the twisted pitch at the {where_} (r = {r} m, shown as the value, rad) must lie strictly between -pi/2 and pi/2 rad"
+                    ),
+                });
+            }
+        }
+        Ok(())
     }
 
     /// Checks every parameter, naming the key under `prefix` (e.g. `vehicle`) on error.
@@ -209,6 +291,7 @@ impl VehicleParams {
                 allowed: "it must lie strictly between -pi/2 and pi/2 rad".into(),
             });
         }
+        self.validate_twist(&key("blade_twist"))?;
         check_min(key("gravity"), self.gravity, 0.0, false)?;
         self.motor.validate(&key("motor"))?;
         self.material.validate(&key("material"))?;

@@ -19,7 +19,7 @@ use crate::rotorcraft::aero::{
 };
 use crate::rotorcraft::motor::MotorModel;
 use crate::rotorcraft::trim::{hover_trim_at, pitch_for_hover_speed};
-use crate::rotorcraft::vehicle::{BladeStructure, VehicleParams};
+use crate::rotorcraft::vehicle::{BladeStructure, BladeTwist, VehicleParams};
 use crate::rotorcraft::Vehicle;
 use crate::scenario::initial::InitialState;
 use crate::scenario::metrics::Metrics;
@@ -60,8 +60,8 @@ impl Prepared {
         let model = &vehicle.model;
         let trimmed =
             scenario.aero.model != AeroModelKind::None && scenario.initial != InitialState::Rest;
-        // With induced inflow the hover speed and the hover drag moment are the trim's, not the
-        // paper model's closed forms.
+        // With induced inflow or twisted blades the hover speed and the hover drag moment are
+        // the trim's, not the paper model's closed forms.
         let mut hover = (
             hover_speed(&scenario.aero, &scenario.vehicle),
             hover_drag_moment(&scenario.aero, &scenario.vehicle),
@@ -80,7 +80,9 @@ impl Prepared {
                 &still_air,
                 scenario.trim_position(),
             )?;
-            if scenario.aero.inflow != InflowModel::None {
+            if scenario.aero.inflow != InflowModel::None
+                || scenario.vehicle.blade_twist != BladeTwist::None
+            {
                 let n = trim.motor_torques.len() as f64;
                 hover = (
                     trim.rotor_speed,

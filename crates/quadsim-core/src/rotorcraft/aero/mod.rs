@@ -44,19 +44,23 @@
 //!   rigid blades needs no aero section.
 //!
 //! **Induced inflow** (beyond the paper, `aero.inflow`; docs/physics.md §3): none by default;
-//! `uniform` solves momentum theory with Glauert's form per rotor at every evaluation
-//! (`Aerodynamics::uniform_inflow`) and adds the induced velocity v_i, down the rotor axis,
-//! to the air every element of that rotor sees.
+//! `uniform` (momentum theory with Glauert's form, per rotor) and `bemt` (per annulus, with
+//! Prandtl's losses) solve for the induced velocity v_i at every evaluation ([`inflow`]); it
+//! is air moving down the rotor axis, added to the air each section point sees.
+//!
+//! **Twist** (`vehicle.blade_twist`): the section pitch θ(r) replaces α_s in α = θ(r) + α_i.
 //!
 //! **Structure drag**: `TD = −c_TD (v − wind)` at the structure's origin (Section III).
 //!
 //! No allocation happens in [`Aerodynamics::apply`].
 
 mod ground;
+mod inflow;
 mod polar;
 mod quadrature;
 
 pub use ground::{ground_effect_factor, GroundPlane};
+pub use inflow::{prandtl_factor, InflowModel, PrandtlLoss};
 pub use polar::{viterna, PostStall};
 pub use quadrature::gauss_legendre_unit;
 
@@ -68,7 +72,7 @@ use crate::math::spatial::Force;
 use crate::multibody::data::Data;
 use crate::multibody::system::Loads;
 use crate::rotorcraft::layout::{BladeElement, VehicleLayout};
-use crate::rotorcraft::vehicle::{BladeStructure, VehicleParams};
+use crate::rotorcraft::vehicle::{BladeStructure, BladeTwist, VehicleParams};
 
 /// Which of the paper's aerodynamic models.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -92,24 +96,6 @@ pub enum DragModel {
     RotorMoment,
     /// In-plane forces at the section points (gives the H-force too).
     InPlane,
-}
-
-/// Induced inflow through each rotor disc (beyond the paper, docs/physics.md §3).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum InflowModel {
-    /// None, as in the paper: the blades see only the vehicle's motion and the wind.
-    #[default]
-    None,
-    /// Quasi-steady uniform inflow from momentum theory with Glauert's forward-flight form,
-    /// solved at every evaluation: `T = 2ρA v_i √(V_t² + (V_n + v_i)²)`.
-    Uniform,
-}
-
-impl InflowModel {
-    fn is_none(&self) -> bool {
-        *self == InflowModel::None
-    }
 }
 
 /// What the scenario adjusts so that models stay comparable.
@@ -172,6 +158,10 @@ pub struct AeroParams {
     /// the paper's scenarios (and their sweep run ids) are unchanged.
     #[serde(skip_serializing_if = "InflowModel::is_none")]
     pub inflow: InflowModel,
+    /// Prandtl's losses for `inflow = "bemt"` (tip and root when left out; refused with any
+    /// other inflow, where it would mean nothing).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub prandtl_loss: Option<PrandtlLoss>,
     /// A calibration of the blade pitch (none by default, then left out of a serialised
     /// scenario).
     #[serde(skip_serializing_if = "Calibration::is_none")]
@@ -199,6 +189,7 @@ impl Default for AeroParams {
             structure_drag: 0.005,
             wind: [0.0; 3],
             inflow: InflowModel::None,
+            prandtl_loss: None,
             calibrate: Calibration::None,
             post_stall: PostStall::Clip,
             ground: None,
@@ -261,6 +252,16 @@ impl AeroParams {
                 }
             }
             InducedDrag::Factor(k) => check_min(key("induced_drag.factor"), k, 0.0, false)?,
+        }
+        if let (Some(loss), false) = (self.prandtl_loss, self.inflow == InflowModel::Bemt) {
+            return Err(Error::NotAllowed {
+                key: key("prandtl_loss"),
+                value: format!("\"{}\"", loss.name()),
+                allowed: format!(
+                    "Prandtl's losses belong to blade-element momentum theory; set aero.inflow = \"bemt\" with it, or leave it out (aero.inflow is \"{}\" here)",
+                    self.inflow.name()
+                ),
+            });
         }
         if self.model == AeroModelKind::ElasticComplete
             && vehicle.blade_structure == BladeStructure::Rigid
@@ -351,22 +352,23 @@ pub struct Aerodynamics {
     induced_drag: f64,
     chord: f64,
     pitch: f64,
+    twist: BladeTwist,
     layout: VehicleLayout,
     rule: Vec<(f64, f64)>,
     blade_length: f64,
+    /// e, the root radius.
+    root_radius: f64,
     /// R = e + l_b, the radius of the momentum disc.
     tip_radius: f64,
     /// C_D,max = 1.11 + 0.018 AR of the Viterna post-stall polar, AR = l_b / c (at most 50).
     max_drag: f64,
-}
-
-/// What a rotor's blade elements see beyond the vehicle's motion and the wind.
-#[derive(Clone, Copy, Debug)]
-struct RotorAir {
-    /// Induced velocity down the rotor axis (m/s).
-    inflow: f64,
-    /// Factor on the lift: ground effect, 1 in free air.
-    lift_factor: f64,
+    /// Index of each blade's first section point in the per-point buffers of [`AeroOutput`]
+    /// (points run element by element, root first, Gauss point by Gauss point).
+    point_offset: Vec<usize>,
+    /// Section points per blade (the same on every blade: the builder makes them alike).
+    points_per_blade: usize,
+    /// The blades of each rotor, as indices into the layout's blades.
+    rotor_blades: Vec<Vec<usize>>,
 }
 
 /// Per-step aerodynamic results, preallocated (for logs and metrics).
@@ -391,13 +393,18 @@ pub struct AeroOutput {
     /// (in hover with uniform inflow, Ω times it is −T v_i) and the torque of the incidence
     /// the vehicle's motion causes.
     pub rotor_lift_moment: Vec<f64>,
-    /// Induced velocity through each rotor disc, along −axis (m/s); 0 without inflow. Also the
-    /// next evaluation's starting guess.
+    /// Induced velocity through each rotor disc, along −axis (m/s); 0 without inflow. With
+    /// BEMT the area-weighted mean over the annuli the blades sweep.
     pub rotor_inflow: Vec<f64>,
+    /// Induced velocity at every section point (m/s; see [`Aerodynamics`]'s point order): the
+    /// inflow the loads used, and the next evaluation's starting guess.
+    pub point_inflow: Vec<f64>,
     /// Section points beyond the stall angle in this evaluation.
     pub stalled_points: usize,
     /// All section points evaluated.
     pub total_points: usize,
+    /// The inflow solve's scratch: each point's air as an affine function of its inflow.
+    points: Vec<inflow::PointAir>,
 }
 
 impl Aerodynamics {
@@ -408,16 +415,42 @@ impl Aerodynamics {
         params: &AeroParams,
     ) -> Result<Self> {
         params.validate("aero", vehicle)?;
+        let rule = gauss_legendre_unit(params.gauss_points);
+        let counts: Vec<usize> = layout
+            .blades
+            .iter()
+            .map(|b| b.elements.len() * rule.len())
+            .collect();
+        let points_per_blade = counts.first().copied().unwrap_or(0);
+        if counts.iter().any(|&c| c != points_per_blade) {
+            return Err(Error::NotAllowed {
+                key: "vehicle.blade_structure".into(),
+                value: format!("{counts:?} section points per blade"),
+                allowed: "every blade must have the same elements (the annuli of the inflow models are shared by a rotor's blades)".into(),
+            });
+        }
+        let mut rotor_blades = vec![Vec::new(); layout.rotors.len()];
+        for (slot, b) in layout.blades.iter().enumerate() {
+            rotor_blades[b.rotor].push(slot);
+        }
+        let (e, tip) = blade_span(vehicle);
         Ok(Self {
             params: params.clone(),
             induced_drag: params.induced_drag_factor(vehicle),
             chord: vehicle.blade_chord,
             pitch: vehicle.blade_pitch,
+            twist: vehicle.blade_twist,
             layout: layout.clone(),
-            rule: gauss_legendre_unit(params.gauss_points),
+            rule,
             blade_length: vehicle.blade_length,
-            tip_radius: blade_span(vehicle).1,
+            root_radius: e,
+            tip_radius: tip,
             max_drag: 1.11 + 0.018 * (vehicle.blade_length / vehicle.blade_chord).min(50.0),
+            point_offset: (0..layout.blades.len())
+                .map(|k| k * points_per_blade)
+                .collect(),
+            points_per_blade,
+            rotor_blades,
         })
     }
 
@@ -434,19 +467,30 @@ impl Aerodynamics {
     /// Output buffers sized for this vehicle.
     fn output_buffers(&self) -> AeroOutput {
         let nb = self.layout.blades.len();
+        let nr = self.layout.rotors.len();
+        let np = nb * self.points_per_blade;
         AeroOutput {
             blade_lift: vec![0.0; nb],
             blade_drag: vec![0.0; nb],
             blade_pressure_centre: vec![0.0; nb],
             blade_alpha: vec![0.0; nb],
             blade_representative_radius: vec![0.0; nb],
-            rotor_thrust: vec![0.0; self.layout.rotors.len()],
-            rotor_drag_moment: vec![0.0; self.layout.rotors.len()],
-            rotor_lift_moment: vec![0.0; self.layout.rotors.len()],
-            rotor_inflow: vec![0.0; self.layout.rotors.len()],
+            rotor_thrust: vec![0.0; nr],
+            rotor_drag_moment: vec![0.0; nr],
+            rotor_lift_moment: vec![0.0; nr],
+            rotor_inflow: vec![0.0; nr],
+            point_inflow: vec![0.0; np],
             stalled_points: 0,
             total_points: 0,
+            points: vec![inflow::PointAir::default(); np],
         }
+    }
+
+    /// The blade pitch θ(r) at radius r (α_s without twist).
+    #[inline]
+    fn pitch_at(&self, r: f64) -> f64 {
+        self.twist
+            .pitch_at(self.pitch, r, self.root_radius, self.tip_radius)
     }
 
     /// Lift and drag coefficients at α, and whether α is beyond stall.
@@ -500,14 +544,10 @@ impl Aerodynamics {
         if p.model == AeroModelKind::None {
             return;
         }
-        if p.inflow == InflowModel::Uniform {
-            for r in 0..self.layout.rotors.len() {
-                let vi = self.uniform_inflow(data, v, r, out.rotor_inflow[r]);
-                out.rotor_inflow[r] = vi;
-            }
-        }
+        self.solve_inflow(data, v, out);
+        // The point inflow is read while `out` takes the loads: moved out and back, no copy.
+        let point_inflow = std::mem::take(&mut out.point_inflow);
         for (slot, blade) in self.layout.blades.iter().enumerate() {
-            let vi = out.rotor_inflow[blade.rotor];
             let ground = match p.ground {
                 None => 1.0,
                 Some(g) => {
@@ -515,14 +555,14 @@ impl Aerodynamics {
                     ground_effect_factor(hub.z - g.height, self.tip_radius)
                 }
             };
-            for el in &blade.elements {
-                let air = RotorAir {
-                    inflow: vi,
-                    lift_factor: ground,
-                };
-                self.element(data, v, slot, el, air, Some(out));
+            let n = self.rule.len();
+            for (k, el) in blade.elements.iter().enumerate() {
+                let first = self.point_offset[slot] + k * n;
+                let vi = &point_inflow[first..first + n];
+                self.element(data, v, slot, el, vi, ground, out);
             }
         }
+        out.point_inflow = point_inflow;
         let span = self.blade_length;
         for (k, blade) in self.layout.blades.iter().enumerate() {
             let l = out.blade_lift[k];
@@ -539,46 +579,70 @@ impl Aerodynamics {
         }
     }
 
-    /// The loads of one element `el` of blade `slot` in its rotor's `air` (induced velocity
-    /// `vi`, lift multiplied by `lift_factor`):
-    /// with `out`, its point forces summed into one wrench on the carrier body, its drag moment
-    /// on the hub, and its share of `out`; without, nothing is applied (the inflow solve's
-    /// passes). Returns the element's thrust along the rotor axis (N) and its derivative with
-    /// respect to vi (N s/m, the leading small-angle term, for the inflow solve's Newton steps).
+    /// The element's frame quantities every section point uses: the relative air at its root
+    /// and its rate along the span (element axes, `w(s) = a − b s`), the rotor axis in the
+    /// element's axes, and the rotor's signed spin.
+    fn element_air(
+        &self,
+        data: &Data,
+        v: &DVector<f64>,
+        slot: usize,
+        el: &BladeElement,
+    ) -> ElementAir {
+        let blade = &self.layout.blades[slot];
+        let rotor = &self.layout.rotors[blade.rotor];
+        let wind = Vector3::from(self.params.wind);
+        let e = &el.body_from_element;
+        let body_w = data.world_from_body[el.body];
+        let axis_w = data.world_from_body[rotor.body].rot * Vector3::z();
+        // Rotor axis in carrier-body axes (the simple model's lift direction).
+        let axis_b = body_w.rot.transpose() * axis_w;
+        let vb = data.vel[el.body];
+        let x_hat = e.rot.column(0).into_owned();
+        ElementAir {
+            a: e.rot.transpose() * (body_w.rot.transpose() * wind - vb.lin - vb.ang.cross(&e.pos)),
+            b: e.rot.transpose() * vb.ang.cross(&x_hat),
+            axis_b,
+            // The induced velocity is air moving down the rotor axis: in element axes it adds
+            // −n v_i to the relative air.
+            axis_e: e.rot.transpose() * axis_b,
+            sigma: rotor.spin_sign,
+            omega: v[rotor.idx_v],
+        }
+    }
+
+    /// The loads of one element `el` of blade `slot`, its section points in induced velocities
+    /// `vi` (m/s down the rotor axis, one per Gauss point) and with lift multiplied by
+    /// `lift_factor` (ground effect): its point forces summed into one wrench on the carrier
+    /// body, its drag moment on the hub, and its share of `out`.
+    #[allow(clippy::too_many_arguments)]
     fn element(
         &self,
         data: &mut Data,
         v: &DVector<f64>,
         slot: usize,
         el: &BladeElement,
-        air: RotorAir,
-        out: Option<&mut AeroOutput>,
-    ) -> (f64, f64) {
-        let RotorAir {
-            inflow: vi,
-            lift_factor,
-        } = air;
-        let apply = out.is_some();
+        vi: &[f64],
+        lift_factor: f64,
+        out: &mut AeroOutput,
+    ) {
         let p = &self.params;
         let blade = &self.layout.blades[slot];
-        let rotor = &self.layout.rotors[blade.rotor];
-        let (rotor_body, sigma, omega) = (rotor.body, rotor.spin_sign, v[rotor.idx_v]);
-        let wind = Vector3::from(p.wind);
+        let rotor_body = self.layout.rotors[blade.rotor].body;
+        let ElementAir {
+            a: air_a,
+            b: air_b,
+            axis_b,
+            axis_e,
+            sigma,
+            omega,
+        } = self.element_air(data, v, slot, el);
         let half_rho_c = 0.5 * p.air_density * self.chord;
         let b = el.body;
         let e = &el.body_from_element;
         let body_w = data.world_from_body[b];
         let rotor_w = data.world_from_body[rotor_body];
         let axis_w = rotor_w.rot * Vector3::z();
-        // Rotor axis in carrier-body axes (the simple model's lift direction).
-        let axis_b = body_w.rot.transpose() * axis_w;
-        let vb = data.vel[b];
-        // The induced velocity is air moving down the rotor axis, an extra wind at the disc.
-        let wind_b = if vi == 0.0 {
-            body_w.rot.transpose() * wind
-        } else {
-            body_w.rot.transpose() * wind - axis_b * vi
-        };
         // The element is straight and rigid: a point s along it is p(s) = p₀ + x̂ s, so the
         // relative air is affine in s, w(s) = a − b s (element axes), and the wrench of the
         // point forces is Σ F about p₀ plus x̂ × Σ s F. Both are formed once per element.
@@ -587,30 +651,30 @@ impl Aerodynamics {
             e.rot.column(1).into_owned(),
             e.rot.column(2).into_owned(),
         );
-        let air_a = e.rot.transpose() * (wind_b - vb.lin - vb.ang.cross(&e.pos));
-        let air_b = e.rot.transpose() * vb.ang.cross(&x_hat);
         let (mut f_sum, mut fs_sum) = (Vector3::zeros(), Vector3::zeros());
         let (mut lift, mut drag, mut lift_r, mut lift_alpha) = (0.0, 0.0, 0.0, 0.0);
         let (mut thrust, mut drag_moment, mut v2_span) = (0.0, 0.0, 0.0);
         let (mut lift_sum, mut lift_s_sum) = (Vector3::zeros(), Vector3::zeros());
-        let mut dthrust = 0.0;
         let mut stalled_points = 0;
-        // The simple model with inflow: the rotor's own speed and the induced velocity only.
-        let simple_u_p = -vi * axis_b.dot(&z_hat);
-        let simple_free = p.model == AeroModelKind::Simple && vi == 0.0;
-        for &(x, w) in &self.rule {
+        for (&(x, w), &vi) in self.rule.iter().zip(vi) {
             let s_pt = x * el.length;
             let r = el.r_root + s_pt;
+            let pitch = self.pitch_at(r);
+            // The simple model sees the rotor's own speed and the induced velocity only.
             let (u_t, u_p, alpha) = match p.model {
-                AeroModelKind::Simple if vi == 0.0 => (omega.abs() * r, 0.0, self.pitch),
+                AeroModelKind::Simple if vi == 0.0 => (omega.abs() * r, 0.0, pitch),
                 AeroModelKind::Simple => {
-                    let u_t = omega.abs() * r;
-                    (u_t, simple_u_p, self.pitch + simple_u_p.atan2(u_t))
+                    let (u_t, u_p) = (omega.abs() * r, -vi * axis_e.z);
+                    (u_t, u_p, pitch + u_p.atan2(u_t))
                 }
                 _ => {
-                    let air_e = air_a - air_b * s_pt;
+                    let air_e = if vi == 0.0 {
+                        air_a - air_b * s_pt
+                    } else {
+                        air_a - air_b * s_pt - axis_e * vi
+                    };
                     let (u_t, u_p) = (-sigma * air_e.y, air_e.z);
-                    (u_t, u_p, self.pitch + u_p.atan2(u_t))
+                    (u_t, u_p, pitch + u_p.atan2(u_t))
                 }
             };
             let v2 = u_t * u_t + u_p * u_p;
@@ -621,6 +685,7 @@ impl Aerodynamics {
             let (dl, dd) = (q_dyn * cl * lift_factor, q_dyn * cd);
             // 1/V, which the simple model without inflow does not need (lift along the axis,
             // drag in-plane): a square root and a division per point saved on its hot path.
+            let simple_free = p.model == AeroModelKind::Simple && vi == 0.0;
             let inv_v = if simple_free || v2 <= 0.0 {
                 0.0
             } else {
@@ -638,14 +703,6 @@ impl Aerodynamics {
                 }
             };
             thrust += axis_b.dot(&lift_b);
-            // ∂T/∂v_i ≈ −½ρc C_Lα U_T dr: lift falls as the inflow lowers α. Stalled points
-            // count too: the Newton steps only need a slope of the right sign and size, and the
-            // residual they drive to zero is exact.
-            dthrust -= half_rho_c * p.lift_slope * u_t.abs() * w * el.length;
-            if !apply {
-                // The inflow solve's passes need the thrust only.
-                continue;
-            }
             let force_b = match p.drag_model {
                 DragModel::RotorMoment => {
                     drag_moment -= omega.signum() * dd * r;
@@ -673,9 +730,6 @@ impl Aerodynamics {
             lift_r += dl * r;
             lift_alpha += dl * alpha;
         }
-        let Some(out) = out else {
-            return (thrust, dthrust);
-        };
         // The lift's moment about the rotor axis, from its resultant about the carrier body's
         // origin (as the wrench below) moved to the hub.
         let hub_b = body_w.rot.transpose() * (rotor_w.pos - body_w.pos);
@@ -698,73 +752,17 @@ impl Aerodynamics {
         out.blade_alpha[slot] += lift_alpha;
         // Accumulate ∫V² dr here; divided by the blade length and Ω² below.
         out.blade_representative_radius[slot] += v2_span;
-        (thrust, dthrust)
     }
+}
 
-    /// The uniform induced velocity of rotor `r` (m/s, along −axis) from momentum theory with
-    /// Glauert's form, `T(v_i) = 2ρA v_i √(V_t² + (V_n + v_i)²)`, A = πR² the disc of the tip
-    /// radius, V_n the hub's speed through the air along the axis (climb positive) and V_t its
-    /// in-plane speed; T(v_i) is the blade-element thrust with that inflow. Newton's method from
-    /// `guess` (the last evaluation's value), to 1e-12 relative.
-    ///
-    /// Momentum theory has no solution in the vortex-ring state (descent at about the hover
-    /// induced velocity); there the iteration stops after 50 steps at its last value.
-    fn uniform_inflow(&self, data: &mut Data, v: &DVector<f64>, r: usize, guess: f64) -> f64 {
-        let p = &self.params;
-        let rotor = &self.layout.rotors[r];
-        let rotor_w = data.world_from_body[rotor.body];
-        let axis_w = rotor_w.rot * Vector3::z();
-        let hub_w = rotor_w.rot * data.vel[rotor.body].lin - Vector3::from(p.wind);
-        let v_n = hub_w.dot(&axis_w);
-        let v_t2 = (hub_w - axis_w * v_n).norm_squared();
-        let two_rho_a = 2.0 * p.air_density * std::f64::consts::PI * self.tip_radius.powi(2);
-        let mut vi = if guess.is_finite() { guess } else { 0.0 };
-        // The last iterate and its thrust: after the first step the thrust's slope comes from
-        // the two (a secant), which converges much faster than the small-angle slope alone.
-        let mut last: Option<(f64, f64)> = None;
-        for _ in 0..50 {
-            let (mut t, mut dt) = (0.0, 0.0);
-            for (slot, blade) in self.layout.blades.iter().enumerate() {
-                if blade.rotor != r {
-                    continue;
-                }
-                for el in &blade.elements {
-                    let air = RotorAir {
-                        inflow: vi,
-                        lift_factor: 1.0,
-                    };
-                    let (a, b) = self.element(data, v, slot, el, air, None);
-                    t += a;
-                    dt += b;
-                }
-            }
-            if let Some((v0, t0)) = last {
-                if (vi - v0).abs() > 1e-9 * vi.abs().max(1e-3) {
-                    dt = (t - t0) / (vi - v0);
-                }
-            }
-            last = Some((vi, t));
-            let root = (v_t2 + (v_n + vi).powi(2)).sqrt();
-            let f = two_rho_a * vi * root - t;
-            let df = two_rho_a
-                * (root
-                    + if root > 0.0 {
-                        vi * (v_n + vi) / root
-                    } else {
-                        0.0
-                    })
-                - dt;
-            if df == 0.0 || !df.is_finite() {
-                break;
-            }
-            let step = f / df;
-            vi -= step;
-            if step.abs() <= 1e-12 * vi.abs().max(1e-3) {
-                break;
-            }
-        }
-        vi
-    }
+/// What every section point of one element shares ([`Aerodynamics::element_air`]).
+struct ElementAir {
+    a: Vector3<f64>,
+    b: Vector3<f64>,
+    axis_b: Vector3<f64>,
+    axis_e: Vector3<f64>,
+    sigma: f64,
+    omega: f64,
 }
 
 impl Loads for Aerodynamics {
