@@ -249,7 +249,7 @@ impl VehicleParams {
         }
         for (where_, r) in [("root", e), ("tip", tip)] {
             let theta = self.blade_twist.pitch_at(self.blade_pitch, r, e, tip);
-            if !(theta.abs() < std::f64::consts::FRAC_PI_2) {
+            if theta.is_nan() || theta.abs() >= std::f64::consts::FRAC_PI_2 {
                 return Err(Error::OutOfRange {
                     key: key.into(),
                     value: theta,

@@ -320,7 +320,11 @@ fn solve_scalar(guess: f64, secant: bool, mut f: impl FnMut(f64) -> (f64, f64)) 
         }
         let step = fx / slope;
         x -= step;
-        if step.abs() <= 1e-12 * x.abs().max(1e-3) {
+        // With the exact slope Newton's error after a step δ is about |f''/2f'| δ² ≤ δ²/(2 v_i)
+        // for this residual (f'' ≈ 4ρA against f' ≥ 4ρA v_i in hover): a step below 1e-6 v_i
+        // leaves less than 1e-12 v_i, and the confirming evaluation is skipped.
+        let done = if secant { 1e-12 } else { 1e-6 };
+        if step.abs() <= done * x.abs().max(1e-3) {
             break;
         }
     }
