@@ -133,6 +133,7 @@ fn linear_step_response_matches_the_nonlinear_model_to_second_order() {
         &observation,
         &trim.q,
         &trim.v,
+        &DVector::zeros(0),
         &trim.motor_torques,
     );
     eprintln!(
@@ -189,6 +190,7 @@ fn modes_at_rest(
         &observation,
         &model.neutral_configuration(),
         &DVector::zeros(model.nv),
+        &DVector::zeros(0),
         &[0.0; 4],
     );
     let all = modes(&lin, &built.layout).unwrap();

@@ -3,7 +3,7 @@
 
 use std::sync::Arc;
 
-use numpy::{IntoPyArray, PyArray1, PyArrayMethods};
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use quadsim_core::scenario::{NoRecorder, Prepared, Simulation};
@@ -184,6 +184,16 @@ impl Simulator {
             q.as_slice().to_vec().into_pyarray(py),
             v.as_slice().to_vec().into_pyarray(py),
         )
+    }
+
+    /// The Pitt-Peters inflow now (a copy), one row per rotor: the mean induced velocity ν₀ and
+    /// its gradients ν_x, ν_y across the disc (m/s; structure axes, v_i = ν₀ + ν_x x/R +
+    /// ν_y y/R). Shape (rotors, 3); (0, 3) for the other inflow models, which have no states.
+    #[getter]
+    fn inflow_state<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let z = self.cell.borrow_dependent().aux_state();
+        let rows = z.len() / 3;
+        Ok(z.as_slice().to_vec().into_pyarray(py).reshape([rows, 3])?)
     }
 
     /// None while running; then "completed" or "diverged at t = ... s: reason".

@@ -3,7 +3,8 @@
 //! **States** are the tangent coordinates of the configuration about the operating point
 //! `q₀` (δθ body-axes rotation and δp world-axes position for the free joint, δ angle for
 //! revolute joints; `q = q₀ ⊕ δ` as in [`crate::integrate`]) followed by the velocities `v`:
-//! `x = [δ; v]`, 2·nv states. **Inputs** are the model's force-element inputs (the motor torques).
+//! `x = [δ; v; z]`, 2·nv states and then the loads' own first-order states z
+//! ([`Loads::aux_len`], e.g. the Pitt-Peters inflow of each rotor). **Inputs** are the model's force-element inputs (the motor torques).
 //! **Outputs** are the caller's ([`Observation`]); for a vehicle
 //! ([`crate::rotorcraft::observation`]) they are the quantities the PVA controller and the blade
 //! studies use.
@@ -30,9 +31,9 @@ use crate::multibody::system::{Loads, System};
 /// A linear state-space model with named signals.
 #[derive(Clone, Debug)]
 pub struct LinearModel {
-    /// State matrix (2nv × 2nv).
+    /// State matrix (n × n, n = 2nv + the loads' states).
     pub a: DMatrix<f64>,
-    /// Input matrix (2nv × n_inputs).
+    /// Input matrix (n × n_inputs).
     pub b: DMatrix<f64>,
     /// Output matrix.
     pub c: DMatrix<f64>,
@@ -48,6 +49,8 @@ pub struct LinearModel {
     pub q0: DVector<f64>,
     /// Operating point velocity.
     pub v0: DVector<f64>,
+    /// Operating point of the loads' own states (empty without).
+    pub z0: DVector<f64>,
     /// Operating point inputs.
     pub u0: Vec<f64>,
     /// State derivative at the operating point (non-zero only in the rotor-angle rows).
@@ -57,8 +60,8 @@ pub struct LinearModel {
     pub error_estimate: f64,
 }
 
-/// Names of the 2nv states.
-fn state_names(model: &Model) -> Vec<String> {
+/// Names of the 2nv states and then the loads' states.
+fn state_names(model: &Model, aux: Vec<String>) -> Vec<String> {
     let mut pos = Vec::new();
     let mut vel = Vec::new();
     for b in &model.bodies {
@@ -78,6 +81,7 @@ fn state_names(model: &Model) -> Vec<String> {
         }
     }
     pos.extend(vel);
+    pos.extend(aux);
     pos
 }
 
@@ -101,7 +105,7 @@ pub trait CoordinateLabels {
     fn is_cyclic(&self, i: usize) -> bool;
 }
 
-/// State derivative and outputs at `x = [δ; v]`, `u`.
+/// State derivative and outputs at `x = [δ; v; z]`, `u`.
 fn evaluate<L: Loads>(
     system: &mut System<L>,
     observation: &dyn Observation<L>,
@@ -115,14 +119,18 @@ fn evaluate<L: Loads>(
     let nv = model.nv;
     let delta = x.rows(0, nv).into_owned();
     let v = x.rows(nv, nv).into_owned();
+    let na = x.len() - 2 * nv;
     let mut q = q0.clone();
     integrate_configuration(model, q0, &delta, &mut q);
     system.inputs.copy_from_slice(u);
+    system.aux.copy_from(&x.rows(2 * nv, na));
     system.evaluate(&q, &v);
     let mut rate = DVector::zeros(nv);
     tangent_rate(model, &q, &delta, &v, &mut rate);
     ydot.rows_mut(0, nv).copy_from(&rate);
     ydot.rows_mut(nv, nv).copy_from(&system.data.qdd);
+    ydot.rows_mut(2 * nv, na)
+        .copy_from_slice(system.loads().aux_rate(&system.loads_out));
     observation.outputs(system, &q, &v, y);
 }
 
@@ -171,19 +179,22 @@ fn jacobians<L: Loads>(
     jac
 }
 
-/// Linearises `system` about `(q0, v0, u0)`, observing `observation`.
+/// Linearises `system` about `(q0, v0, z0, u0)`, observing `observation`; `z0` are the loads'
+/// own states ([`Loads::aux_len`]; empty for loads without).
 pub fn linearize<L: Loads>(
     system: &mut System<L>,
     observation: &dyn Observation<L>,
     q0: &DVector<f64>,
     v0: &DVector<f64>,
+    z0: &DVector<f64>,
     u0: &[f64],
 ) -> LinearModel {
     let model = system.model();
     let nv = model.nv;
-    let nx = 2 * nv;
+    let nx = 2 * nv + z0.len();
     let mut x0 = DVector::zeros(nx);
     x0.rows_mut(nv, nv).copy_from(v0);
+    x0.rows_mut(2 * nv, z0.len()).copy_from(z0);
     let h = 1e-6;
     let j1 = jacobians(system, observation, q0, &x0, u0, h);
     let j2 = jacobians(system, observation, q0, &x0, u0, 2.0 * h);
@@ -199,11 +210,12 @@ pub fn linearize<L: Loads>(
         b: j1.view((0, nx), (nx, nu)).into_owned(),
         c: j1.view((nx, 0), (ny, nx)).into_owned(),
         d: j1.view((nx, nx), (ny, nu)).into_owned(),
-        state_names: state_names(model),
+        state_names: state_names(model, system.loads().aux_names()),
         input_names: model.inputs.clone(),
         output_names: observation.output_names(),
         q0: q0.clone(),
         v0: v0.clone(),
+        z0: z0.clone(),
         u0: u0.to_vec(),
         f0,
         error_estimate,
@@ -234,7 +246,7 @@ pub struct Mode {
 /// counts, whose many exact zeros and repeated blocks defeat its shifts).
 pub fn modes(lin: &LinearModel, labels: &dyn CoordinateLabels) -> Result<Vec<Mode>> {
     let n = lin.a.nrows();
-    let nv = n / 2;
+    let nv = lin.v0.len();
     let eig = faer::Mat::<f64>::from_fn(n, n, |i, j| lin.a[(i, j)])
         .eigenvalues()
         .map_err(|e| Error::Numerical {

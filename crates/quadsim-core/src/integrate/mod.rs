@@ -52,10 +52,18 @@ pub enum IntegratorConfig {
     },
 }
 
-/// The accelerations of a system: `q̈ = f(t, q, q̇)`.
+/// The accelerations of a system, `q̈ = f(t, q, q̇, z)`, and the rates of its first-order
+/// states z, `ż = g(t, q, q̇, z)` (none by default; a rotor's dynamic inflow, for example).
 pub trait Dynamics {
-    /// Writes the generalised accelerations at `(t, q, v)` into `qdd`.
+    /// Writes the generalised accelerations at `(t, q, v)` and the first-order states last
+    /// given to [`Dynamics::set_aux`] into `qdd`.
     fn acceleration(&mut self, t: f64, q: &DVector<f64>, v: &DVector<f64>, qdd: &mut DVector<f64>);
+
+    /// Sets the first-order states for the next [`Dynamics::acceleration`].
+    fn set_aux(&mut self, _z: &DVector<f64>) {}
+
+    /// Writes the first-order states' rates at the last [`Dynamics::acceleration`] into `zdot`.
+    fn aux_rate(&self, _zdot: &mut DVector<f64>) {}
 }
 
 /// Why integration stopped early.
@@ -243,6 +251,10 @@ fn fixed_step(t: f64, t_end: f64, dt: f64, eps: f64) -> Option<f64> {
 }
 
 /// An integrator with its preallocated stage storage. One per run; reused for every step.
+///
+/// First-order states z beside (q, v) ([`Dynamics::set_aux`]) are integrated by the same
+/// tableau; ROS2 treats them explicitly (W = I on them: they are not stiff, a dynamic inflow's
+/// time constant being milliseconds), which keeps its order 2 since it is a W-method.
 pub struct Integrator {
     config: IntegratorConfig,
     /// The explicit method's tableau; `None` for ROS2.
@@ -256,6 +268,10 @@ pub struct Integrator {
     v_stage: DVector<f64>,
     q_new: DVector<f64>,
     v_new: DVector<f64>,
+    /// Stage rates, stage value and new value of the first-order states (length 0 without).
+    k_z: Vec<DVector<f64>>,
+    z_stage: DVector<f64>,
+    z_new: DVector<f64>,
     /// Next adaptive step proposal (s).
     h_next: f64,
     /// Whether `k_v[0]` already holds the acceleration at the current state: after an accepted
@@ -268,6 +284,11 @@ pub struct Integrator {
 impl Integrator {
     /// Allocates an integrator for `model`.
     pub fn new(model: &Model, config: IntegratorConfig) -> Self {
+        Self::with_aux(model, config, 0)
+    }
+
+    /// Allocates an integrator for `model` with `n_aux` first-order states beside (q, v).
+    pub fn with_aux(model: &Model, config: IntegratorConfig, n_aux: usize) -> Self {
         let tableau = match config {
             IntegratorConfig::Rk4 { .. } => Some(&RK4),
             IntegratorConfig::Dopri5 { .. } => Some(&DOPRI5),
@@ -291,6 +312,9 @@ impl Integrator {
             v_stage: DVector::zeros(nv),
             q_new: DVector::zeros(nq),
             v_new: DVector::zeros(nv),
+            k_z: vec![DVector::zeros(n_aux); s.max(2)],
+            z_stage: DVector::zeros(n_aux),
+            z_new: DVector::zeros(n_aux),
             h_next,
             k0_valid: false,
             stats: IntegratorStats::default(),
@@ -302,12 +326,8 @@ impl Integrator {
         self.config
     }
 
-    /// Advances `(q, v)` from `t` to `t_end`, returning `t_end`.
-    ///
-    /// RK4 and ROS2 take steps of `dt`, the last one shortened to land on `t_end`. DOPRI5 adapts its step
-    /// and never steps past `t_end`. Callers that hold inputs constant over an interval (a
-    /// zero-order-hold controller) call this once per interval; the FSAL cache is dropped at each
-    /// call because the dynamics may have changed.
+    /// Advances `(q, v)` from `t` to `t_end`, returning `t_end`: [`Self::advance_with_aux`]
+    /// for a system without first-order states.
     pub fn advance_to(
         &mut self,
         model: &Model,
@@ -315,6 +335,29 @@ impl Integrator {
         t: f64,
         q: &mut DVector<f64>,
         v: &mut DVector<f64>,
+        t_end: f64,
+    ) -> Result<f64, IntegrationError> {
+        // A vector of length 0 holds no heap memory: nothing is allocated here.
+        let mut none = DVector::zeros(0);
+        self.advance_with_aux(model, dynamics, t, q, v, &mut none, t_end)
+    }
+
+    /// Advances `(q, v)` and the first-order states `z` (length given to
+    /// [`Self::with_aux`]) from `t` to `t_end`, returning `t_end`.
+    ///
+    /// RK4 and ROS2 take steps of `dt`, the last one shortened to land on `t_end`. DOPRI5 adapts its step
+    /// and never steps past `t_end`. Callers that hold inputs constant over an interval (a
+    /// zero-order-hold controller) call this once per interval; the FSAL cache is dropped at each
+    /// call because the dynamics may have changed.
+    #[allow(clippy::too_many_arguments)]
+    pub fn advance_with_aux(
+        &mut self,
+        model: &Model,
+        dynamics: &mut impl Dynamics,
+        t: f64,
+        q: &mut DVector<f64>,
+        v: &mut DVector<f64>,
+        z: &mut DVector<f64>,
         t_end: f64,
     ) -> Result<f64, IntegrationError> {
         self.k0_valid = false;
@@ -327,14 +370,22 @@ impl Integrator {
         match self.config {
             IntegratorConfig::Rk4 { dt } => {
                 while let Some(h) = fixed_step(t, t_end, dt, eps) {
-                    self.attempt(model, dynamics, t, q, v, h);
-                    self.accept(q, v, t + h)?;
+                    self.attempt(model, dynamics, t, q, v, z, h);
+                    self.accept(q, v, z, t + h)?;
                     t += h;
                 }
             }
             IntegratorConfig::Ros2 { dt } => {
                 while let Some(h) = fixed_step(t, t_end, dt, eps) {
                     let ros2 = self.ros2.as_mut().expect("built for ROS2");
+                    let (k1z, k2z) = self.k_z.split_at_mut(1);
+                    let aux = rosenbrock::AuxStages {
+                        z,
+                        k1: &mut k1z[0],
+                        k2: &mut k2z[0],
+                        stage: &mut self.z_stage,
+                        new: &mut self.z_new,
+                    };
                     self.stats.evaluations += ros2
                         .step(
                             model,
@@ -345,9 +396,10 @@ impl Integrator {
                             h,
                             &mut self.q_new,
                             &mut self.v_new,
+                            aux,
                         )
                         .map_err(|_| IntegrationError::NotPositiveDefinite { t })?;
-                    self.accept(q, v, t + h)?;
+                    self.accept(q, v, z, t + h)?;
                     t += h;
                 }
             }
@@ -363,8 +415,8 @@ impl Integrator {
                     if last {
                         h = t_end - t;
                     }
-                    self.attempt(model, dynamics, t, q, v, h);
-                    let err = self.error_norm(v, rtol, atol);
+                    self.attempt(model, dynamics, t, q, v, z, h);
+                    let err = self.error_norm(v, z, rtol, atol);
                     let order = self.tableau.expect("explicit method").error_order;
                     let factor = if err.is_finite() {
                         (0.9 * err.powf(-1.0 / (order + 1.0))).clamp(0.2, 5.0)
@@ -372,11 +424,13 @@ impl Integrator {
                         0.2
                     };
                     if err <= 1.0 {
-                        self.accept(q, v, t + h)?;
+                        self.accept(q, v, z, t + h)?;
                         t = if last { t_end } else { t + h };
                         let fsal = self.tableau.expect("explicit method").fsal;
                         if fsal {
                             let (first, rest) = self.k_v.split_at_mut(1);
+                            first[0].copy_from(rest.last().expect("FSAL tableau has stages"));
+                            let (first, rest) = self.k_z.split_at_mut(1);
                             first[0].copy_from(rest.last().expect("FSAL tableau has stages"));
                         }
                         self.k0_valid = fsal;
@@ -401,8 +455,10 @@ impl Integrator {
         Ok(t_end)
     }
 
-    /// Computes one trial step of size `h` into `q_new`, `v_new`; for embedded methods leaves
-    /// the error estimate in `theta` (configuration part) and `v_stage` (velocity part).
+    /// Computes one trial step of size `h` into `q_new`, `v_new`, `z_new`; for embedded methods
+    /// leaves the error estimate in `theta` (configuration part), `v_stage` (velocity part) and
+    /// `z_stage` (first-order states).
+    #[allow(clippy::too_many_arguments)]
     fn attempt(
         &mut self,
         model: &Model,
@@ -410,8 +466,10 @@ impl Integrator {
         t: f64,
         q: &DVector<f64>,
         v: &DVector<f64>,
+        z: &DVector<f64>,
         h: f64,
     ) {
+        let aux = !z.is_empty();
         let tab = self.tableau.expect("explicit method");
         let stages = tab.c.len();
         for s in 0..stages {
@@ -428,6 +486,15 @@ impl Integrator {
                     self.v_stage.axpy(h * a, &self.k_v[j], 1.0);
                 }
             }
+            if aux {
+                self.z_stage.copy_from(z);
+                for (j, &a) in tab.a[s].iter().enumerate() {
+                    if a != 0.0 {
+                        self.z_stage.axpy(h * a, &self.k_z[j], 1.0);
+                    }
+                }
+                dynamics.set_aux(&self.z_stage);
+            }
             integrate_configuration(model, q, &self.theta, &mut self.q_stage);
             dynamics.acceleration(
                 t + tab.c[s] * h,
@@ -436,6 +503,9 @@ impl Integrator {
                 &mut self.k_v[s],
             );
             self.stats.evaluations += 1;
+            if aux {
+                dynamics.aux_rate(&mut self.k_z[s]);
+            }
             tangent_rate(
                 model,
                 &self.q_stage,
@@ -453,16 +523,28 @@ impl Integrator {
             }
         }
         integrate_configuration(model, q, &self.theta, &mut self.q_new);
+        if aux {
+            self.z_new.copy_from(z);
+            for (j, &b) in tab.b.iter().enumerate() {
+                if b != 0.0 {
+                    self.z_new.axpy(h * b, &self.k_z[j], 1.0);
+                }
+            }
+        }
         if tab.e.is_empty() {
             return;
         }
-        // Reuse theta / v_stage as the error estimate.
+        // Reuse theta / v_stage / z_stage as the error estimate.
         self.theta.fill(0.0);
         self.v_stage.fill(0.0);
+        self.z_stage.fill(0.0);
         for (j, &e) in tab.e.iter().enumerate() {
             if e != 0.0 {
                 self.theta.axpy(h * e, &self.k_q[j], 1.0);
                 self.v_stage.axpy(h * e, &self.k_v[j], 1.0);
+                if aux {
+                    self.z_stage.axpy(h * e, &self.k_z[j], 1.0);
+                }
             }
         }
     }
@@ -472,9 +554,14 @@ impl Integrator {
     /// its phase error should stay bounded in absolute terms.
     /// Free-joint positions are scaled the same way (|y| = 1 m), which keeps the estimate
     /// independent of where the world origin is.
-    fn error_norm(&self, v: &DVector<f64>, rtol: f64, atol: f64) -> f64 {
+    /// First-order states are scaled by `atol + rtol·|z|`, as velocities.
+    fn error_norm(&self, v: &DVector<f64>, z: &DVector<f64>, rtol: f64, atol: f64) -> f64 {
         let mut sum = 0.0;
-        let n = (self.theta.len() + v.len()) as f64;
+        let n = (self.theta.len() + v.len() + z.len()) as f64;
+        for i in 0..z.len() {
+            let s = atol + rtol * z[i].abs().max(self.z_new[i].abs());
+            sum += (self.z_stage[i] / s).powi(2);
+        }
         let sq = atol + rtol;
         for e in self.theta.iter() {
             sum += (e / sq).powi(2);
@@ -490,13 +577,20 @@ impl Integrator {
         &mut self,
         q: &mut DVector<f64>,
         v: &mut DVector<f64>,
+        z: &mut DVector<f64>,
         t: f64,
     ) -> Result<(), IntegrationError> {
-        if !(self.q_new.iter().all(|x| x.is_finite()) && self.v_new.iter().all(|x| x.is_finite())) {
+        if !(self.q_new.iter().all(|x| x.is_finite())
+            && self.v_new.iter().all(|x| x.is_finite())
+            && self.z_new.iter().all(|x| x.is_finite()))
+        {
             return Err(IntegrationError::NonFinite { t });
         }
         q.copy_from(&self.q_new);
         v.copy_from(&self.v_new);
+        if !z.is_empty() {
+            z.copy_from(&self.z_new);
+        }
         self.stats.steps += 1;
         Ok(())
     }
@@ -513,5 +607,13 @@ impl<L: Loads> Dynamics for System<'_, L> {
     ) {
         self.evaluate(q, v);
         qdd.copy_from(&self.data.qdd);
+    }
+
+    fn set_aux(&mut self, z: &DVector<f64>) {
+        self.aux.copy_from(z);
+    }
+
+    fn aux_rate(&self, zdot: &mut DVector<f64>) {
+        zdot.copy_from_slice(self.loads().aux_rate(&self.loads_out));
     }
 }

@@ -73,6 +73,17 @@ pub(super) struct Ros2 {
     rhs: DVector<f64>,
 }
 
+/// The first-order states of one ROS2 step and their scratch: explicit stages (W = I on them),
+/// `k₁ = g(xₙ)`, `k₂ = g(xₙ + h k₁) − 2k₁`, `zₙ₊₁ = zₙ + (3/2) h k₁ + (1/2) h k₂` (Heun's rule
+/// for z). All of length 0 without such states.
+pub(super) struct AuxStages<'s> {
+    pub(super) z: &'s DVector<f64>,
+    pub(super) k1: &'s mut DVector<f64>,
+    pub(super) k2: &'s mut DVector<f64>,
+    pub(super) stage: &'s mut DVector<f64>,
+    pub(super) new: &'s mut DVector<f64>,
+}
+
 /// Why a ROS2 step could not be taken.
 pub(super) struct NotPositiveDefinite;
 
@@ -120,7 +131,9 @@ impl Ros2 {
         h: f64,
         q_new: &mut DVector<f64>,
         v_new: &mut DVector<f64>,
+        aux: AuxStages<'_>,
     ) -> Result<u64, NotPositiveDefinite> {
+        let with_aux = !aux.z.is_empty();
         // A step that differs from the factored one only by the rounding of the interval's end
         // keeps W: any W keeps the order, and this one is within 1e-6 of its own.
         // (w_step is NaN when a refresh is due, and NaN compares unequal.)
@@ -146,7 +159,16 @@ impl Ros2 {
         // Stage 1: W k₁ = F(xₙ).
         self.theta.fill(0.0);
         tangent_rate(model, q, &self.theta, v, &mut self.k1_theta);
+        if with_aux {
+            dynamics.set_aux(aux.z);
+        }
         dynamics.acceleration(t, q, v, &mut self.k1_v);
+        if with_aux {
+            dynamics.aux_rate(aux.k1);
+            aux.stage.copy_from(aux.z);
+            aux.stage.axpy(h, aux.k1, 1.0);
+            dynamics.set_aux(aux.stage);
+        }
         self.solve(gh, Stage::One);
         // Stage 2: W k₂ = F(xₙ + h k₁) − 2 k₁.
         self.theta.copy_from(&self.k1_theta);
@@ -155,6 +177,13 @@ impl Ros2 {
         self.v_stage.axpy(h, &self.k1_v, 1.0);
         integrate_configuration(model, q, &self.theta, &mut self.q_stage);
         dynamics.acceleration(t + h, &self.q_stage, &self.v_stage, &mut self.k2_v);
+        if with_aux {
+            dynamics.aux_rate(aux.k2);
+            aux.k2.axpy(-2.0, aux.k1, 1.0);
+            aux.new.copy_from(aux.z);
+            aux.new.axpy(1.5 * h, aux.k1, 1.0);
+            aux.new.axpy(0.5 * h, aux.k2, 1.0);
+        }
         tangent_rate(
             model,
             &self.q_stage,

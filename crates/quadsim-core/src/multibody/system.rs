@@ -25,8 +25,28 @@ pub trait Loads {
     /// An output buffer sized for this model.
     fn output(&self) -> Self::Output;
 
-    /// Adds the loads for the state whose kinematics are in `data` to [`Data::f_ext`].
-    fn apply(&self, data: &mut Data, v: &DVector<f64>, out: &mut Self::Output);
+    /// Adds the loads for the state whose kinematics are in `data`, with the loads' own
+    /// first-order states `aux` (length [`Loads::aux_len`]), to [`Data::f_ext`], and leaves
+    /// those states' rates in `out` ([`Loads::aux_rate`]).
+    fn apply(&self, data: &mut Data, v: &DVector<f64>, aux: &[f64], out: &mut Self::Output);
+
+    /// How many first-order states the loads carry beside the tree's (q, v), such as a rotor's
+    /// dynamic inflow: integrated with the tree, logged and linearised with it. None by
+    /// default.
+    fn aux_len(&self) -> usize {
+        0
+    }
+
+    /// Names of the loads' states, for linear models and logs (length [`Loads::aux_len`]).
+    fn aux_names(&self) -> Vec<String> {
+        Vec::new()
+    }
+
+    /// The rates of the loads' states that the last [`Loads::apply`] left in `out` (length
+    /// [`Loads::aux_len`]).
+    fn aux_rate<'o>(&self, _out: &'o Self::Output) -> &'o [f64] {
+        &[]
+    }
 }
 
 /// No external loads: the bare tree.
@@ -38,7 +58,7 @@ impl Loads for NoLoads {
 
     fn output(&self) {}
 
-    fn apply(&self, _: &mut Data, _: &DVector<f64>, _: &mut ()) {}
+    fn apply(&self, _: &mut Data, _: &DVector<f64>, _: &[f64], _: &mut ()) {}
 }
 
 /// A tree's equations of motion for the integrators: the tree, its force elements and springs,
@@ -51,6 +71,9 @@ pub struct System<'a, L: Loads = NoLoads> {
     pub data: Data,
     /// What the loads reported at the last evaluated stage.
     pub loads_out: L::Output,
+    /// The loads' own states ([`Loads::aux_len`]) at which [`System::evaluate`] evaluates: the
+    /// integrators set it at every stage, callers that evaluate by hand set it too.
+    pub aux: DVector<f64>,
     /// Generalised forces (length nv).
     pub tau: DVector<f64>,
     /// Force-element inputs (length of [`Model::inputs`]).
@@ -89,6 +112,7 @@ impl<'a, L: Loads> System<'a, L> {
             loads,
             data: Data::new(model),
             loads_out: loads.output(),
+            aux: DVector::zeros(loads.aux_len()),
             tau,
             inputs,
         })
@@ -97,6 +121,11 @@ impl<'a, L: Loads> System<'a, L> {
     /// The model.
     pub fn model(&self) -> &'a Model {
         self.model
+    }
+
+    /// The external loads.
+    pub fn loads(&self) -> &'a L {
+        self.loads
     }
 
     /// Evaluates the accelerations at `(q, v)` into [`Data::qdd`] (and every body's kinematics
@@ -112,7 +141,8 @@ impl<'a, L: Loads> System<'a, L> {
     pub fn evaluate_loads(&mut self, q: &DVector<f64>, v: &DVector<f64>) {
         forward_kinematics(self.model, &mut self.data, q, v);
         apply_force_elements(self.model, &mut self.data, q, v, &self.tau, &self.inputs);
-        self.loads.apply(&mut self.data, v, &mut self.loads_out);
+        self.loads
+            .apply(&mut self.data, v, self.aux.as_slice(), &mut self.loads_out);
     }
 }
 

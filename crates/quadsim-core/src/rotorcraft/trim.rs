@@ -37,6 +37,9 @@ pub struct HoverTrim {
     pub max_residual: f64,
     /// Newton iterations used.
     pub iterations: usize,
+    /// The induced velocity through each rotor at the trim (m/s; 0 without inflow): with
+    /// Pitt-Peters the mean state the run starts from.
+    pub rotor_inflow: Vec<f64>,
 }
 
 /// Solves the hover trim of the vehicle `built` from `vehicle` under `aero_params`, with the
@@ -58,6 +61,12 @@ pub fn hover_trim_at(
     position: [f64; 3],
 ) -> Result<HoverTrim> {
     let (model, layout) = (&built.model, &built.layout);
+    // A dynamic inflow rests on its quasi-steady model's solution in hover (uniform for
+    // Pitt-Peters, whose gradients vanish under the symmetric load): the trim uses that.
+    let aero_params = &AeroParams {
+        inflow: aero_params.inflow.quasi_steady(),
+        ..aero_params.clone()
+    };
     let aero = Aerodynamics::new(layout, vehicle, aero_params)?;
     let n_f = layout.blades[0].hinges.len();
     let str_body = layout.structure.body;
@@ -142,7 +151,9 @@ pub fn hover_trim_at(
         });
     }
     let (q, v, inputs) = build(&x);
+    let rotor_inflow = system.loads_out.rotor_inflow.clone();
     Ok(HoverTrim {
+        rotor_inflow,
         rotor_speed: x[0],
         motor_torques: inputs,
         flap_angles: x.rows(2, n_f).iter().copied().collect(),

@@ -56,7 +56,7 @@ impl<'a> PvaLoop<'a> {
             (s.controller.counter_drag == CounterDrag::Model).then(|| CounterDragModel {
                 system: System::with_loads(
                     model,
-                    &p.aero,
+                    p.quasi_steady.as_ref().unwrap_or(&p.aero),
                     DVector::zeros(model.nv),
                     vec![0.0; model.inputs.len()],
                 )

@@ -68,14 +68,16 @@ pub fn linearize_scenario(scenario: &Scenario, point: OperatingPoint) -> Result<
     let built = vehicle.build()?;
     let model = &built.model;
     let aero = Aerodynamics::new(&built.layout, &vehicle, &aero_params)?;
-    let (q0, v0, u0) = match point {
+    let (q0, v0, z0, u0) = match point {
         OperatingPoint::Hover => {
             let trim = hover_trim_at(&built, &vehicle, &aero_params, scenario.trim_position())?;
-            (trim.q, trim.v, trim.motor_torques)
+            let z0 = aero.hover_states(&trim.rotor_inflow);
+            (trim.q, trim.v, z0, trim.motor_torques)
         }
         OperatingPoint::Rest => (
             model.neutral_configuration(),
             DVector::zeros(model.nv),
+            DVector::zeros(aero.hover_states(&[]).len()),
             vec![0.0; model.inputs.len()],
         ),
     };
@@ -84,7 +86,7 @@ pub fn linearize_scenario(scenario: &Scenario, point: OperatingPoint) -> Result<
         model,
         layout: &built.layout,
     };
-    let linear = linearize(&mut system, &observation, &q0, &v0, &u0);
+    let linear = linearize(&mut system, &observation, &q0, &v0, &z0, &u0);
     Ok(LinearizedVehicle {
         linear,
         vehicle: built,

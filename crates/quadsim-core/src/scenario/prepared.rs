@@ -13,6 +13,7 @@ use nalgebra::Vector3;
 use crate::control::{AccelerationFeedback, AdaptiveSource, Noise};
 use crate::error::Result;
 use crate::multibody::model::Model;
+use crate::multibody::system::Loads;
 use crate::rotorcraft::aero::{
     hover_drag_moment, hover_speed, AeroModelKind, AeroParams, Aerodynamics, Calibration,
     InducedDrag, InflowModel,
@@ -37,11 +38,17 @@ pub struct Prepared {
     pub aero: Aerodynamics,
     /// The rigid-simple vehicle for the adaptive correction.
     pub(super) rigid: Option<(Vehicle, Aerodynamics)>,
+    /// The aerodynamics of the controller's counter-drag model when the run's have inflow
+    /// states of their own (Pitt-Peters): the same with the quasi-steady inflow, since the
+    /// model is evaluated at the hover speed, not on the run's state.
+    pub(super) quasi_steady: Option<Aerodynamics>,
     /// The rigid-simple run's Euler accelerations, for the adaptive rule's recorded reading.
     pub(super) recorded: Option<RecordedAcceleration>,
     /// The starting state and torques.
     pub(super) q0: DVector<f64>,
     pub(super) v0: DVector<f64>,
+    /// The aerodynamics' own states at the start (the Pitt-Peters inflow; empty otherwise).
+    pub(super) z0: DVector<f64>,
     pub(super) u0: Vec<f64>,
     /// The start time (s): 0, or `[initial] time`.
     pub(super) t0: f64,
@@ -66,6 +73,7 @@ impl Prepared {
             hover_speed(&scenario.aero, &scenario.vehicle),
             hover_drag_moment(&scenario.aero, &scenario.vehicle),
         );
+        let mut z0 = DVector::zeros(aero.aux_len());
         let (mut q0, mut v0, mut u0) = if trimmed {
             // Trimmed in still air: a horizontal wind has no hover with the structure level, so
             // the wind acts from t = 0 on a vehicle trimmed without it, like a gust front
@@ -80,6 +88,7 @@ impl Prepared {
                 &still_air,
                 scenario.trim_position(),
             )?;
+            z0 = aero.hover_states(&trim.rotor_inflow);
             if scenario.aero.inflow != InflowModel::None
                 || scenario.vehicle.blade_twist != BladeTwist::None
             {
@@ -155,6 +164,7 @@ impl Prepared {
             };
             let aero_params = AeroParams {
                 model: AeroModelKind::Simple,
+                inflow: scenario.aero.inflow.quasi_steady(),
                 ..scenario.aero.clone()
             };
             let v = params.build()?;
@@ -163,7 +173,18 @@ impl Prepared {
         } else {
             None
         };
+        let quasi_steady = (scenario.aero.inflow.quasi_steady() != scenario.aero.inflow)
+            .then(|| {
+                let params = AeroParams {
+                    inflow: scenario.aero.inflow.quasi_steady(),
+                    ..scenario.aero.clone()
+                };
+                Aerodynamics::new(&vehicle.layout, &scenario.vehicle, &params)
+            })
+            .transpose()?;
         Ok(Self {
+            quasi_steady,
+            z0,
             hover_speed: hover.0,
             cdm0: hover.1,
             scenario: scenario.clone(),

@@ -79,6 +79,13 @@ impl<'a> Simulation<'a> {
         (&self.run.q, &self.run.v)
     }
 
+    /// The aerodynamics' own states at the current instant: the Pitt-Peters inflow
+    /// (ν₀, ν_x, ν_y) of each rotor, m/s ([`crate::rotorcraft::aero::PittPeters`]); empty
+    /// for the other inflow models.
+    pub fn aux_state(&self) -> &DVector<f64> {
+        &self.run.z
+    }
+
     /// What the vehicle truly does at the current instant (before sensor noise).
     pub fn measurement(&self) -> &Measurement {
         &self.run.truth
@@ -123,6 +130,8 @@ pub(super) struct Run<'a> {
     /// The state, the control instant k and its time, and the reference there.
     q: DVector<f64>,
     v: DVector<f64>,
+    /// The aerodynamics' own states (Pitt-Peters inflow; empty otherwise).
+    z: DVector<f64>,
     k: usize,
     t: f64,
     reference: RefSample,
@@ -167,7 +176,7 @@ impl<'a> Run<'a> {
         Self {
             p,
             system,
-            stepper: Integrator::new(model, s.simulation.integrator_config()),
+            stepper: Integrator::with_aux(model, s.simulation.integrator_config(), p.z0.len()),
             control: PvaLoop::new(p),
             truth: measurement,
             torques,
@@ -176,6 +185,7 @@ impl<'a> Run<'a> {
             metrics: Accumulator::new(n_rotors, s.simulation.settle_band),
             q: p.q0.clone(),
             v: p.v0.clone(),
+            z: p.z0.clone(),
             k: 0,
             t: p.t0,
             reference: RefSample::default(),
@@ -211,6 +221,7 @@ impl<'a> Run<'a> {
     /// measurement and the reference at the current instant.
     fn observe(&mut self) {
         let p = self.p;
+        self.system.aux.copy_from(&self.z);
         self.system.evaluate(&self.q, &self.v);
         let layout = &p.vehicle.layout;
         measure(
@@ -286,12 +297,13 @@ impl<'a> Run<'a> {
         self.system.inputs.copy_from_slice(&self.held);
         let t = self.t;
         let t_next = (t + self.dt_c).min(s.simulation.duration);
-        if let Err(e) = self.stepper.advance_to(
+        if let Err(e) = self.stepper.advance_with_aux(
             &p.vehicle.model,
             &mut self.system,
             t,
             &mut self.q,
             &mut self.v,
+            &mut self.z,
             t_next,
         ) {
             self.status = Some(Status::Diverged {

@@ -45,6 +45,9 @@ pub enum InflowModel {
     /// Blade-element momentum theory: one induced velocity per annulus, with Prandtl's tip
     /// and root losses (`aero.prandtl_loss`).
     Bemt,
+    /// Pitt & Peters' dynamic inflow: three states per rotor (mean, and linear fore-aft and
+    /// lateral gradients over the disc), integrated with the vehicle ([`PittPeters`]).
+    PittPeters,
 }
 
 impl InflowModel {
@@ -58,6 +61,18 @@ impl InflowModel {
             InflowModel::None => "none",
             InflowModel::Uniform => "uniform",
             InflowModel::Bemt => "bemt",
+            InflowModel::PittPeters => "pitt_peters",
+        }
+    }
+
+    /// The quasi-steady model whose solution a dynamic model settles on in hover: uniform for
+    /// Pitt-Peters (its steady mean state is Glauert's momentum balance, its gradients vanish
+    /// under a hover's symmetric load), the model itself otherwise. Trims and the controller's
+    /// internal models use it, since they have no inflow states of their own.
+    pub fn quasi_steady(&self) -> InflowModel {
+        match self {
+            InflowModel::PittPeters => InflowModel::Uniform,
+            other => *other,
         }
     }
 }
@@ -129,16 +144,30 @@ pub(super) struct PointAir {
     r: f64,
     /// Width of its annulus, w l (m).
     dr: f64,
+    /// Its place in the rotor's disc, in the structure's axes from the hub (m): where the
+    /// Pitt-Peters gradients are evaluated.
+    x: f64,
+    y: f64,
 }
 
 impl Aerodynamics {
     /// Fills `out.point_inflow` (and `out.rotor_inflow`) for the state in `data`.
-    pub(super) fn solve_inflow(&self, data: &Data, v: &DVector<f64>, out: &mut AeroOutput) {
+    pub(super) fn solve_inflow(
+        &self,
+        data: &Data,
+        v: &DVector<f64>,
+        aux: &[f64],
+        out: &mut AeroOutput,
+    ) {
         let inflow = self.params.inflow;
         if inflow == InflowModel::None {
             return;
         }
         let n = self.points_per_blade;
+        if inflow == InflowModel::PittPeters {
+            self.pitt_peters_inflow(data, aux, out);
+            return;
+        }
         for r in 0..self.layout.rotors.len() {
             self.gather(data, v, r, &mut out.points);
             let (v_n, v_t2) = self.hub_air(data, r);
@@ -207,7 +236,7 @@ impl Aerodynamics {
                     }
                     out.rotor_inflow[r] = if area > 0.0 { flow / area } else { 0.0 };
                 }
-                InflowModel::None => unreachable!("returned above"),
+                InflowModel::None | InflowModel::PittPeters => unreachable!("returned above"),
             }
         }
     }
@@ -253,6 +282,8 @@ impl Aerodynamics {
                         pitch: self.pitch_at(rad),
                         r: rad,
                         dr: w * el.length,
+                        x: 0.0,
+                        y: 0.0,
                     };
                 }
             }
@@ -329,4 +360,171 @@ fn solve_scalar(guess: f64, secant: bool, mut f: impl FnMut(f64) -> (f64, f64)) 
         }
     }
     x
+}
+
+/// Pitt & Peters' dynamic inflow (Pitt & Peters, Vertica 5, 1981; Peters & HaQuang, JAHS 33(4),
+/// 1988; docs/physics.md §3), in dimensional form, per rotor. The induced velocity over the disc
+/// is linear,
+///
+/// ```text
+/// v_i(x, y) = ν₀ + ν_x x/R + ν_y y/R,
+/// ```
+///
+/// x, y the point's place in the rotor plane from the hub, in the structure's axes, so the
+/// states ν = (ν₀, ν_x, ν_y) (m/s) are fixed to the vehicle and independent of the spin
+/// sense. They obey
+///
+/// ```text
+/// ρ A R M ν̇ = F − ρ A V L̃⁻¹ ν,     F = (T, Σ dT x/R, Σ dT y/R),
+/// M = diag(8/(3π), 16/(45π), 16/(45π)),  V = diag(V_T, V_m, V_m),
+/// ```
+///
+/// F the rotor's thrust and its first moments over the disc (N), V_T = √(μ² + λ²) the total
+/// flow through the disc and V_m = (μ² + λ(λ + ν₀)) / V_T the mass-flow parameter, with
+/// λ = V_n + ν₀ the normal flow (V_n the hub's speed along the axis, climb positive) and μ the
+/// in-plane speed of the air. In the wind axes (c downstream, s across) L̃ is Peters &
+/// HaQuang's symmetric matrix of the wake skew χ = atan2(μ, λ):
+///
+/// ```text
+///       ⎡ 1/2               (15π/64) tan(χ/2)   0            ⎤
+/// L̃ =  ⎢ (15π/64) tan(χ/2)  4 cos χ / (1+cos χ)  0            ⎥   (order 0, c, s),
+///       ⎣ 0                  0                    4/(1+cos χ) ⎦
+/// ```
+///
+/// rotated into the structure's axes. This is the nondimensional model `M dλ/dψ + V L̃⁻¹ λ = C`
+/// multiplied by ρA(ΩR)², so it holds with a varying rotor speed.
+///
+/// In hover (μ = 0, χ = 0): ν̇₀ = (T − 2ρA ν₀ (V_n + ν₀)) / (ρ A R M₁₁), whose rest is Glauert's
+/// momentum balance (the uniform model's), and whose linearisation about it at fixed thrust
+/// has the time constant τ = M₁₁ R / (4 ν₀) = 0.849 / (4 λ Ω). With the blades' thrust falling
+/// as ν₀ rises (∂T/∂ν₀ < 0) it is τ = M₁₁ R / (4 ν₀ − (∂T/∂ν₀)/(ρA)) (derived in
+/// docs/physics.md §3). The gradients, forced by the disc's moments, add the inflow's
+/// fore-aft skew in forward flight and the damping of the vehicle's pitch and roll rates.
+///
+/// Below χ's limits (descent through the vortex ring, 1 + cos χ → 0) the model has no meaning;
+/// 1 + cos χ is held above 1e-3 there so that the rates stay finite.
+pub struct PittPeters;
+
+impl PittPeters {
+    /// Its apparent-mass matrix M (diagonal).
+    pub const MASS: [f64; 3] = [
+        8.0 / (3.0 * std::f64::consts::PI),
+        16.0 / (45.0 * std::f64::consts::PI),
+        16.0 / (45.0 * std::f64::consts::PI),
+    ];
+}
+
+impl Aerodynamics {
+    /// The Pitt-Peters point inflow from the states `aux` (three per rotor), and each point's
+    /// place in its disc (kept in `out.points` for the rates).
+    fn pitt_peters_inflow(&self, data: &Data, aux: &[f64], out: &mut AeroOutput) {
+        let n = self.rule.len();
+        let s_rot = data.world_from_body[self.layout.structure.body].rot;
+        for (r, rotor) in self.layout.rotors.iter().enumerate() {
+            let hub = data.world_from_body[rotor.body].pos;
+            let (nu0, nux, nuy) = (aux[3 * r], aux[3 * r + 1], aux[3 * r + 2]);
+            out.rotor_inflow[r] = nu0;
+            for &slot in &self.rotor_blades[r] {
+                for (k, el) in self.layout.blades[slot].elements.iter().enumerate() {
+                    let body_w = data.world_from_body[el.body];
+                    let e = &el.body_from_element;
+                    let root = s_rot.transpose() * (body_w.transform_point(&e.pos) - hub);
+                    let dir = s_rot.transpose() * (body_w.rot * e.rot.column(0));
+                    let first = self.point_offset[slot] + k * n;
+                    for (i, &(x, _)) in self.rule.iter().enumerate() {
+                        let p = root + dir * (x * el.length);
+                        let pt = &mut out.points[first + i];
+                        pt.x = p.x;
+                        pt.y = p.y;
+                        out.point_inflow[first + i] =
+                            nu0 + (nux * p.x + nuy * p.y) / self.tip_radius;
+                    }
+                }
+            }
+        }
+    }
+
+    /// The Pitt-Peters states' rates into `out.inflow_rate`, from the loads just applied.
+    pub(super) fn pitt_peters_rates(&self, data: &Data, aux: &[f64], out: &mut AeroOutput) {
+        use nalgebra::{Matrix3, Vector2};
+        let rho = self.params.air_density;
+        let radius = self.tip_radius;
+        let area = std::f64::consts::PI * radius * radius;
+        let s_rot = data.world_from_body[self.layout.structure.body].rot;
+        for r in 0..self.layout.rotors.len() {
+            let nu = Vector3::new(aux[3 * r], aux[3 * r + 1], aux[3 * r + 2]);
+            let mut force = Vector3::zeros();
+            for &slot in &self.rotor_blades[r] {
+                let first = self.point_offset[slot];
+                for (pt, &t) in out.points[first..first + self.points_per_blade]
+                    .iter()
+                    .zip(&out.point_thrust[first..first + self.points_per_blade])
+                {
+                    force += Vector3::new(t, t * pt.x / radius, t * pt.y / radius);
+                }
+            }
+            // The air's in-plane flow across the disc (downstream, structure axes) and the
+            // normal flow through it.
+            let rotor = &self.layout.rotors[r];
+            let rotor_w = data.world_from_body[rotor.body];
+            let axis_w = rotor_w.rot * Vector3::z();
+            let hub_w = rotor_w.rot * data.vel[rotor.body].lin - Vector3::from(self.params.wind);
+            let v_n = hub_w.dot(&axis_w);
+            let across = s_rot.transpose() * -(hub_w - axis_w * v_n);
+            let mu = across.x.hypot(across.y);
+            let lambda = v_n + nu[0];
+            let v_t = mu.hypot(lambda);
+            let (cos_chi, tan_half) = if v_t > 0.0 {
+                (
+                    lambda / v_t,
+                    if v_t + lambda > 0.0 {
+                        mu / (v_t + lambda)
+                    } else {
+                        f64::MAX
+                    },
+                )
+            } else {
+                (1.0, 0.0)
+            };
+            let one_plus = (1.0 + cos_chi).max(1e-3);
+            let kappa = (15.0 * std::f64::consts::PI / 64.0) * tan_half.min(1e3);
+            let (l_cc, l_ss) = (4.0 * cos_chi / one_plus, 4.0 / one_plus);
+            // Downstream direction; any in hover, where the matrix is isotropic (κ = 0, l_cc = l_ss).
+            let d = if mu > 0.0 {
+                Vector2::new(across.x / mu, across.y / mu)
+            } else {
+                Vector2::new(1.0, 0.0)
+            };
+            let dd = d * d.transpose();
+            let block = dd * l_cc + (nalgebra::Matrix2::identity() - dd) * l_ss;
+            let l = Matrix3::new(
+                0.5,
+                kappa * d.x,
+                kappa * d.y,
+                kappa * d.x,
+                block[(0, 0)],
+                block[(0, 1)],
+                kappa * d.y,
+                block[(1, 0)],
+                block[(1, 1)],
+            );
+            let v_m = if v_t > 0.0 {
+                (mu * mu + lambda * (lambda + nu[0])) / v_t
+            } else {
+                0.0
+            };
+            // L̃⁻¹ ν by a Cholesky solve (L̃ is symmetric positive definite away from the
+            // vortex ring); a lost factor (never in the model's range) stops the inflow's
+            // change rather than producing NaN.
+            let l_inv_nu = l
+                .cholesky()
+                .map(|c| c.solve(&nu))
+                .unwrap_or(Vector3::zeros());
+            let damping = Vector3::new(v_t * l_inv_nu[0], v_m * l_inv_nu[1], v_m * l_inv_nu[2]);
+            for k in 0..3 {
+                out.inflow_rate[3 * r + k] =
+                    (force[k] / (rho * area) - damping[k]) / (radius * PittPeters::MASS[k]);
+            }
+        }
+    }
 }

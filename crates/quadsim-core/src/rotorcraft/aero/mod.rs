@@ -60,7 +60,7 @@ mod polar;
 mod quadrature;
 
 pub use ground::{ground_effect_factor, GroundPlane};
-pub use inflow::{prandtl_factor, InflowModel, PrandtlLoss};
+pub use inflow::{prandtl_factor, InflowModel, PittPeters, PrandtlLoss};
 pub use polar::{viterna, PostStall};
 pub use quadrature::gauss_legendre_unit;
 
@@ -399,6 +399,10 @@ pub struct AeroOutput {
     /// Induced velocity at every section point (m/s; see [`Aerodynamics`]'s point order): the
     /// inflow the loads used, and the next evaluation's starting guess.
     pub point_inflow: Vec<f64>,
+    /// Each section point's thrust along its rotor's axis (N), for the Pitt-Peters forcing.
+    pub point_thrust: Vec<f64>,
+    /// The rates of the Pitt-Peters states, three per rotor (m/s²; empty for other inflows).
+    pub inflow_rate: Vec<f64>,
     /// Section points beyond the stall angle in this evaluation.
     pub stalled_points: usize,
     /// All section points evaluated.
@@ -480,9 +484,34 @@ impl Aerodynamics {
             rotor_lift_moment: vec![0.0; nr],
             rotor_inflow: vec![0.0; nr],
             point_inflow: vec![0.0; np],
+            point_thrust: vec![0.0; np],
+            inflow_rate: vec![0.0; self.aux_states()],
             stalled_points: 0,
             total_points: 0,
             points: vec![inflow::PointAir::default(); np],
+        }
+    }
+
+    /// The inflow states ([`Loads::aux_len`]) at rest on a hover whose rotors have induced
+    /// velocities `rotor_inflow` (a trim's): Pitt-Peters' mean states there, gradients zero.
+    pub fn hover_states(&self, rotor_inflow: &[f64]) -> DVector<f64> {
+        let mut z = DVector::zeros(self.aux_states());
+        if self.params.inflow == InflowModel::PittPeters {
+            for (r, vi) in rotor_inflow.iter().enumerate() {
+                z[3 * r] = *vi;
+            }
+        }
+        z
+    }
+
+    /// How many inflow states the model carries: three per rotor for Pitt-Peters (none without
+    /// aerodynamic loads, where they would mean nothing).
+    fn aux_states(&self) -> usize {
+        if self.params.inflow == InflowModel::PittPeters && self.params.model != AeroModelKind::None
+        {
+            3 * self.layout.rotors.len()
+        } else {
+            0
         }
     }
 
@@ -521,7 +550,7 @@ impl Aerodynamics {
 
     /// Adds the aerodynamic wrenches to [`Data::f_ext`] for the state whose kinematics are in
     /// `data` (after [`crate::multibody::forces::apply_force_elements`]), and fills `out`.
-    fn apply_loads(&self, data: &mut Data, v: &DVector<f64>, out: &mut AeroOutput) {
+    fn apply_loads(&self, data: &mut Data, v: &DVector<f64>, aux: &[f64], out: &mut AeroOutput) {
         let p = &self.params;
         out.blade_lift.fill(0.0);
         out.blade_drag.fill(0.0);
@@ -544,7 +573,7 @@ impl Aerodynamics {
         if p.model == AeroModelKind::None {
             return;
         }
-        self.solve_inflow(data, v, out);
+        self.solve_inflow(data, v, aux, out);
         // The point inflow is read while `out` takes the loads: moved out and back, no copy.
         let point_inflow = std::mem::take(&mut out.point_inflow);
         for (slot, blade) in self.layout.blades.iter().enumerate() {
@@ -559,10 +588,13 @@ impl Aerodynamics {
             for (k, el) in blade.elements.iter().enumerate() {
                 let first = self.point_offset[slot] + k * n;
                 let vi = &point_inflow[first..first + n];
-                self.element(data, v, slot, el, vi, ground, out);
+                self.element(data, v, (slot, first), el, vi, ground, out);
             }
         }
         out.point_inflow = point_inflow;
+        if p.inflow == InflowModel::PittPeters {
+            self.pitt_peters_rates(data, aux, out);
+        }
         let span = self.blade_length;
         for (k, blade) in self.layout.blades.iter().enumerate() {
             let l = out.blade_lift[k];
@@ -611,7 +643,8 @@ impl Aerodynamics {
         }
     }
 
-    /// The loads of one element `el` of blade `slot`, its section points in induced velocities
+    /// The loads of one element `el` of blade `slot` (its first section point `first` in the
+    /// per-point buffers), its section points in induced velocities
     /// `vi` (m/s down the rotor axis, one per Gauss point) and with lift multiplied by
     /// `lift_factor` (ground effect): its point forces summed into one wrench on the carrier
     /// body, its drag moment on the hub, and its share of `out`.
@@ -620,7 +653,7 @@ impl Aerodynamics {
         &self,
         data: &mut Data,
         v: &DVector<f64>,
-        slot: usize,
+        (slot, first): (usize, usize),
         el: &BladeElement,
         vi: &[f64],
         lift_factor: f64,
@@ -656,7 +689,7 @@ impl Aerodynamics {
         let (mut thrust, mut drag_moment, mut v2_span) = (0.0, 0.0, 0.0);
         let (mut lift_sum, mut lift_s_sum) = (Vector3::zeros(), Vector3::zeros());
         let mut stalled_points = 0;
-        for (&(x, w), &vi) in self.rule.iter().zip(vi) {
+        for (i, (&(x, w), &vi)) in self.rule.iter().zip(vi).enumerate() {
             let s_pt = x * el.length;
             let r = el.r_root + s_pt;
             let pitch = self.pitch_at(r);
@@ -702,7 +735,9 @@ impl Aerodynamics {
                     y_hat * (sigma * u_p * k) + z_hat * (u_t * k)
                 }
             };
-            thrust += axis_b.dot(&lift_b);
+            let point_thrust = axis_b.dot(&lift_b);
+            out.point_thrust[first + i] = point_thrust;
+            thrust += point_thrust;
             let force_b = match p.drag_model {
                 DragModel::RotorMoment => {
                     drag_moment -= omega.signum() * dd * r;
@@ -772,7 +807,21 @@ impl Loads for Aerodynamics {
         self.output_buffers()
     }
 
-    fn apply(&self, data: &mut Data, v: &DVector<f64>, out: &mut AeroOutput) {
-        self.apply_loads(data, v, out);
+    fn apply(&self, data: &mut Data, v: &DVector<f64>, aux: &[f64], out: &mut AeroOutput) {
+        self.apply_loads(data, v, aux, out);
+    }
+
+    fn aux_len(&self) -> usize {
+        self.aux_states()
+    }
+
+    fn aux_names(&self) -> Vec<String> {
+        (0..self.aux_states())
+            .map(|k| format!("rotor{}_inflow.{}", k / 3 + 1, ["mean", "x", "y"][k % 3]))
+            .collect()
+    }
+
+    fn aux_rate<'o>(&self, out: &'o AeroOutput) -> &'o [f64] {
+        &out.inflow_rate
     }
 }
