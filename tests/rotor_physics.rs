@@ -127,7 +127,11 @@ fn hover_trim_with_inflow_needs_more_speed_and_the_pitch_calibration_restores_om
 
 #[test]
 fn the_paper_1m_x_runs_with_every_inflow_in_every_aero_model() {
-    for inflow in [InflowModel::Uniform, InflowModel::Bemt] {
+    for inflow in [
+        InflowModel::Uniform,
+        InflowModel::Bemt,
+        InflowModel::PittPeters,
+    ] {
         for (model, elastic, calibrate, post_stall) in [
             (AeroModelKind::Simple, false, false, PostStall::Clip),
             (AeroModelKind::Complete, false, true, PostStall::Viterna),

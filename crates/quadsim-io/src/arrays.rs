@@ -30,6 +30,8 @@ pub struct Series {
 /// | `flap_angle`, `flap_rate` | (N, H) | rad, rad/s | every flap hinge, tip up positive |
 /// | `torque`, `torque_height`, `torque_roll`, `torque_pitch`, `torque_yaw`, `torque_counter_drag` | (N, R) | N m | control torques by loop, total after saturation |
 /// | `thrust`, `rotor_drag_moment` | (N, R) | N, N m | aerodynamic loads per rotor |
+/// | `rotor_inflow` | (N, R) | m/s | induced velocity through each disc (its mean with BEMT and Pitt-Peters; 0 without inflow) |
+/// | `inflow_state` | (N, 3R) | m/s | Pitt-Peters only: ν₀, ν_x, ν_y of rotor 1, then rotor 2, … |
 /// | `blade_lift`, `blade_drag` | (N, R·B) | N | per blade, index rotor·B + blade |
 /// | `reference_position` | (N, 3) | m | reference |
 /// | `reference_velocity`, `reference_acceleration`, `reference_jerk` | (N, 3) | m/s, m/s², m/s³ | its derivatives |
@@ -104,6 +106,20 @@ impl Recorder for ArrayRecorder {
             Some(a.rotor_drag_moment.len()),
             &a.rotor_drag_moment,
         );
+        self.push(
+            "rotor_inflow",
+            "m/s",
+            Some(a.rotor_inflow.len()),
+            &a.rotor_inflow,
+        );
+        if !s.inflow_state.is_empty() {
+            self.push(
+                "inflow_state",
+                "m/s",
+                Some(s.inflow_state.len()),
+                s.inflow_state,
+            );
+        }
         self.push("blade_lift", "N", Some(a.blade_lift.len()), &a.blade_lift);
         self.push("blade_drag", "N", Some(a.blade_drag.len()), &a.blade_drag);
         self.push("reference_position", "m", Some(3), &v3(r.pos[0]));

@@ -39,6 +39,13 @@ pub fn rounded(x: f64) -> f64 {
 #[derive(Clone, Copy)]
 pub struct Rounded<'a>(pub &'a [f64]);
 
+impl Rounded<'_> {
+    /// Whether there are no values (an optional field is then left out).
+    pub fn is_empty(&self) -> bool {
+        self.0.is_empty()
+    }
+}
+
 impl Serialize for Rounded<'_> {
     fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
         s.collect_seq(self.0.iter().map(|x| rounded(*x)))
@@ -182,6 +189,11 @@ pub struct Aero<'a> {
     pub blade_alpha: Rounded<'a>,
     pub rotor_thrust: Rounded<'a>,
     pub rotor_drag_moment: Rounded<'a>,
+    /// Induced velocity through each disc (m/s; 0 without inflow).
+    pub rotor_inflow: Rounded<'a>,
+    /// Pitt-Peters only: ν₀, ν_x, ν_y per rotor (m/s).
+    #[serde(skip_serializing_if = "Rounded::is_empty")]
+    pub inflow_state: Rounded<'a>,
     pub stalled_points: usize,
 }
 

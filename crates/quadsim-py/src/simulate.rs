@@ -193,7 +193,7 @@ impl Simulator {
     fn inflow_state<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let z = self.cell.borrow_dependent().aux_state();
         let rows = z.len() / 3;
-        Ok(z.as_slice().to_vec().into_pyarray(py).reshape([rows, 3])?)
+        z.as_slice().to_vec().into_pyarray(py).reshape([rows, 3])
     }
 
     /// None while running; then "completed" or "diverged at t = ... s: reason".

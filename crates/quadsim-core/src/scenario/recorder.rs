@@ -26,6 +26,9 @@ pub struct Sample<'a> {
     pub data: &'a Data,
     /// Aerodynamic loads.
     pub aero: &'a AeroOutput,
+    /// The aerodynamics' own states: the Pitt-Peters inflow (ν₀, ν_x, ν_y) of each rotor (m/s),
+    /// empty for the other inflow models.
+    pub inflow_state: &'a [f64],
     /// The controller's torques.
     pub torques: &'a TorqueBreakdown,
     /// The reference.

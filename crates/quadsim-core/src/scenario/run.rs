@@ -394,6 +394,7 @@ impl<'a> Run<'a> {
                 v,
                 data: &self.system.data,
                 aero: &self.system.loads_out,
+                inflow_state: self.z.as_slice(),
                 torques: &self.torques,
                 reference,
                 measurement: &self.truth,

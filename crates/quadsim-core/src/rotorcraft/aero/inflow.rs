@@ -244,12 +244,25 @@ impl Aerodynamics {
     /// The air through rotor `r`'s hub: its speed along the axis, V_n (climb positive), and the
     /// square of its in-plane speed, V_t².
     fn hub_air(&self, data: &Data, r: usize) -> (f64, f64) {
+        let (v_n, across) = self.hub_flow(data, r);
+        (v_n, across.norm_squared())
+    }
+
+    /// The hub's motion through the air: its speed along the rotor axis, V_n (climb
+    /// positive), and the in-plane velocity of the air across the disc (world axes). Both zero
+    /// for the simple model, which by definition sees the rotor's own spin only: its inflow is
+    /// the hover's, so that the blade elements (which do not see the vehicle's motion) and the
+    /// momentum balance describe the same flow.
+    fn hub_flow(&self, data: &Data, r: usize) -> (f64, Vector3<f64>) {
+        if self.params.model == AeroModelKind::Simple {
+            return (0.0, Vector3::zeros());
+        }
         let rotor = &self.layout.rotors[r];
         let rotor_w = data.world_from_body[rotor.body];
         let axis_w = rotor_w.rot * Vector3::z();
         let hub_w = rotor_w.rot * data.vel[rotor.body].lin - Vector3::from(self.params.wind);
         let v_n = hub_w.dot(&axis_w);
-        (v_n, (hub_w - axis_w * v_n).norm_squared())
+        (v_n, -(hub_w - axis_w * v_n))
     }
 
     /// Each section point of rotor `r`'s blades as a [`PointAir`], into `points`.
@@ -465,12 +478,8 @@ impl Aerodynamics {
             }
             // The air's in-plane flow across the disc (downstream, structure axes) and the
             // normal flow through it.
-            let rotor = &self.layout.rotors[r];
-            let rotor_w = data.world_from_body[rotor.body];
-            let axis_w = rotor_w.rot * Vector3::z();
-            let hub_w = rotor_w.rot * data.vel[rotor.body].lin - Vector3::from(self.params.wind);
-            let v_n = hub_w.dot(&axis_w);
-            let across = s_rot.transpose() * -(hub_w - axis_w * v_n);
+            let (v_n, across_w) = self.hub_flow(data, r);
+            let across = s_rot.transpose() * across_w;
             let mu = across.x.hypot(across.y);
             let lambda = v_n + nu[0];
             let v_t = mu.hypot(lambda);
