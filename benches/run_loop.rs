@@ -1,8 +1,8 @@
 //! One simulated second of the paper's 1 m X case (PVA at 1 kHz, the default ROS2 at 5e-4 s) for
 //! the rigid simple, rigid complete and elastic complete models; the elastic complete run with
 //! the former default, RK4 at 1e-4 s, whose ratio to the ROS2 run is what the stiff integrator
-//! gains; the rigid and elastic complete runs with uniform induced inflow and with BEMT, whose
-//! ratios to the runs without are the inflow solves' cost; and the elastic complete run with and without MCAP + CSV logging at the default
+//! gains; the rigid and elastic complete runs with uniform induced inflow, BEMT and Pitt-Peters,
+//! whose ratios to the runs without are the inflow models' cost; and the elastic complete run with and without MCAP + CSV logging at the default
 //! 100 Hz, whose ratio is the cost of logging.
 
 // criterion_group! generates an undocumented function.
@@ -50,6 +50,16 @@ fn bench_models(c: &mut Criterion) {
         ("elastic_complete_bemt", {
             let mut s = scenario(false, AeroModelKind::Complete);
             s.aero.inflow = InflowModel::Bemt;
+            s
+        }),
+        ("rigid_complete_pitt_peters", {
+            let mut s = scenario(true, AeroModelKind::Complete);
+            s.aero.inflow = InflowModel::PittPeters;
+            s
+        }),
+        ("elastic_complete_pitt_peters", {
+            let mut s = scenario(false, AeroModelKind::Complete);
+            s.aero.inflow = InflowModel::PittPeters;
             s
         }),
         ("elastic_complete_rk4_1e-4", {
