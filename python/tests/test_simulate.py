@@ -221,3 +221,21 @@ def test_pva_refuses_a_scenario_without_one_and_a_simulator_of_another_layout():
     elastic = quadsim.Simulator(s.replace(**{"vehicle.blade_structure": {"type": "elastic", "segments": [0.5, 0.5]}}))
     with pytest.raises(quadsim.DimensionError, match="same vehicle layout"):
         quadsim.Pva(s)(elastic)
+
+
+def test_the_pitt_peters_states_are_logged_and_readable_and_rest_on_uniform_inflow_in_hover():
+    pp = quadsim.Scenario.from_toml(QUICK).replace(**{"aero.inflow": "pitt_peters", "aero.model": "complete"})
+    a = quadsim.simulate(pp).arrays
+    n = len(a["time"])
+    assert a["inflow_state"].shape == (n, 12) and a["rotor_inflow"].shape == (n, 4)
+    # The logged mean state is the rotor inflow; the run starts from the trim's uniform value.
+    np.testing.assert_array_equal(a["inflow_state"][:, 0::3], a["rotor_inflow"])
+    uniform = quadsim.simulate(pp.replace(**{"aero.inflow": "uniform"})).arrays
+    np.testing.assert_allclose(a["rotor_inflow"][0], uniform["rotor_inflow"][0], rtol=1e-9)
+    assert 4.0 < a["rotor_inflow"][0, 0] < 5.0  # momentum theory: 4.44 m/s for the paper's rotor
+    sim = quadsim.Simulator(pp)
+    assert sim.inflow_state.shape == (4, 3)
+    sim.step()
+    assert np.all(np.isfinite(sim.inflow_state))
+    assert quadsim.Simulator(QUICK).inflow_state.shape == (0, 3)
+    assert "inflow_state" not in quadsim.simulate(QUICK).arrays
