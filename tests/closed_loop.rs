@@ -510,6 +510,7 @@ fn calling_the_builtin_pva_from_outside_is_the_builtin_run() {
             sim.time(),
             q,
             v,
+            sim.aux_state(),
             sim.measurement(),
             sim.reference(),
             &held,

@@ -194,24 +194,45 @@ fn forward_flight_skews_the_inflow_downstream_as_pitt_peters_predicts() {
         let (nu0, nux, nuy) = (z[3 * r], z[3 * r + 1], z[3 * r + 2]);
         // Downstream is −x: the inflow is larger at the disc's rear, ν_c = −ν_x > 0.
         let nu_c = -nux;
-        let (mu, lambda) = (5.0f64, nu0);
-        let tan_half = mu / (mu.hypot(lambda) + lambda);
-        let coleman = 15.0 * std::f64::consts::PI / 32.0 * tan_half;
-        eprintln!("rotor {}: nu0 {nu0:.4} m/s, nu_c/nu0 {:.4} (Pitt-Peters without moments {coleman:.4}), nu_y {nuy:.4}", r + 1, nu_c / nu0);
         assert!(
             nu_c > 0.0,
             "rotor {}: the rear of the disc must see more inflow",
             r + 1
         );
-        // The disc's own moments move it from the moment-free value, not its order: frozen at
-        // one azimuth, a two-bladed rotor's moments depend on where its blades point (blades
-        // across the flow: no fore-aft moment, exactly the moment-free value; along it, the
-        // rear blade's extra inflow gives one, and less skew).
-        assert!(
-            (0.5..1.5).contains(&(nu_c / nu0 / coleman)),
-            "rotor {}",
-            r + 1
+        // The steady state ν = L̃ V⁻¹ F / (ρA), written out again in wind axes (c = −x,
+        // s = −y here) from the thrust and the disc moments the loads report.
+        let out = &system.loads_out;
+        let (t, fx, fy) = (
+            out.rotor_thrust[r],
+            out.rotor_disc_moment[2 * r],
+            out.rotor_disc_moment[2 * r + 1],
         );
+        let (mu, lambda) = (5.0f64, nu0);
+        let v_t = mu.hypot(lambda);
+        let v_m = (mu * mu + lambda * (lambda + nu0)) / v_t;
+        let cos_chi = lambda / v_t;
+        let kappa = 15.0 * std::f64::consts::PI / 64.0 * mu / (v_t + lambda);
+        let (l_cc, l_ss) = (4.0 * cos_chi / (1.0 + cos_chi), 4.0 / (1.0 + cos_chi));
+        let rho_a = pp.air_density * std::f64::consts::PI * 0.12 * 0.12;
+        let (g0, gc, gs) = (t / v_t / rho_a, -fx / v_m / rho_a, -fy / v_m / rho_a);
+        let expected = (0.5 * g0 - kappa * gc, kappa * g0 + l_cc * gc, l_ss * gs);
+        eprintln!(
+            "rotor {}: nu0 {nu0:.4}, nu_c {nu_c:.4}, nu_s {:.4} m/s; steady state {:.4}, {:.4}, {:.4}; moment-free nu_c/nu0 {:.4}, here {:.4}",
+            r + 1,
+            -nuy,
+            expected.0,
+            expected.1,
+            expected.2,
+            2.0 * kappa * v_t / v_m,
+            nu_c / nu0
+        );
+        for (got, want) in [(nu0, expected.0), (nu_c, expected.1), (-nuy, expected.2)] {
+            assert!(
+                (got - want).abs() <= 1e-6 * nu0,
+                "rotor {}: {got} vs {want}",
+                r + 1
+            );
+        }
         // Forward flight relieves the induced velocity (translational lift).
         assert!(nu0 < trim.rotor_inflow[r]);
     }

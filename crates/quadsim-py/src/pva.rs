@@ -12,6 +12,7 @@ use numpy::{IntoPyArray, PyArray1};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use quadsim_core::control::TorqueBreakdown;
+use quadsim_core::multibody::system::Loads;
 use quadsim_core::scenario::{Prepared, PvaLoop};
 
 use crate::scenario::scenario_arg;
@@ -83,12 +84,21 @@ impl Pva {
                 model.nv
             )));
         }
+        let z = sim.aux_state();
+        let own = self.cell.borrow_owner().aero.aux_len();
+        if z.len() != own {
+            return Err(DimensionError::new_err(format!(
+                "simulator has {} inflow states and this Pva's scenario {own} (aero.inflow = \"pitt_peters\" carries three per rotor; build both with the same aero.inflow)",
+                z.len()
+            )));
+        }
         let out = &mut self.torques;
         self.cell.with_dependent_mut(|_, c| {
             c.update(
                 sim.time(),
                 q,
                 v,
+                z,
                 sim.measurement(),
                 sim.reference(),
                 &sim.torques().total,

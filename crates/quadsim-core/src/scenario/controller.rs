@@ -56,7 +56,7 @@ impl<'a> PvaLoop<'a> {
             (s.controller.counter_drag == CounterDrag::Model).then(|| CounterDragModel {
                 system: System::with_loads(
                     model,
-                    p.quasi_steady.as_ref().unwrap_or(&p.aero),
+                    &p.aero,
                     DVector::zeros(model.nv),
                     vec![0.0; model.inputs.len()],
                 )
@@ -91,6 +91,7 @@ impl<'a> PvaLoop<'a> {
         t: f64,
         q: &DVector<f64>,
         v: &DVector<f64>,
+        aux: &DVector<f64>,
         truth: &Measurement,
         reference: &RefSample,
         held: &[f64],
@@ -123,7 +124,9 @@ impl<'a> PvaLoop<'a> {
             for r in &p.vehicle.layout.rotors {
                 cd.v_hover[r.idx_v] = r.spin_sign * p.hover_speed;
             }
-            // Only the drag moments are read: no accelerations needed.
+            // At the run's inflow states (Pitt-Peters; none otherwise). Only the drag moments
+            // are read: no accelerations needed.
+            cd.system.aux.copy_from(aux);
             cd.system.evaluate_loads(q, &cd.v_hover);
             let out = &cd.system.loads_out;
             // With induced inflow the tilted lift's torque (the induced power) is part of what

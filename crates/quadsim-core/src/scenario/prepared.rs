@@ -38,10 +38,6 @@ pub struct Prepared {
     pub aero: Aerodynamics,
     /// The rigid-simple vehicle for the adaptive correction.
     pub(super) rigid: Option<(Vehicle, Aerodynamics)>,
-    /// The aerodynamics of the controller's counter-drag model when the run's have inflow
-    /// states of their own (Pitt-Peters): the same with the quasi-steady inflow, since the
-    /// model is evaluated at the hover speed, not on the run's state.
-    pub(super) quasi_steady: Option<Aerodynamics>,
     /// The rigid-simple run's Euler accelerations, for the adaptive rule's recorded reading.
     pub(super) recorded: Option<RecordedAcceleration>,
     /// The starting state and torques.
@@ -173,17 +169,7 @@ impl Prepared {
         } else {
             None
         };
-        let quasi_steady = (scenario.aero.inflow.quasi_steady() != scenario.aero.inflow)
-            .then(|| {
-                let params = AeroParams {
-                    inflow: scenario.aero.inflow.quasi_steady(),
-                    ..scenario.aero.clone()
-                };
-                Aerodynamics::new(&vehicle.layout, &scenario.vehicle, &params)
-            })
-            .transpose()?;
         Ok(Self {
-            quasi_steady,
             z0,
             hover_speed: hover.0,
             cdm0: hover.1,

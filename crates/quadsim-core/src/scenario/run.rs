@@ -353,6 +353,7 @@ impl<'a> Run<'a> {
                 self.t,
                 &self.q,
                 &self.v,
+                &self.z,
                 &self.truth,
                 &self.reference,
                 &self.held,

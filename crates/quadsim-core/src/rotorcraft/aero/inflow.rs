@@ -395,16 +395,22 @@ fn solve_scalar(guess: f64, secant: bool, mut f: impl FnMut(f64) -> (f64, f64)) 
 /// F the rotor's thrust and its first moments over the disc (N), V_T = √(μ² + λ²) the total
 /// flow through the disc and V_m = (μ² + λ(λ + ν₀)) / V_T the mass-flow parameter, with
 /// λ = V_n + ν₀ the normal flow (V_n the hub's speed along the axis, climb positive) and μ the
-/// in-plane speed of the air. In the wind axes (c downstream, s across) L̃ is Peters &
-/// HaQuang's symmetric matrix of the wake skew χ = atan2(μ, λ):
+/// in-plane speed of the air. In the wind axes (c downstream, s across) L̃ is Pitt & Peters'
+/// matrix of the wake skew χ = atan2(μ, λ):
 ///
 /// ```text
-///       ⎡ 1/2               (15π/64) tan(χ/2)   0            ⎤
-/// L̃ =  ⎢ (15π/64) tan(χ/2)  4 cos χ / (1+cos χ)  0            ⎥   (order 0, c, s),
-///       ⎣ 0                  0                    4/(1+cos χ) ⎦
+///       ⎡ 1/2                −(15π/64) tan(χ/2)   0            ⎤
+/// L̃ =  ⎢ (15π/64) tan(χ/2)   4 cos χ / (1+cos χ)  0            ⎥   (order 0, c, s),
+///       ⎣ 0                   0                    4/(1+cos χ) ⎦
 /// ```
 ///
-/// rotated into the structure's axes. This is the nondimensional model `M dλ/dψ + V L̃⁻¹ λ = C`
+/// rotated into the structure's axes. With the forcing written as the thrust's own first
+/// moments (the same harmonic as each state, so that the diagonal is positive) the coupling is
+/// antisymmetric, as in the form with the forcing (C_T, −C_My, C_Mx) (e.g. Johnson,
+/// *Rotorcraft Aeromechanics*, 2013, §11): the steady state ν_c = κ ν₀·2V_T/V_m > 0 puts more
+/// inflow at the disc's rear, and det = l_cc/2 + κ² > 0 keeps L̃ invertible and the inflow
+/// stable at every skew out of the vortex ring (the symmetric reading would be singular at
+/// χ ≈ 78°). This is the nondimensional model `M dλ/dψ + V L̃⁻¹ λ = C`
 /// multiplied by ρA(ΩR)², so it holds with a varying rotor speed.
 ///
 /// In hover (μ = 0, χ = 0): ν̇₀ = (T − 2ρA ν₀ (V_n + ν₀)) / (ρ A R M₁₁), whose rest is Glauert's
@@ -459,7 +465,6 @@ impl Aerodynamics {
 
     /// The Pitt-Peters states' rates into `out.inflow_rate`, from the loads just applied.
     pub(super) fn pitt_peters_rates(&self, data: &Data, aux: &[f64], out: &mut AeroOutput) {
-        use nalgebra::{Matrix3, Vector2};
         let rho = self.params.air_density;
         let radius = self.tip_radius;
         let area = std::f64::consts::PI * radius * radius;
@@ -476,6 +481,8 @@ impl Aerodynamics {
                     force += Vector3::new(t, t * pt.x / radius, t * pt.y / radius);
                 }
             }
+            out.rotor_disc_moment[2 * r] = force[1];
+            out.rotor_disc_moment[2 * r + 1] = force[2];
             // The air's in-plane flow across the disc (downstream, structure axes) and the
             // normal flow through it.
             let (v_n, across_w) = self.hub_flow(data, r);
@@ -498,37 +505,28 @@ impl Aerodynamics {
             let one_plus = (1.0 + cos_chi).max(1e-3);
             let kappa = (15.0 * std::f64::consts::PI / 64.0) * tan_half.min(1e3);
             let (l_cc, l_ss) = (4.0 * cos_chi / one_plus, 4.0 / one_plus);
-            // Downstream direction; any in hover, where the matrix is isotropic (κ = 0, l_cc = l_ss).
-            let d = if mu > 0.0 {
-                Vector2::new(across.x / mu, across.y / mu)
+            // Wind axes: c downstream, s across; any direction in hover, where L̃ is isotropic
+            // (κ = 0, l_cc = l_ss = 2).
+            let (dx, dy) = if mu > 0.0 {
+                (across.x / mu, across.y / mu)
             } else {
-                Vector2::new(1.0, 0.0)
+                (1.0, 0.0)
             };
-            let dd = d * d.transpose();
-            let block = dd * l_cc + (nalgebra::Matrix2::identity() - dd) * l_ss;
-            let l = Matrix3::new(
-                0.5,
-                kappa * d.x,
-                kappa * d.y,
-                kappa * d.x,
-                block[(0, 0)],
-                block[(0, 1)],
-                kappa * d.y,
-                block[(1, 0)],
-                block[(1, 1)],
+            let (nu_c, nu_s) = (dx * nu[1] + dy * nu[2], -dy * nu[1] + dx * nu[2]);
+            // L̃⁻¹ ν in closed form: the (0, c) block [[½, −κ], [κ, l_cc]] has determinant
+            // l_cc/2 + κ² > 0 out of the vortex ring (floored there).
+            let det = (0.5 * l_cc + kappa * kappa).max(1e-6);
+            let (w0, wc, ws) = (
+                (l_cc * nu[0] + kappa * nu_c) / det,
+                (-kappa * nu[0] + 0.5 * nu_c) / det,
+                nu_s / l_ss,
             );
+            let l_inv_nu = Vector3::new(w0, dx * wc - dy * ws, dy * wc + dx * ws);
             let v_m = if v_t > 0.0 {
                 (mu * mu + lambda * (lambda + nu[0])) / v_t
             } else {
                 0.0
             };
-            // L̃⁻¹ ν by a Cholesky solve (L̃ is symmetric positive definite away from the
-            // vortex ring); a lost factor (never in the model's range) stops the inflow's
-            // change rather than producing NaN.
-            let l_inv_nu = l
-                .cholesky()
-                .map(|c| c.solve(&nu))
-                .unwrap_or(Vector3::zeros());
             let damping = Vector3::new(v_t * l_inv_nu[0], v_m * l_inv_nu[1], v_m * l_inv_nu[2]);
             for k in 0..3 {
                 out.inflow_rate[3 * r + k] =

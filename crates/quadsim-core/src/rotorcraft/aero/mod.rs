@@ -403,6 +403,9 @@ pub struct AeroOutput {
     pub point_thrust: Vec<f64>,
     /// The rates of the Pitt-Peters states, three per rotor (m/s²; empty for other inflows).
     pub inflow_rate: Vec<f64>,
+    /// Pitt-Peters' forcing moments, two per rotor: the thrust's first moments over the disc
+    /// Σ dT x/R and Σ dT y/R (N; structure axes from the hub; empty for other inflows).
+    pub rotor_disc_moment: Vec<f64>,
     /// Section points beyond the stall angle in this evaluation.
     pub stalled_points: usize,
     /// All section points evaluated.
@@ -486,6 +489,7 @@ impl Aerodynamics {
             point_inflow: vec![0.0; np],
             point_thrust: vec![0.0; np],
             inflow_rate: vec![0.0; self.aux_states()],
+            rotor_disc_moment: vec![0.0; 2 * self.aux_states() / 3],
             stalled_points: 0,
             total_points: 0,
             points: vec![inflow::PointAir::default(); np],
