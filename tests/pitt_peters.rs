@@ -45,6 +45,15 @@ fn hover_thrust(vehicle: &VehicleParams, aero: &AeroParams, omega: f64, nu: f64)
         .sum()
 }
 
+/// The vehicle's equations under the trim's motor torques `torques`.
+fn held<'a>(
+    model: &'a quadsim_core::multibody::model::Model,
+    aero: &'a Aerodynamics,
+    torques: &[f64],
+) -> System<'a, Aerodynamics> {
+    System::with_loads(model, aero, DVector::zeros(model.nv), torques.to_vec()).unwrap()
+}
+
 /// Integrates the inflow states alone (RK4, step `dt`) at the fixed kinematics (q, v), for
 /// `steps` steps, calling `each(t, z)` after every step.
 fn integrate_inflow(
@@ -87,25 +96,13 @@ fn after_a_collective_step_the_mean_inflow_settles_on_uniform_inflow_with_the_de
     let built_after = after.build().unwrap();
     let aero = Aerodynamics::new(&built_after.layout, &after, &pp).unwrap();
     let model = &built_after.model;
-    let mut system = System::with_loads(
-        model,
-        &aero,
-        DVector::zeros(model.nv),
-        trim.motor_torques.clone(),
-    )
-    .unwrap();
+    let mut system = held(model, &aero, &trim.motor_torques);
     let mut z = aero.hover_states(&trim.rotor_inflow);
     let nu_start = z[0];
     // Where it must settle: the uniform model's inflow after the step, at the same state.
     let uniform =
         Aerodynamics::new(&built_after.layout, &after, &params(InflowModel::Uniform)).unwrap();
-    let mut usys = System::with_loads(
-        model,
-        &uniform,
-        DVector::zeros(model.nv),
-        trim.motor_torques.clone(),
-    )
-    .unwrap();
+    let mut usys = held(model, &uniform, &trim.motor_torques);
     usys.evaluate(&trim.q, &trim.v);
     let nu_end = usys.loads_out.rotor_inflow[0];
 
@@ -169,13 +166,7 @@ fn forward_flight_skews_the_inflow_downstream_as_pitt_peters_predicts() {
     let trim = hover_trim(&built, &vehicle, &pp).unwrap();
     let aero = Aerodynamics::new(&built.layout, &vehicle, &pp).unwrap();
     let model = &built.model;
-    let mut system = System::with_loads(
-        model,
-        &aero,
-        DVector::zeros(model.nv),
-        trim.motor_torques.clone(),
-    )
-    .unwrap();
+    let mut system = held(model, &aero, &trim.motor_torques);
     let mut v = trim.v.clone();
     // Flying +x at 5 m/s: the air crosses every disc toward −x.
     v[built.layout.structure.idx_v + 3] = 5.0;
