@@ -28,7 +28,7 @@
 use nalgebra::DVector;
 use serde::{Deserialize, Serialize};
 
-use super::{AeroModelKind, AeroOutput, Aerodynamics};
+use super::{AeroModelKind, AeroOutput, Aerodynamics, ElementAir};
 use crate::multibody::data::Data;
 use nalgebra::Vector3;
 
@@ -126,13 +126,20 @@ pub fn prandtl_factor(
     }
 }
 
-/// One section point's air as an affine function of its induced velocity v_i, and what its
-/// thrust along the rotor axis needs: `U_T = u_t0 + du_t v_i`, `U_P = u_p0 + du_p v_i`,
-/// `dT = q V C_L(θ + atan2(U_P, U_T)) (ay U_P + az U_T)`.
+/// One section point's air as an affine function of its induced velocity v_i about the solve's
+/// starting value g, and what its thrust along the rotor axis needs:
+/// `U_T = u_tg + du_t (v_i − g)`, `U_P = u_pg + du_p (v_i − g)`,
+/// `dT = q V C_L(α) (ay U_P + az U_T)`, α = θ + atan2(U_P, U_T) = α_g + atan(ε),
+/// `ε = (u_tg U_P − u_pg U_T) / (u_tg U_T + u_pg U_P)` (the angle between the air at g and at
+/// v_i). From the last evaluation's inflow ε is small, and its arctangent is a short series
+/// ([`small_atan`]): the one full `atan2` per point is the gather's, as without inflow.
 #[derive(Clone, Copy, Debug, Default)]
 pub(super) struct PointAir {
-    u_t0: f64,
-    u_p0: f64,
+    /// The starting inflow g (m/s), and U_T, U_P and α there.
+    g: f64,
+    u_tg: f64,
+    u_pg: f64,
+    alpha_g: f64,
     du_t: f64,
     du_p: f64,
     ay: f64,
@@ -169,7 +176,8 @@ impl Aerodynamics {
             return;
         }
         for r in 0..self.layout.rotors.len() {
-            self.gather(data, v, r, &mut out.points);
+            let scratch = (&mut out.points[..], &mut out.elements[..]);
+            self.gather(data, v, r, &out.point_inflow, scratch);
             let (v_n, v_t2) = self.hub_air(data, r);
             let rho = self.params.air_density;
             let blades = &self.rotor_blades[r];
@@ -265,34 +273,47 @@ impl Aerodynamics {
         (v_n, -(hub_w - axis_w * v_n))
     }
 
-    /// Each section point of rotor `r`'s blades as a [`PointAir`], into `points`.
-    fn gather(&self, data: &Data, v: &DVector<f64>, r: usize, points: &mut [PointAir]) {
+    /// Each section point of rotor `r`'s blades as a [`PointAir`] about its inflow in
+    /// `start` (the last evaluation's), into `points`.
+    fn gather(
+        &self,
+        data: &Data,
+        v: &DVector<f64>,
+        r: usize,
+        start: &[f64],
+        (points, elements): (&mut [PointAir], &mut [ElementAir]),
+    ) {
         let half_rho_c = 0.5 * self.params.air_density * self.chord;
         let simple = self.params.model == AeroModelKind::Simple;
         let n = self.rule.len();
         for &slot in &self.rotor_blades[r] {
             for (k, el) in self.layout.blades[slot].elements.iter().enumerate() {
                 let air = self.element_air(data, v, slot, el);
+                elements[self.point_offset[slot] / n + k] = air;
                 let (sigma, n_e) = (air.sigma, air.axis_e);
                 let first = self.point_offset[slot] + k * n;
-                for (pt, &(x, w)) in points[first..first + n].iter_mut().zip(&self.rule) {
+                let pts = points[first..first + n].iter_mut();
+                for ((pt, &(x, w)), &g) in pts.zip(&self.rule).zip(&start[first..first + n]) {
                     let s_pt = x * el.length;
                     let rad = el.r_root + s_pt;
-                    let (u_t0, u_p0, du_t, az) = if simple {
-                        (air.omega.abs() * rad, 0.0, 0.0, 1.0)
+                    let (u_tg, u_pg, du_t, az) = if simple {
+                        (air.omega.abs() * rad, -n_e.z * g, 0.0, 1.0)
                     } else {
-                        let w0 = air.a - air.b * s_pt;
-                        (-sigma * w0.y, w0.z, sigma * n_e.y, n_e.z)
+                        let wg = air.a - air.b * s_pt - n_e * g;
+                        (-sigma * wg.y, wg.z, sigma * n_e.y, n_e.z)
                     };
+                    let pitch = self.pitch_at(rad);
                     *pt = PointAir {
-                        u_t0,
-                        u_p0,
+                        g,
+                        u_tg,
+                        u_pg,
+                        alpha_g: pitch + u_pg.atan2(u_tg),
                         du_t,
                         du_p: -n_e.z,
                         ay: sigma * n_e.y,
                         az,
                         q: half_rho_c * w * el.length,
-                        pitch: self.pitch_at(rad),
+                        pitch,
                         r: rad,
                         dr: w * el.length,
                         x: 0.0,
@@ -305,18 +326,37 @@ impl Aerodynamics {
 }
 
 impl PointAir {
+    /// U_T, U_P and α at induced velocity `vi`.
+    #[inline]
+    pub(super) fn at(&self, vi: f64) -> (f64, f64, f64) {
+        let d = vi - self.g;
+        let u_t = self.u_tg + self.du_t * d;
+        let u_p = self.u_pg + self.du_p * d;
+        if d == 0.0 {
+            return (u_t, u_p, self.alpha_g);
+        }
+        let (num, den) = (
+            self.u_tg * u_p - self.u_pg * u_t,
+            self.u_tg * u_t + self.u_pg * u_p,
+        );
+        let alpha = if den > 0.0 && num.abs() <= 0.01 * den {
+            self.alpha_g + small_atan(num / den)
+        } else {
+            self.pitch + u_p.atan2(u_t)
+        };
+        (u_t, u_p, alpha)
+    }
+
     /// The point's thrust along the rotor axis (N) at induced velocity `vi`, and its slope in
     /// v_i (N s/m; exact below stall).
     #[inline]
     fn thrust(&self, aero: &Aerodynamics, vi: f64) -> (f64, f64) {
-        let u_t = self.u_t0 + self.du_t * vi;
-        let u_p = self.u_p0 + self.du_p * vi;
+        let (u_t, u_p, alpha) = self.at(vi);
         let v2 = u_t * u_t + u_p * u_p;
         if v2 <= 0.0 {
             return (0.0, 0.0);
         }
         let speed = v2.sqrt();
-        let alpha = self.pitch + u_p.atan2(u_t);
         let (cl, _, _) = aero.coefficients(alpha);
         let g = self.ay * u_p + self.az * u_t;
         let thrust = self.q * speed * cl * g;
@@ -330,6 +370,13 @@ impl PointAir {
         let slope = self.q * (d_cl * speed * g + cl * d_speed * g + cl * speed * d_g);
         (thrust, slope)
     }
+}
+
+/// atan(ε) for |ε| ≤ 0.01 by its Taylor series to ε⁹ (the remainder ε¹¹/11 < 1e-23).
+#[inline]
+fn small_atan(e: f64) -> f64 {
+    let e2 = e * e;
+    e * (1.0 - e2 * (1.0 / 3.0 - e2 * (1.0 / 5.0 - e2 * (1.0 / 7.0 - e2 / 9.0))))
 }
 
 /// Glauert's mass-flow term `v_i √(V_t² + (V_n + v_i)²)` and its slope in v_i.
@@ -346,8 +393,8 @@ fn glauert(v_n: f64, v_t2: f64, vi: f64) -> (f64, f64) {
 
 /// The root of `f` (which returns its value and its slope) by Newton's method from `guess`;
 /// with `secant`, the slope `f` returns serves the first step only and the secant of the last
-/// two iterates the rest (for a slope that leaves a term out): to 1e-12 relative (absolute
-/// below 1e-3 m/s), at most 50 steps.
+/// two iterates the rest (for a slope that leaves a term out): to 1e-9 relative (absolute below
+/// 1e-3 m/s), at most 50 steps.
 fn solve_scalar(guess: f64, secant: bool, mut f: impl FnMut(f64) -> (f64, f64)) -> f64 {
     let mut x = if guess.is_finite() { guess } else { 0.0 };
     let mut last: Option<(f64, f64)> = None;
@@ -364,10 +411,13 @@ fn solve_scalar(guess: f64, secant: bool, mut f: impl FnMut(f64) -> (f64, f64)) 
         }
         let step = fx / slope;
         x -= step;
-        // With the exact slope Newton's error after a step δ is about |f''/2f'| δ² ≤ δ²/(2 v_i)
-        // for this residual (f'' ≈ 4ρA against f' ≥ 4ρA v_i in hover): a step below 1e-6 v_i
-        // leaves less than 1e-12 v_i, and the confirming evaluation is skipped.
-        let done = if secant { 1e-12 } else { 1e-6 };
+        // The solve aims at 1e-9 v_i, far below anything the loads resolve. With the exact slope
+        // Newton's error after a step δ is about |f''/2f'| δ² ≤ δ²/(2 v_i) for this residual
+        // (f'' ≈ 4ρA against f' ≥ 4ρA v_i in hover): a step below 3e-5 v_i leaves less than
+        // 5e-10 v_i, and the confirming evaluation is skipped (from the last evaluation's value
+        // one step usually suffices). The secant steps converge superlinearly: the error after
+        // a step is well below the step, so a step below 1e-10 v_i ends them.
+        let done = if secant { 1e-10 } else { 3e-5 };
         if step.abs() <= done * x.abs().max(1e-3) {
             break;
         }

@@ -410,8 +410,11 @@ pub struct AeroOutput {
     pub stalled_points: usize,
     /// All section points evaluated.
     pub total_points: usize,
-    /// The inflow solve's scratch: each point's air as an affine function of its inflow.
+    /// The inflow solve's scratch: each point's air as an affine function of its inflow, and
+    /// each element's frame quantities (index blade · elements per blade + element), which the
+    /// loads then reuse.
     points: Vec<inflow::PointAir>,
+    elements: Vec<ElementAir>,
 }
 
 impl Aerodynamics {
@@ -493,6 +496,7 @@ impl Aerodynamics {
             stalled_points: 0,
             total_points: 0,
             points: vec![inflow::PointAir::default(); np],
+            elements: vec![ElementAir::default(); np / self.rule.len().max(1)],
         }
     }
 
@@ -578,8 +582,12 @@ impl Aerodynamics {
             return;
         }
         self.solve_inflow(data, v, aux, out);
-        // The point inflow is read while `out` takes the loads: moved out and back, no copy.
+        // The point inflow (and the quasi-steady solves' point air) is read while `out` takes
+        // the loads: moved out and back, no copy.
         let point_inflow = std::mem::take(&mut out.point_inflow);
+        let points = std::mem::take(&mut out.points);
+        let elements = std::mem::take(&mut out.elements);
+        let solved = matches!(p.inflow, InflowModel::Uniform | InflowModel::Bemt);
         for (slot, blade) in self.layout.blades.iter().enumerate() {
             let ground = match p.ground {
                 None => 1.0,
@@ -592,10 +600,13 @@ impl Aerodynamics {
             for (k, el) in blade.elements.iter().enumerate() {
                 let first = self.point_offset[slot] + k * n;
                 let vi = &point_inflow[first..first + n];
-                self.element(data, v, (slot, first), el, vi, ground, out);
+                let air = solved.then(|| (elements[first / n], &points[first..first + n]));
+                self.element(data, v, (slot, first), el, (vi, air), ground, out);
             }
         }
         out.point_inflow = point_inflow;
+        out.points = points;
+        out.elements = elements;
         if p.inflow == InflowModel::PittPeters {
             self.pitt_peters_rates(data, aux, out);
         }
@@ -649,7 +660,8 @@ impl Aerodynamics {
 
     /// The loads of one element `el` of blade `slot` (its first section point `first` in the
     /// per-point buffers), its section points in induced velocities
-    /// `vi` (m/s down the rotor axis, one per Gauss point) and with lift multiplied by
+    /// `vi` (m/s down the rotor axis, one per Gauss point; with the element's and the points'
+    /// air from the inflow solve when it made them) and with lift multiplied by
     /// `lift_factor` (ground effect): its point forces summed into one wrench on the carrier
     /// body, its drag moment on the hub, and its share of `out`.
     #[allow(clippy::too_many_arguments)]
@@ -659,7 +671,7 @@ impl Aerodynamics {
         v: &DVector<f64>,
         (slot, first): (usize, usize),
         el: &BladeElement,
-        vi: &[f64],
+        (vi, solved): (&[f64], Option<(ElementAir, &[inflow::PointAir])>),
         lift_factor: f64,
         out: &mut AeroOutput,
     ) {
@@ -673,7 +685,11 @@ impl Aerodynamics {
             axis_e,
             sigma,
             omega,
-        } = self.element_air(data, v, slot, el);
+        } = match solved {
+            Some((air, _)) => air,
+            None => self.element_air(data, v, slot, el),
+        };
+        let solved = solved.map(|(_, points)| points);
         let half_rho_c = 0.5 * p.air_density * self.chord;
         let b = el.body;
         let e = &el.body_from_element;
@@ -698,13 +714,15 @@ impl Aerodynamics {
             let r = el.r_root + s_pt;
             let pitch = self.pitch_at(r);
             // The simple model sees the rotor's own speed and the induced velocity only.
-            let (u_t, u_p, alpha) = match p.model {
-                AeroModelKind::Simple if vi == 0.0 => (omega.abs() * r, 0.0, pitch),
-                AeroModelKind::Simple => {
+            let (u_t, u_p, alpha) = match (solved, p.model) {
+                // The angle from the solve's point air, which has its full atan2 already.
+                (Some(air), _) => air[i].at(vi),
+                (None, AeroModelKind::Simple) if vi == 0.0 => (omega.abs() * r, 0.0, pitch),
+                (None, AeroModelKind::Simple) => {
                     let (u_t, u_p) = (omega.abs() * r, -vi * axis_e.z);
                     (u_t, u_p, pitch + u_p.atan2(u_t))
                 }
-                _ => {
+                (None, _) => {
                     let air_e = if vi == 0.0 {
                         air_a - air_b * s_pt
                     } else {
@@ -795,6 +813,7 @@ impl Aerodynamics {
 }
 
 /// What every section point of one element shares ([`Aerodynamics::element_air`]).
+#[derive(Clone, Copy, Debug, Default)]
 struct ElementAir {
     a: Vector3<f64>,
     b: Vector3<f64>,
