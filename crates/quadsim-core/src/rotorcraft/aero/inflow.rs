@@ -223,7 +223,8 @@ impl Aerodynamics {
                                 dt += c;
                             }
                             let through = v_n + vi;
-                            let sin_phi = through / through.hypot(omega * rad);
+                            let sin_phi =
+                                through / (through * through + omega * omega * rad * rad).sqrt();
                             let f = prandtl_factor(
                                 b,
                                 rad,
@@ -537,9 +538,9 @@ impl Aerodynamics {
             // normal flow through it.
             let (v_n, across_w) = self.hub_flow(data, r);
             let across = s_rot.transpose() * across_w;
-            let mu = across.x.hypot(across.y);
+            let mu = (across.x * across.x + across.y * across.y).sqrt();
             let lambda = v_n + nu[0];
-            let v_t = mu.hypot(lambda);
+            let v_t = (mu * mu + lambda * lambda).sqrt();
             let (cos_chi, tan_half) = if v_t > 0.0 {
                 (
                     lambda / v_t,
