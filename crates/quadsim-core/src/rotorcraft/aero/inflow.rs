@@ -21,7 +21,7 @@
 //!   azimuth-local, not azimuth-averaged.
 //!
 //! Each scalar balance is solved by Newton's method from the last evaluation's value (a secant
-//! slope after the first step), to 1e-12 relative. Momentum theory has no solution in the
+//! slope after the first step), to 1e-9 relative. Momentum theory has no solution in the
 //! vortex-ring state (descent near the hover induced velocity); there the iteration stops
 //! after 50 steps at its last value.
 
