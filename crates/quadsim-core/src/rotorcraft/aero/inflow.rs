@@ -357,18 +357,19 @@ impl PointAir {
         if v2 <= 0.0 {
             return (0.0, 0.0);
         }
-        let speed = v2.sqrt();
+        let (speed, inv_v2) = (v2.sqrt(), 1.0 / v2);
         let (cl, _, _) = aero.coefficients(alpha);
         let g = self.ay * u_p + self.az * u_t;
         let thrust = self.q * speed * cl * g;
-        let d_alpha = (u_t * self.du_p - u_p * self.du_t) / v2;
-        let d_speed = (u_t * self.du_t + u_p * self.du_p) / speed;
+        let d_alpha = (u_t * self.du_p - u_p * self.du_t) * inv_v2;
+        // dV/dv_i over V: the slope's speed term is cl g V · this.
+        let d_speed_rel = (u_t * self.du_t + u_p * self.du_p) * inv_v2;
         let d_g = self.ay * self.du_p + self.az * self.du_t;
         // The linear polar's slope also past stall: the Newton steps need a slope of the right
         // sign and size there (a clipped polar has none, and from v_i = 0 in hover nor has the
         // momentum side), and the residual they drive to zero is exact.
         let d_cl = aero.params.lift_slope * d_alpha;
-        let slope = self.q * (d_cl * speed * g + cl * d_speed * g + cl * speed * d_g);
+        let slope = self.q * speed * (d_cl * g + cl * (d_speed_rel * g + d_g));
         (thrust, slope)
     }
 }
