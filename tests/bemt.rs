@@ -189,3 +189,38 @@ fn the_loss_setting_without_bemt_is_refused_by_name() {
         "{err}"
     );
 }
+
+#[test]
+fn a_twist_that_turns_a_section_past_ninety_degrees_is_refused_by_name() {
+    let too_much = VehicleParams {
+        blade_twist: BladeTwist::Linear {
+            tip_minus_root: -4.0,
+        },
+        ..VehicleParams::paper_rigid()
+    };
+    let err = too_much.validate("vehicle").unwrap_err().to_string();
+    assert!(
+        err.contains("vehicle.blade_twist") && err.contains("root") && err.contains("pi/2"),
+        "{err}"
+    );
+    let no_root = VehicleParams {
+        blade_twist: BladeTwist::Ideal,
+        blade_root_radius: 0.0,
+        ..VehicleParams::paper_rigid()
+    };
+    let err = no_root.validate("vehicle").unwrap_err().to_string();
+    assert!(
+        err.contains("vehicle.blade_twist.type") && err.contains("blade_root_radius"),
+        "{err}"
+    );
+    // Within range both are accepted, and the linear twist holds α_s at 0.75 R.
+    let fine = BladeTwist::Linear {
+        tip_minus_root: -0.2,
+    };
+    let (e, tip) = (0.05, 0.12);
+    assert!((fine.pitch_at(0.15, 0.75 * tip, e, tip) - 0.15).abs() < 1e-15);
+    assert!(
+        (fine.pitch_at(0.15, tip, e, tip) - fine.pitch_at(0.15, e, e, tip) + 0.2).abs() < 1e-15
+    );
+    assert!((BladeTwist::Ideal.pitch_at(0.15, 0.75 * tip, e, tip) - 0.15).abs() < 1e-15);
+}
