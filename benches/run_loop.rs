@@ -25,6 +25,13 @@ fn scenario(rigid: bool, model: AeroModelKind) -> Scenario {
     s
 }
 
+/// The complete model with an induced-inflow model.
+fn with_inflow(rigid: bool, inflow: InflowModel) -> Scenario {
+    let mut s = scenario(rigid, AeroModelKind::Complete);
+    s.aero.inflow = inflow;
+    s
+}
+
 fn bench_models(c: &mut Criterion) {
     let mut g = c.benchmark_group("one_simulated_second");
     g.sample_size(10);
@@ -32,36 +39,27 @@ fn bench_models(c: &mut Criterion) {
         ("rigid_simple", scenario(true, AeroModelKind::Simple)),
         ("rigid_complete", scenario(true, AeroModelKind::Complete)),
         ("elastic_complete", scenario(false, AeroModelKind::Complete)),
-        ("rigid_complete_uniform_inflow", {
-            let mut s = scenario(true, AeroModelKind::Complete);
-            s.aero.inflow = InflowModel::Uniform;
-            s
-        }),
-        ("elastic_complete_uniform_inflow", {
-            let mut s = scenario(false, AeroModelKind::Complete);
-            s.aero.inflow = InflowModel::Uniform;
-            s
-        }),
-        ("rigid_complete_bemt", {
-            let mut s = scenario(true, AeroModelKind::Complete);
-            s.aero.inflow = InflowModel::Bemt;
-            s
-        }),
-        ("elastic_complete_bemt", {
-            let mut s = scenario(false, AeroModelKind::Complete);
-            s.aero.inflow = InflowModel::Bemt;
-            s
-        }),
-        ("rigid_complete_pitt_peters", {
-            let mut s = scenario(true, AeroModelKind::Complete);
-            s.aero.inflow = InflowModel::PittPeters;
-            s
-        }),
-        ("elastic_complete_pitt_peters", {
-            let mut s = scenario(false, AeroModelKind::Complete);
-            s.aero.inflow = InflowModel::PittPeters;
-            s
-        }),
+        (
+            "rigid_complete_uniform_inflow",
+            with_inflow(true, InflowModel::Uniform),
+        ),
+        (
+            "elastic_complete_uniform_inflow",
+            with_inflow(false, InflowModel::Uniform),
+        ),
+        ("rigid_complete_bemt", with_inflow(true, InflowModel::Bemt)),
+        (
+            "elastic_complete_bemt",
+            with_inflow(false, InflowModel::Bemt),
+        ),
+        (
+            "rigid_complete_pitt_peters",
+            with_inflow(true, InflowModel::PittPeters),
+        ),
+        (
+            "elastic_complete_pitt_peters",
+            with_inflow(false, InflowModel::PittPeters),
+        ),
         ("elastic_complete_rk4_1e-4", {
             let mut s = scenario(false, AeroModelKind::Complete);
             s.simulation.integrator = IntegratorKind::Rk4;
