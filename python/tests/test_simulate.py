@@ -239,3 +239,18 @@ def test_the_pitt_peters_states_are_logged_and_readable_and_rest_on_uniform_infl
     assert np.all(np.isfinite(sim.inflow_state))
     assert quadsim.Simulator(QUICK).inflow_state.shape == (0, 3)
     assert "inflow_state" not in quadsim.simulate(QUICK).arrays
+
+
+def test_dc_motor_currents_are_logged_and_their_largest_is_the_metric():
+    s = quadsim.Scenario.from_toml(QUICK).replace(**{
+        "vehicle.motor": {"type": "dc", "torque_constant": 0.02, "resistance": 0.3, "supply_voltage": 11.1,
+                          "current_limit": 10.0, "friction": 0.002, "esc_time_constant": 0.02},
+        "simulation.log_rate_hz": 1000.0})
+    r = quadsim.simulate(s)
+    a = r.arrays
+    assert a["motor_current"].shape == (len(a["time"]), 4)
+    # Logged at the control rate, the largest logged current is the metric's.
+    np.testing.assert_allclose(np.abs(a["motor_current"]).max(axis=0), r.metrics.motor["max_current"], rtol=1e-12)
+    # Hover at the paper's torque: I = (tau + c_f) / K_t, about 2.9 A (docs/physics.md §3).
+    assert 2.5 < abs(a["motor_current"][0, 0]) < 3.5
+    assert "motor_current" not in quadsim.simulate(QUICK).arrays

@@ -31,6 +31,7 @@ pub struct Series {
 /// | `torque`, `torque_height`, `torque_roll`, `torque_pitch`, `torque_yaw`, `torque_counter_drag` | (N, R) | N m | control torques by loop, total after saturation |
 /// | `thrust`, `rotor_drag_moment` | (N, R) | N, N m | aerodynamic loads per rotor |
 /// | `rotor_inflow` | (N, R) | m/s | induced velocity through each disc (its mean with BEMT and Pitt-Peters; 0 without inflow) |
+/// | `motor_current` | (N, R) | A | DC motors only: each motor's current over the coming control period |
 /// | `inflow_state` | (N, 3R) | m/s | Pitt-Peters only: ν₀, ν_x, ν_y of rotor 1, then rotor 2, … |
 /// | `blade_lift`, `blade_drag` | (N, R·B) | N | per blade, index rotor·B + blade |
 /// | `reference_position` | (N, 3) | m | reference |
@@ -112,6 +113,14 @@ impl Recorder for ArrayRecorder {
             Some(a.rotor_inflow.len()),
             &a.rotor_inflow,
         );
+        if !s.motor_current.is_empty() {
+            self.push(
+                "motor_current",
+                "A",
+                Some(s.motor_current.len()),
+                s.motor_current,
+            );
+        }
         if !s.inflow_state.is_empty() {
             self.push(
                 "inflow_state",

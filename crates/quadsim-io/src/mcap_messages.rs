@@ -177,6 +177,9 @@ pub struct Control<'a> {
     pub attitude_ref: Rounded<'a>,
     pub feedback_acceleration: Rounded<'a>,
     pub adaptive_weight: f64,
+    /// DC motors only: each motor's current (A).
+    #[serde(skip_serializing_if = "Rounded::is_empty")]
+    pub motor_current: Rounded<'a>,
 }
 
 /// `/aero`: the blades' and rotors' loads.

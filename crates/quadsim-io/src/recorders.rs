@@ -162,7 +162,7 @@ impl McapRecorder {
             scene: channel(&mut w, "/scene", "foxglove.SceneUpdate", scene_update_schema())?,
             reference: channel(&mut w, "/reference", "foxglove.PoseInFrame", pose_in_frame_schema())?,
             state: channel(&mut w, "/state", "quadsim.State", free_schema("quadsim.State", "Structure state: world position/velocity/acceleration (m, m/s, m/s^2), Z-Y-X Euler angles/rates/accelerations (rad), body rates (rad/s), rotor speeds signed about +Z (rad/s), flap angles (rad, tip up positive)"))?,
-            control: channel(&mut w, "/control", "quadsim.Control", free_schema("quadsim.Control", "Motor torques per rotor by PVA component (N m, signed about +Z): height (16), roll (17)-(18), pitch (19)-(20), yaw (21)-(22), counter_drag (33), total after saturation (29)-(32)"))?,
+            control: channel(&mut w, "/control", "quadsim.Control", free_schema("quadsim.Control", "Motor torques per rotor by PVA component (N m, signed about +Z): height (16), roll (17)-(18), pitch (19)-(20), yaw (21)-(22), counter_drag (33), total after saturation (29)-(32); with DC motors motor_current (A)"))?,
             aero: channel(&mut w, "/aero", "quadsim.Aero", free_schema("quadsim.Aero", "Aerodynamic loads per blade (index rotor*B+blade): lift and drag (N), pressure centre (m), mean angle of attack (rad); per rotor thrust (N), drag moment (N m) and induced velocity rotor_inflow (m/s); with Pitt-Peters inflow_state: nu0, nu_x, nu_y per rotor (m/s, structure axes)"))?,
         };
         w.attach(&mcap::Attachment {
@@ -366,6 +366,7 @@ impl Recorder for McapRecorder {
                 attitude_ref: msg::Rounded(&tq.attitude_ref),
                 feedback_acceleration: msg::Rounded(&tq.feedback_acceleration),
                 adaptive_weight: msg::rounded(tq.adaptive_weight),
+                motor_current: msg::Rounded(s.motor_current),
             },
         );
         let a = s.aero;

@@ -149,6 +149,8 @@ pub struct Motors {
     lag: f64,
     /// Each rotor's lagged command (N m, signed about +Z).
     esc: Vec<f64>,
+    /// Each motor's current over the last control period (A, signed as its torque).
+    pub current: Vec<f64>,
     /// Largest |current| (A), and the time at the current and the voltage limit (s), per rotor.
     pub max_current: Vec<f64>,
     /// Time at the current limit (s), per rotor.
@@ -170,6 +172,7 @@ impl Motors {
             motor,
             lag,
             esc: torques.to_vec(),
+            current: vec![0.0; n],
             max_current: vec![0.0; n],
             current_limit_time: vec![0.0; n],
             voltage_limit_time: vec![0.0; n],
@@ -186,6 +189,7 @@ impl Motors {
                 .motor
                 .limit(sigma[i] * self.esc[i], sigma[i] * omega[i]);
             torques[i] = sigma[i] * s.torque;
+            self.current[i] = s.current;
             self.max_current[i] = self.max_current[i].max(s.current.abs());
             if s.at_current_limit {
                 self.current_limit_time[i] += dt;

@@ -29,6 +29,8 @@ pub struct Sample<'a> {
     /// The aerodynamics' own states: the Pitt-Peters inflow (ν₀, ν_x, ν_y) of each rotor (m/s),
     /// empty for the other inflow models.
     pub inflow_state: &'a [f64],
+    /// The DC motors' currents over the coming control period (A), empty with ideal motors.
+    pub motor_current: &'a [f64],
     /// The controller's torques.
     pub torques: &'a TorqueBreakdown,
     /// The reference.

@@ -396,6 +396,7 @@ impl<'a> Run<'a> {
                 data: &self.system.data,
                 aero: &self.system.loads_out,
                 inflow_state: self.z.as_slice(),
+                motor_current: self.motors.as_ref().map_or(&[], |m| m.current.as_slice()),
                 torques: &self.torques,
                 reference,
                 measurement: &self.truth,
