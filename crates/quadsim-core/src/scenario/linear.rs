@@ -77,7 +77,8 @@ pub fn linearize_scenario(scenario: &Scenario, point: OperatingPoint) -> Result<
         OperatingPoint::Rest => (
             model.neutral_configuration(),
             DVector::zeros(model.nv),
-            DVector::zeros(aero.hover_states(&[]).len()),
+            // Without aerodynamic loads there are no inflow states.
+            aero.hover_states(&[]),
             vec![0.0; model.inputs.len()],
         ),
     };
