@@ -3,49 +3,65 @@
 
 use nalgebra::{DMatrix, DVector};
 
-/// Overwrites the lower triangle of the symmetric positive-definite `a` with its Cholesky factor
-/// L (`a = L Lᵀ`); the strict upper triangle is left as it was. Returns false, with `a` partly
-/// overwritten, if `a` is not positive definite.
+/// Overwrites `a`, symmetric positive definite, with its Cholesky factor L (`a = L Lᵀ`) in the
+/// lower triangle and Lᵀ in the upper. Returns false, with `a` partly overwritten, if `a` is not
+/// positive definite.
+///
+/// Why both triangles: nalgebra stores by columns, and the factorisation and the forward solve
+/// read *rows* of L; a row of L is a column of Lᵀ, contiguous in memory. Every sum runs in the
+/// textbook order (k ascending), so the factor is the same to the bit as the row-by-row form.
 pub fn cholesky_in_place(a: &mut DMatrix<f64>) -> bool {
     let n = a.nrows();
+    let m = a.as_mut_slice();
     for j in 0..n {
-        let mut d = a[(j, j)];
-        for k in 0..j {
-            d -= a[(j, k)] * a[(j, k)];
-        }
+        // Column j of the upper triangle holds row j of L (entries 0..j, already final).
+        let rest = &mut m[j * n..];
+        let col_j = &mut rest[..n];
+        let d = col_j[..j].iter().fold(col_j[j], |d, &l| d - l * l);
         // Written so that NaN, too, is "not positive definite".
         if d.is_nan() || d <= 0.0 {
             return false;
         }
         let d = d.sqrt();
-        a[(j, j)] = d;
+        col_j[j] = d;
+        // Rows i > j of L, each from a[i, j] (lower triangle, still the input's) and rows i and
+        // j of L; written to both triangles.
         for i in j + 1..n {
-            let mut s = a[(i, j)];
-            for k in 0..j {
-                s -= a[(i, k)] * a[(j, k)];
-            }
-            a[(i, j)] = s / d;
+            let col_i = &rest[(i - j) * n..(i - j) * n + j];
+            let s = col_i
+                .iter()
+                .zip(&rest[..j])
+                .fold(rest[i], |s, (&li, &lj)| s - li * lj);
+            let l = s / d;
+            rest[(i - j) * n + j] = l;
+            rest[i] = l;
         }
     }
     true
 }
 
-/// Solves `L Lᵀ x = b` in place in `b`, with L the lower triangle left by [`cholesky_in_place`].
+/// Solves `L Lᵀ x = b` in place in `b`, with the factor left by [`cholesky_in_place`].
 pub fn cholesky_solve_in_place(l: &DMatrix<f64>, b: &mut DVector<f64>) {
     let n = l.nrows();
+    let m = l.as_slice();
+    let b = b.as_mut_slice();
+    // L y = b: row i of L is column i of the upper triangle.
     for i in 0..n {
-        let mut s = b[i];
-        for k in 0..i {
-            s -= l[(i, k)] * b[k];
-        }
-        b[i] = s / l[(i, i)];
+        let col = &m[i * n..i * n + n];
+        let s = col[..i]
+            .iter()
+            .zip(&b[..i])
+            .fold(b[i], |s, (&l, &x)| s - l * x);
+        b[i] = s / col[i];
     }
+    // Lᵀ x = y: row i of Lᵀ is column i of the lower triangle.
     for i in (0..n).rev() {
-        let mut s = b[i];
-        for k in i + 1..n {
-            s -= l[(k, i)] * b[k];
-        }
-        b[i] = s / l[(i, i)];
+        let col = &m[i * n..i * n + n];
+        let s = col[i + 1..]
+            .iter()
+            .zip(&b[i + 1..])
+            .fold(b[i], |s, (&l, &x)| s - l * x);
+        b[i] = s / col[i];
     }
 }
 

@@ -1,6 +1,7 @@
 //! Layer 0, mathematics: spatial algebra (poses, twists, wrenches, SO(3) exponential and its
 //! Jacobians) and the project's one pseudo-random generator. Imports nothing from the crate.
 
+pub mod arctan;
 pub mod dense;
 pub mod rng;
 pub mod spatial;

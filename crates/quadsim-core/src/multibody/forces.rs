@@ -7,13 +7,27 @@ use crate::math::spatial::Force;
 use crate::multibody::data::Data;
 use crate::multibody::model::{Axes, ForceElement, JointType, Model};
 
-/// Resets [`Data::f_ext`] and sets [`Data::tau`] to `tau` plus the joint spring-damper torques
-/// `−k (q − q_rest) − c q̇`, then adds every force element's wrench (magnitudes read from
-/// `inputs`, indexed as [`Model::inputs`]).
+/// Resets [`Data::f_ext`], then [`add_force_elements`].
+pub fn apply_force_elements(
+    model: &Model,
+    data: &mut Data,
+    q: &DVector<f64>,
+    v: &DVector<f64>,
+    tau: &DVector<f64>,
+    inputs: &[f64],
+) {
+    data.f_ext.fill(Force::ZERO);
+    add_force_elements(model, data, q, v, tau, inputs);
+}
+
+/// Sets [`Data::tau`] to `tau` plus the joint spring-damper torques `−k (q − q_rest) − c q̇`,
+/// and adds every force element's wrench (magnitudes read from `inputs`, indexed as
+/// [`Model::inputs`]) to [`Data::f_ext`], which keeps what it held: a
+/// [`crate::multibody::system::System`] puts the state's external loads there first.
 ///
 /// Requires [`crate::multibody::dynamics::forward_kinematics`] on the same state, for world-axes directions
 /// and for moment pairs between bodies with different orientations.
-pub fn apply_force_elements(
+pub fn add_force_elements(
     model: &Model,
     data: &mut Data,
     q: &DVector<f64>,
@@ -27,7 +41,6 @@ pub fn apply_force_elements(
             data.tau[b.idx_v] -= s.stiffness * (q[b.idx_q] - s.rest_angle) + s.damping * v[b.idx_v];
         }
     }
-    data.f_ext.fill(Force::ZERO);
     for (_, fe) in &model.forces {
         match fe {
             ForceElement::PointForce {

@@ -9,14 +9,17 @@ use nalgebra::DVector;
 use crate::error::{Error, Result};
 use crate::multibody::data::Data;
 use crate::multibody::dynamics::{aba, forward_kinematics};
-use crate::multibody::forces::apply_force_elements;
+use crate::math::spatial::Force;
+use crate::multibody::forces::add_force_elements;
 use crate::multibody::model::{JointType, Model};
 
 /// State-dependent external loads on the tree (aerodynamics, contact, ...).
 ///
-/// [`Loads::apply`] runs after the kinematics and the force elements of the state are in
-/// [`Data`], and adds its wrenches to [`Data::f_ext`]. It must not allocate: it runs at every
-/// integrator stage.
+/// [`Loads::apply`] runs after the kinematics of the state are in [`Data`], and adds its
+/// wrenches to [`Data::f_ext`] (zeroed before it; the force elements are added after it). It
+/// must not allocate: it runs at every integrator stage. The loads are a function of the state
+/// alone (the kinematics, q̇ and `aux`), never of the inputs or joint torques: a [`System`]
+/// reuses them when it evaluates the same state again ([`System::evaluate`]).
 pub trait Loads {
     /// What one evaluation reports besides the wrenches (for logs and metrics), preallocated by
     /// [`Loads::output`] and overwritten by every [`Loads::apply`].
@@ -67,7 +70,9 @@ impl Loads for NoLoads {
 pub struct System<'a, L: Loads = NoLoads> {
     model: &'a Model,
     loads: &'a L,
-    /// Scratch, holding the kinematics and loads of the last evaluated stage.
+    /// Scratch, holding the kinematics and loads of the last evaluated stage. Read it; what is
+    /// written to its kinematics is not seen by a later [`System::evaluate`] of the same state,
+    /// which reuses them.
     pub data: Data,
     /// What the loads reported at the last evaluated stage.
     pub loads_out: L::Output,
@@ -78,6 +83,33 @@ pub struct System<'a, L: Loads = NoLoads> {
     pub tau: DVector<f64>,
     /// Force-element inputs (length of [`Model::inputs`]).
     pub inputs: Vec<f64>,
+    cache: LoadsCache,
+}
+
+/// The state the kinematics and loads in [`System::data`] were last evaluated at, and the
+/// wrenches the loads gave there.
+///
+/// Why: a run evaluates the state at every control instant to measure it, and the integrator's
+/// first stage then evaluates the same state again under the new torques. The loads (the
+/// aerodynamics, most of an evaluation's cost) and the kinematics depend on the state alone, so
+/// the second evaluation takes them from here and redoes only the force elements (where the
+/// torques enter) and the dynamics. The match is on the bits of (q, q̇, aux): a reused
+/// evaluation is the same to the bit as a fresh one.
+struct LoadsCache {
+    valid: bool,
+    q: DVector<f64>,
+    v: DVector<f64>,
+    aux: DVector<f64>,
+    f_ext: Vec<Force>,
+}
+
+impl LoadsCache {
+    fn holds(&self, q: &DVector<f64>, v: &DVector<f64>, aux: &DVector<f64>) -> bool {
+        fn same(a: &DVector<f64>, b: &DVector<f64>) -> bool {
+            a.len() == b.len() && a.iter().zip(b.iter()).all(|(x, y)| x.to_bits() == y.to_bits())
+        }
+        self.valid && same(&self.q, q) && same(&self.v, v) && same(&self.aux, aux)
+    }
 }
 
 impl<'a> System<'a, NoLoads> {
@@ -107,14 +139,23 @@ impl<'a, L: Loads> System<'a, L> {
                 });
             }
         }
+        let data = Data::new(model);
+        let cache = LoadsCache {
+            valid: false,
+            q: DVector::zeros(model.nq),
+            v: DVector::zeros(model.nv),
+            aux: DVector::zeros(loads.aux_len()),
+            f_ext: data.f_ext.clone(),
+        };
         Ok(Self {
             model,
             loads,
-            data: Data::new(model),
+            data,
             loads_out: loads.output(),
             aux: DVector::zeros(loads.aux_len()),
             tau,
             inputs,
+            cache,
         })
     }
 
@@ -128,21 +169,36 @@ impl<'a, L: Loads> System<'a, L> {
         self.loads
     }
 
-    /// Evaluates the accelerations at `(q, v)` into [`Data::qdd`] (and every body's kinematics
-    /// and loads into `data`, `loads_out`).
+    /// Evaluates the accelerations at `(q, v)` and [`System::aux`] into [`Data::qdd`] (and
+    /// every body's kinematics and loads into `data`, `loads_out`).
+    ///
+    /// The kinematics and loads of the state last evaluated are reused when the state is the
+    /// same to the bit (see `LoadsCache`): then only the force elements, under the present
+    /// `tau` and `inputs`, and the dynamics are evaluated again.
     pub fn evaluate(&mut self, q: &DVector<f64>, v: &DVector<f64>) {
         self.evaluate_loads(q, v);
         aba(self.model, &mut self.data);
     }
 
-    /// Evaluates only the kinematics and the loads at `(q, v)` (into `data` and `loads_out`),
-    /// not the accelerations: for callers that need what the loads report, such as the
-    /// counter-drag moments, and not the motion.
+    /// Evaluates only the kinematics, the loads and the force elements at `(q, v)` (into `data`
+    /// and `loads_out`), not the accelerations: for callers that need what the loads report,
+    /// such as the counter-drag moments, and not the motion.
     pub fn evaluate_loads(&mut self, q: &DVector<f64>, v: &DVector<f64>) {
-        forward_kinematics(self.model, &mut self.data, q, v);
-        apply_force_elements(self.model, &mut self.data, q, v, &self.tau, &self.inputs);
-        self.loads
-            .apply(&mut self.data, v, self.aux.as_slice(), &mut self.loads_out);
+        if self.cache.holds(q, v, &self.aux) {
+            self.data.f_ext.copy_from_slice(&self.cache.f_ext);
+        } else {
+            forward_kinematics(self.model, &mut self.data, q, v);
+            self.data.f_ext.fill(Force::ZERO);
+            self.loads
+                .apply(&mut self.data, v, self.aux.as_slice(), &mut self.loads_out);
+            let c = &mut self.cache;
+            c.q.copy_from(q);
+            c.v.copy_from(v);
+            c.aux.copy_from(&self.aux);
+            c.f_ext.copy_from_slice(&self.data.f_ext);
+            c.valid = true;
+        }
+        add_force_elements(self.model, &mut self.data, q, v, &self.tau, &self.inputs);
     }
 }
 

@@ -29,6 +29,7 @@ use nalgebra::DVector;
 use serde::{Deserialize, Serialize};
 
 use super::{AeroModelKind, AeroOutput, Aerodynamics, ElementAir};
+use crate::math::arctan::atan2;
 use crate::multibody::data::Data;
 use nalgebra::Vector3;
 
@@ -308,7 +309,7 @@ impl Aerodynamics {
                         g,
                         u_tg,
                         u_pg,
-                        alpha_g: pitch + u_pg.atan2(u_tg),
+                        alpha_g: pitch + atan2(u_pg, u_tg),
                         du_t,
                         du_p: -n_e.z,
                         ay: sigma * n_e.y,
@@ -343,7 +344,7 @@ impl PointAir {
         let alpha = if den > 0.0 && num.abs() <= 0.01 * den {
             self.alpha_g + small_atan(num / den)
         } else {
-            self.pitch + u_p.atan2(u_t)
+            self.pitch + atan2(u_p, u_t)
         };
         (u_t, u_p, alpha)
     }

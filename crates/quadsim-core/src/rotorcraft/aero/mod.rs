@@ -12,7 +12,9 @@
 //! to the segment) the tangential and normal parts are `U_T = −σ w_y` and `U_P = w_z`, with σ = +1
 //! for a counter-clockwise rotor (blade moving +y) and −1 for a clockwise one. The spanwise part
 //! is dropped (the usual blade-element assumption). Then
-//! `α = α_s + α_i`, `α_i = atan2(U_P, U_T)` (12): air arriving from below raises α.
+//! `α = α_s + α_i`, `α_i = atan2(U_P, U_T)` (12): air arriving from below raises α. (The
+//! arctangent is [`crate::math::arctan::atan2`], within an ulp of libm's and a fraction of its
+//! cost.)
 //!
 //! **Coefficients**, (3)-(4): `C_L = C_L0 + C_Lα α`, `C_D = c_d + k C_L²`. Beyond the stall angle
 //! (default 12°) a point is counted as stalled and, by default, its C_L is held at its value at
@@ -68,6 +70,7 @@ use nalgebra::{DVector, Vector3};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{check_min, Error, Result};
+use crate::math::arctan::atan2;
 use crate::math::spatial::Force;
 use crate::multibody::data::Data;
 use crate::multibody::system::Loads;
@@ -720,7 +723,7 @@ impl Aerodynamics {
                 (None, AeroModelKind::Simple) if vi == 0.0 => (omega.abs() * r, 0.0, pitch),
                 (None, AeroModelKind::Simple) => {
                     let (u_t, u_p) = (omega.abs() * r, -vi * axis_e.z);
-                    (u_t, u_p, pitch + u_p.atan2(u_t))
+                    (u_t, u_p, pitch + atan2(u_p, u_t))
                 }
                 (None, _) => {
                     let air_e = if vi == 0.0 {
@@ -729,7 +732,7 @@ impl Aerodynamics {
                         air_a - air_b * s_pt - axis_e * vi
                     };
                     let (u_t, u_p) = (-sigma * air_e.y, air_e.z);
-                    (u_t, u_p, pitch + u_p.atan2(u_t))
+                    (u_t, u_p, pitch + atan2(u_p, u_t))
                 }
             };
             let v2 = u_t * u_t + u_p * u_p;
