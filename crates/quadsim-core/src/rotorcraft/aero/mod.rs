@@ -630,7 +630,8 @@ impl Aerodynamics {
     }
 
     /// The element's frame quantities every section point uses: the relative air at its root
-    /// and its rate along the span (element axes, `w(s) = a − b s`), the rotor axis in the
+    /// and its rate along the span (element axes, `w(s) = a − b s`; zero for the simple model,
+    /// which does not use them), the rotor axis in the
     /// element's axes, and the rotor's signed spin.
     fn element_air(
         &self,
@@ -647,11 +648,20 @@ impl Aerodynamics {
         let axis_w = data.world_from_body[rotor.body].rot * Vector3::z();
         // Rotor axis in carrier-body axes (the simple model's lift direction).
         let axis_b = body_w.rot.transpose() * axis_w;
-        let vb = data.vel[el.body];
-        let x_hat = e.rot.column(0).into_owned();
+        // The simple model sees its rotor's speed alone: it needs no relative air.
+        let (a, b) = if self.params.model == AeroModelKind::Simple {
+            (Vector3::zeros(), Vector3::zeros())
+        } else {
+            let vb = data.vel[el.body];
+            let x_hat = e.rot.column(0).into_owned();
+            (
+                e.rot.transpose() * (body_w.rot.transpose() * wind - vb.lin - vb.ang.cross(&e.pos)),
+                e.rot.transpose() * vb.ang.cross(&x_hat),
+            )
+        };
         ElementAir {
-            a: e.rot.transpose() * (body_w.rot.transpose() * wind - vb.lin - vb.ang.cross(&e.pos)),
-            b: e.rot.transpose() * vb.ang.cross(&x_hat),
+            a,
+            b,
             axis_b,
             // The induced velocity is air moving down the rotor axis: in element axes it adds
             // −n v_i to the relative air.
@@ -701,16 +711,14 @@ impl Aerodynamics {
         let axis_w = rotor_w.rot * Vector3::z();
         // The element is straight and rigid: a point s along it is p(s) = p₀ + x̂ s, so the
         // relative air is affine in s, w(s) = a − b s (element axes), and the wrench of the
-        // point forces is Σ F about p₀ plus x̂ × Σ s F. Both are formed once per element.
-        let (x_hat, y_hat, z_hat) = (
-            e.rot.column(0).into_owned(),
-            e.rot.column(1).into_owned(),
-            e.rot.column(2).into_owned(),
-        );
-        let (mut f_sum, mut fs_sum) = (Vector3::zeros(), Vector3::zeros());
+        // point forces is Σ F about p₀ plus x̂ × Σ s F. The sums run in element axes, where the
+        // complete models' lift has no spanwise part, and are turned to body axes once.
+        let x_hat = e.rot.column(0).into_owned();
+        // Lift and in-plane drag summed over the points, and summed weighted by s (element axes).
+        let (mut lift_f, mut lift_fs) = (Vector3::zeros(), Vector3::zeros());
+        let (mut drag_f, mut drag_fs) = (Vector3::zeros(), Vector3::zeros());
         let (mut lift, mut drag, mut lift_r, mut lift_alpha) = (0.0, 0.0, 0.0, 0.0);
         let (mut thrust, mut drag_moment, mut v2_span) = (0.0, 0.0, 0.0);
-        let (mut lift_sum, mut lift_s_sum) = (Vector3::zeros(), Vector3::zeros());
         let mut stalled_points = 0;
         for (i, (&(x, w), &vi)) in self.rule.iter().zip(vi).enumerate() {
             let s_pt = x * el.length;
@@ -739,57 +747,52 @@ impl Aerodynamics {
             v2_span += v2 * w * el.length;
             let (cl, cd, stalled) = self.coefficients(alpha);
             stalled_points += stalled as usize;
-            let q_dyn = half_rho_c * v2 * w * el.length;
-            let (dl, dd) = (q_dyn * cl * lift_factor, q_dyn * cd);
-            // 1/V, which the simple model without inflow does not need (lift along the axis,
-            // drag in-plane): a square root and a division per point saved on its hot path.
-            let simple_free = p.model == AeroModelKind::Simple && vi == 0.0;
-            let inv_v = if simple_free || v2 <= 0.0 {
-                0.0
-            } else {
-                1.0 / v2.sqrt()
-            };
-            let lift_b = match p.model {
-                AeroModelKind::Simple if vi == 0.0 => axis_b * dl,
+            // Dynamic pressure per V² over the point's share of the span: dL = q_w V² C_L.
+            let q_w = half_rho_c * w * el.length;
+            let (dl, dd) = (q_w * v2 * cl * lift_factor, q_w * v2 * cd);
+            // The simple model without inflow needs no V (lift along the axis, drag in-plane): a
+            // square root per point saved on its hot path.
+            let axis_only = p.model == AeroModelKind::Simple && vi == 0.0;
+            // |V|, so that dL (U_P, U_T)/V = q_w C_L |V| (U_P, U_T): no division per point.
+            let speed = if axis_only { 0.0 } else { v2.sqrt() };
+            let k = q_w * cl * lift_factor * speed;
+            let lift_e = match p.model {
+                AeroModelKind::Simple if vi == 0.0 => axis_e * dl,
                 AeroModelKind::Simple => {
-                    let k = dl * inv_v;
-                    y_hat * (sigma * u_p * k) + axis_b * (u_t * k)
+                    Vector3::new(0.0, sigma * u_p * k, 0.0) + axis_e * (u_t * k)
                 }
-                _ => {
-                    let k = dl * inv_v;
-                    y_hat * (sigma * u_p * k) + z_hat * (u_t * k)
-                }
+                _ => Vector3::new(0.0, sigma * u_p * k, u_t * k),
             };
-            let point_thrust = axis_b.dot(&lift_b);
+            let point_thrust = axis_e.dot(&lift_e);
             out.point_thrust[first + i] = point_thrust;
             thrust += point_thrust;
-            let force_b = match p.drag_model {
-                DragModel::RotorMoment => {
-                    drag_moment -= omega.signum() * dd * r;
-                    lift_b
-                }
+            match p.drag_model {
+                DragModel::RotorMoment => drag_moment -= omega.signum() * dd * r,
                 DragModel::InPlane => {
-                    let dir = match p.model {
-                        AeroModelKind::Simple if vi == 0.0 => {
-                            Vector3::new(0.0, -omega.signum(), 0.0)
-                        }
-                        _ => Vector3::new(0.0, -sigma * u_t, u_p) * inv_v,
+                    let drag_e = if axis_only {
+                        Vector3::new(0.0, -omega.signum() * dd, 0.0)
+                    } else {
+                        Vector3::new(0.0, -sigma * u_t, u_p) * (q_w * cd * speed)
                     };
-                    let drag_b = e.rot * dir * dd;
+                    let drag_b = e.rot * drag_e;
                     let lever_w = body_w.transform_point(&(e.pos + x_hat * s_pt)) - rotor_w.pos;
                     drag_moment += axis_w.dot(&lever_w.cross(&(body_w.rot * drag_b)));
-                    lift_b + drag_b
+                    drag_f += drag_e;
+                    drag_fs += drag_e * s_pt;
                 }
-            };
-            lift_sum += lift_b;
-            lift_s_sum += lift_b * s_pt;
-            f_sum += force_b;
-            fs_sum += force_b * s_pt;
+            }
+            lift_f += lift_e;
+            lift_fs += lift_e * s_pt;
             lift += dl;
             drag += dd;
             lift_r += dl * r;
             lift_alpha += dl * alpha;
         }
+        let (lift_sum, lift_s_sum) = (e.rot * lift_f, e.rot * lift_fs);
+        let (f_sum, fs_sum) = match p.drag_model {
+            DragModel::RotorMoment => (lift_sum, lift_s_sum),
+            DragModel::InPlane => (lift_sum + e.rot * drag_f, lift_s_sum + e.rot * drag_fs),
+        };
         // The lift's moment about the rotor axis, from its resultant about the carrier body's
         // origin (as the wrench below) moved to the hub.
         let hub_b = body_w.rot.transpose() * (rotor_w.pos - body_w.pos);
