@@ -20,6 +20,8 @@ use std::collections::BTreeMap;
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::Path;
+use std::sync::mpsc::{self, sync_channel, Receiver, Sender, SyncSender};
+use std::thread::JoinHandle;
 
 use nalgebra::{Quaternion, UnitQuaternion};
 use quadsim_core::multibody::model::{Model, Shape};
@@ -118,14 +120,88 @@ struct Channels {
 }
 
 /// Writes one run's MCAP log.
+///
+/// The simulation thread serialises each message (JSON) into a batch and hands full batches
+/// to a writer thread that owns the MCAP writer, so chunk compression and file writes run beside
+/// the simulation instead of inside its step loop (a ROS bag recorder's arrangement). Batches,
+/// about ten ticks each, keep the hand-overs (and their wake-ups) rare; the writer thread sends
+/// them back emptied for reuse, so steady logging does not allocate them.
 pub struct McapRecorder {
     path: std::path::PathBuf,
-    writer: mcap::Writer<BufWriter<File>>,
     channels: Channels,
     sequence: u32,
     scene_written: bool,
-    error: Option<IoError>,
-    buf: Vec<u8>,
+    /// The batch being filled.
+    batch: Batch,
+    /// Jobs for the writer thread; None once it has stopped (on a write error, kept by the
+    /// thread and returned by `finish`).
+    jobs: Option<SyncSender<Job>>,
+    /// Batches the writer thread has finished with.
+    free: Receiver<Batch>,
+    writer: Option<JoinHandle<Result<(), IoError>>>,
+}
+
+/// Serialised messages, back to back in `bytes`.
+#[derive(Default)]
+struct Batch {
+    bytes: Vec<u8>,
+    messages: Vec<MessageSpan>,
+}
+
+/// One message of a [`Batch`]: its header fields and where its payload ends in the bytes.
+struct MessageSpan {
+    channel: u16,
+    sequence: u32,
+    log_time_ns: u64,
+    end: usize,
+}
+
+/// What the writer thread is asked to write.
+enum Job {
+    Batch(Batch),
+    Metadata(mcap::records::Metadata),
+}
+
+/// Messages per batch: about ten ticks of the six channels.
+const BATCH_MESSAGES: usize = 64;
+
+/// Batches that may wait for the writer thread before the simulation waits for it.
+const QUEUED_BATCHES: usize = 16;
+
+/// The writer thread: writes every job in order, then closes the file when the recorder hangs
+/// up. Stops at the first error, which `finish` reports.
+fn write_log(
+    path: std::path::PathBuf,
+    mut writer: mcap::Writer<BufWriter<File>>,
+    jobs: Receiver<Job>,
+    free: Sender<Batch>,
+) -> Result<(), IoError> {
+    for job in jobs {
+        match job {
+            Job::Batch(mut batch) => {
+                let mut start = 0;
+                for m in &batch.messages {
+                    let header = mcap::records::MessageHeader {
+                        channel_id: m.channel,
+                        sequence: m.sequence,
+                        log_time: m.log_time_ns,
+                        publish_time: m.log_time_ns,
+                    };
+                    writer
+                        .write_to_known_channel(&header, &batch.bytes[start..m.end])
+                        .map_err(|e| log_error(&path, e))?;
+                    start = m.end;
+                }
+                batch.bytes.clear();
+                batch.messages.clear();
+                // The recorder may have finished already; the batch is then simply dropped.
+                let _ = free.send(batch);
+            }
+            Job::Metadata(m) => writer.write_metadata(&m).map_err(|e| log_error(&path, e))?,
+        }
+    }
+    writer.finish().map_err(|e| log_error(&path, e))?;
+    Ok(())
 }
 
 impl McapRecorder {
@@ -173,33 +249,53 @@ impl McapRecorder {
             data: std::borrow::Cow::Borrowed(scenario_toml.as_bytes()),
         })
         .map_err(|e| log_error(path, e))?;
+        let (jobs, queue) = sync_channel(QUEUED_BATCHES);
+        let (done, free) = mpsc::channel();
+        let thread_path = path.to_path_buf();
+        let writer = std::thread::Builder::new()
+            .name("mcap-writer".into())
+            .spawn(move || write_log(thread_path, w, queue, done))
+            .map_err(|error| file_error(path, error))?;
         Ok(Self {
             path: path.to_path_buf(),
-            writer: w,
             channels,
             sequence: 0,
             scene_written: false,
-            error: None,
-            buf: Vec::with_capacity(4096),
+            batch: Batch::default(),
+            jobs: Some(jobs),
+            free,
+            writer: Some(writer),
         })
     }
 
     fn write(&mut self, channel: u16, t: f64, value: &impl serde::Serialize) {
-        if self.error.is_some() {
+        if self.jobs.is_none() {
             return;
         }
-        self.buf.clear();
-        serde_json::to_writer(&mut self.buf, value).expect("JSON values serialise");
-        let ns = (t * 1e9).round() as u64;
+        let b = &mut self.batch;
+        serde_json::to_writer(&mut b.bytes, value).expect("JSON values serialise");
         self.sequence += 1;
-        let header = mcap::records::MessageHeader {
-            channel_id: channel,
+        b.messages.push(MessageSpan {
+            channel,
             sequence: self.sequence,
-            log_time: ns,
-            publish_time: ns,
+            log_time_ns: (t * 1e9).round() as u64,
+            end: b.bytes.len(),
+        });
+        if b.messages.len() >= BATCH_MESSAGES {
+            self.send_batch();
+        }
+    }
+
+    /// Hands the batch to the writer thread and starts an emptied one.
+    fn send_batch(&mut self) {
+        let Some(jobs) = &self.jobs else {
+            return;
         };
-        if let Err(e) = self.writer.write_to_known_channel(&header, &self.buf) {
-            self.error = Some(log_error(&self.path, e));
+        let next = self.free.try_recv().unwrap_or_default();
+        let full = std::mem::replace(&mut self.batch, next);
+        if jobs.send(Job::Batch(full)).is_err() {
+            // The writer thread stopped on an error; `finish` reports it.
+            self.jobs = None;
         }
     }
 
@@ -258,19 +354,42 @@ impl McapRecorder {
                 flat.insert(k, v.to_string());
             }
         }
-        for (name, metadata) in [("parameters", parameters), ("metrics", flat)] {
-            self.writer
-                .write_metadata(&mcap::records::Metadata {
+        self.send_batch();
+        if let Some(jobs) = self.jobs.take() {
+            for (name, metadata) in [("parameters", parameters), ("metrics", flat)] {
+                let m = mcap::records::Metadata {
                     name: name.into(),
                     metadata,
-                })
-                .map_err(|e| log_error(&self.path, e))?;
+                };
+                if jobs.send(Job::Metadata(m)).is_err() {
+                    break;
+                }
+            }
+            // Hanging up ends the thread's queue: it writes what is left and closes the file.
         }
-        self.writer.finish().map_err(|e| log_error(&self.path, e))?;
-        match self.error.take() {
-            Some(e) => Err(e),
-            None => Ok(()),
+        self.join()
+    }
+
+    /// Waits for the writer thread and returns its result.
+    fn join(&mut self) -> Result<(), IoError> {
+        self.jobs = None;
+        match self.writer.take().map(JoinHandle::join) {
+            None | Some(Ok(Ok(()))) => Ok(()),
+            Some(Ok(Err(e))) => Err(e),
+            Some(Err(_)) => Err(IoError::Log {
+                path: self.path.display().to_string(),
+                message: "the log's writer thread panicked".into(),
+            }),
         }
+    }
+}
+
+impl Drop for McapRecorder {
+    /// A recorder dropped without `finish` (a run that stopped early) still closes its file
+    /// before it is gone, as the MCAP writer itself does.
+    fn drop(&mut self) {
+        self.send_batch();
+        let _ = self.join();
     }
 }
 
@@ -408,7 +527,8 @@ impl CsvRecorder {
         })?;
         Ok(Self {
             path: path.to_path_buf(),
-            out: BufWriter::new(file),
+            // 256 KiB: a few hundred rows per write call instead of a few.
+            out: BufWriter::with_capacity(1 << 18, file),
             header_written: false,
             error: None,
         })
@@ -536,5 +656,61 @@ impl Recorder for Tee<'_> {
         for r in self.0.iter_mut() {
             r.record(s);
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use quadsim_core::scenario::Prepared;
+
+    /// The messages of an MCAP file, in file order, as (topic, sequence, log time).
+    fn messages(path: &Path) -> Vec<(String, u32, u64)> {
+        let bytes = std::fs::read(path).expect("log written");
+        mcap::MessageStream::new(&bytes)
+            .expect("a valid MCAP file")
+            .map(|m| {
+                let m = m.expect("a readable message");
+                (m.channel.topic.clone(), m.sequence, m.log_time)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn every_message_reaches_the_file_through_the_writer_thread_finished_or_dropped() {
+        let text =
+            "[vehicle]\nblade_structure = { type = \"rigid\" }\n[aero]\nmodel = \"simple\"\n\
+                    [simulation]\nduration = 0.3\n";
+        let scenario = crate::scenario_file::parse(text, "test").expect("valid scenario");
+        let prepared = Prepared::new(&scenario).expect("prepares");
+        let dir = std::env::temp_dir().join(format!("quadsim-mcap-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        for finish in [true, false] {
+            let path = dir.join(format!("run-{finish}.mcap"));
+            let mut rec = McapRecorder::create(&path, text).expect("created");
+            let metrics = prepared.run(&mut rec, &mut |_| {});
+            if finish {
+                rec.finish(BTreeMap::new(), &metrics).expect("finished");
+            } else {
+                // A run that stops early drops its recorder: the file must still be complete.
+                drop(rec);
+            }
+            let all = messages(&path);
+            // 100 Hz logging over 0.3 s: the samples at 0, 0.01, ..., 0.3 s, five channels
+            // each, and the scene once; far more than one batch.
+            let ticks = all.iter().filter(|(t, ..)| t == "/tf").count();
+            assert_eq!(ticks, 31, "finish = {finish}");
+            for topic in ["/reference", "/state", "/control", "/aero"] {
+                assert_eq!(all.iter().filter(|(t, ..)| t == topic).count(), ticks);
+            }
+            assert_eq!(all.iter().filter(|(t, ..)| t == "/scene").count(), 1);
+            let sequences: Vec<u32> = all.iter().map(|m| m.1).collect();
+            assert_eq!(sequences, (1..=all.len() as u32).collect::<Vec<_>>());
+            assert!(
+                all.windows(2).all(|w| w[0].2 <= w[1].2),
+                "log times in order"
+            );
+        }
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 }

@@ -7,9 +7,9 @@
 use nalgebra::DVector;
 
 use crate::error::{Error, Result};
+use crate::math::spatial::Force;
 use crate::multibody::data::Data;
 use crate::multibody::dynamics::{aba, forward_kinematics};
-use crate::math::spatial::Force;
 use crate::multibody::forces::add_force_elements;
 use crate::multibody::model::{JointType, Model};
 
@@ -106,7 +106,10 @@ struct LoadsCache {
 impl LoadsCache {
     fn holds(&self, q: &DVector<f64>, v: &DVector<f64>, aux: &DVector<f64>) -> bool {
         fn same(a: &DVector<f64>, b: &DVector<f64>) -> bool {
-            a.len() == b.len() && a.iter().zip(b.iter()).all(|(x, y)| x.to_bits() == y.to_bits())
+            a.len() == b.len()
+                && a.iter()
+                    .zip(b.iter())
+                    .all(|(x, y)| x.to_bits() == y.to_bits())
         }
         self.valid && same(&self.q, q) && same(&self.v, v) && same(&self.aux, aux)
     }
