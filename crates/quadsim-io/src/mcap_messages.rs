@@ -14,6 +14,13 @@ use serde::{Serialize, Serializer};
 /// form.
 const DIGITS: i32 = 9;
 
+/// 10^k for k = 0..=22, each exact in a double (5^22 < 2^53): a table in place of `powi` on the
+/// logging path.
+const POWERS_OF_TEN: [f64; 23] = [
+    1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16,
+    1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
+];
+
 /// `x` rounded to [`DIGITS`] significant digits (exact zeros, and non-finite values, as they
 /// are).
 pub fn rounded(x: f64) -> f64 {
@@ -27,7 +34,7 @@ pub fn rounded(x: f64) -> f64 {
     if k.abs() > 22 {
         return x;
     }
-    let scale = 10f64.powi(k.abs());
+    let scale = POWERS_OF_TEN[k.unsigned_abs() as usize];
     if k >= 0 {
         (x * scale).round() / scale
     } else {

@@ -110,6 +110,7 @@ fn v3(v: &nalgebra::Vector3<f64>) -> msg::Vector3 {
 }
 
 /// Channel ids of the MCAP log.
+#[derive(Clone, Copy)]
 struct Channels {
     tf: u16,
     scene: u16,
@@ -121,86 +122,308 @@ struct Channels {
 
 /// Writes one run's MCAP log.
 ///
-/// The simulation thread serialises each message (JSON) into a batch and hands full batches
-/// to a writer thread that owns the MCAP writer, so chunk compression and file writes run beside
-/// the simulation instead of inside its step loop (a ROS bag recorder's arrangement). Batches,
-/// about ten ticks each, keep the hand-overs (and their wake-ups) rare; the writer thread sends
-/// them back emptied for reuse, so steady logging does not allocate them.
+/// The simulation thread only copies each sample's numbers into a [`Tick`]; a writer thread
+/// that owns the MCAP writer rounds and serialises them (JSON), compresses the chunks and writes
+/// the file, beside the simulation instead of inside its step loop (a ROS bag recorder's
+/// arrangement). Ticks travel in batches of [`TICKS_PER_BATCH`], so the hand-overs (and their
+/// wake-ups) are rare, and come back for reuse, so steady logging allocates nothing on the
+/// simulation thread.
 pub struct McapRecorder {
     path: std::path::PathBuf,
-    channels: Channels,
-    sequence: u32,
     scene_written: bool,
     /// The batch being filled.
-    batch: Batch,
+    batch: TickBatch,
     /// Jobs for the writer thread; None once it has stopped (on a write error, kept by the
     /// thread and returned by `finish`).
     jobs: Option<SyncSender<Job>>,
     /// Batches the writer thread has finished with.
-    free: Receiver<Batch>,
+    free: Receiver<TickBatch>,
     writer: Option<JoinHandle<Result<(), IoError>>>,
 }
 
-/// Serialised messages, back to back in `bytes`.
+/// What the five per-tick messages (`/tf`, `/reference`, `/state`, `/control`, `/aero`) need
+/// from one sample, owned. Its vectors keep their capacity from tick to tick.
 #[derive(Default)]
-struct Batch {
-    bytes: Vec<u8>,
-    messages: Vec<MessageSpan>,
+struct Tick {
+    t: f64,
+    /// Each frame's pose in the world, in [`Model::frames`]' order.
+    frames: Vec<quadsim_core::math::spatial::Pose>,
+    reference: quadsim_core::control::reference::RefSample,
+    measurement: quadsim_core::control::Measurement,
+    body_rates: nalgebra::Vector3<f64>,
+    flaps: Vec<f64>,
+    torques: quadsim_core::control::TorqueBreakdown,
+    motor_current: Vec<f64>,
+    aero: AeroTick,
 }
 
-/// One message of a [`Batch`]: its header fields and where its payload ends in the bytes.
-struct MessageSpan {
-    channel: u16,
-    sequence: u32,
-    log_time_ns: u64,
-    end: usize,
+/// The logged part of [`quadsim_core::rotorcraft::aero::AeroOutput`].
+#[derive(Default)]
+struct AeroTick {
+    blade_lift: Vec<f64>,
+    blade_drag: Vec<f64>,
+    blade_pressure_centre: Vec<f64>,
+    blade_alpha: Vec<f64>,
+    rotor_thrust: Vec<f64>,
+    rotor_drag_moment: Vec<f64>,
+    rotor_inflow: Vec<f64>,
+    inflow_state: Vec<f64>,
+    stalled_points: usize,
+}
+
+/// `to = from`, reusing `to`'s storage.
+fn set(to: &mut Vec<f64>, from: &[f64]) {
+    to.clear();
+    to.extend_from_slice(from);
+}
+
+impl Tick {
+    /// Copies what the messages need out of `s`.
+    fn fill(&mut self, s: &Sample) {
+        self.t = s.t;
+        self.frames.clear();
+        self.frames
+            .extend(s.model.frames.iter().map(|f| match f.body {
+                Some(b) => s.data.world_from_body[b].compose(&f.body_from_frame),
+                None => f.body_from_frame,
+            }));
+        self.reference = *s.reference;
+        let (m, to) = (s.measurement, &mut self.measurement);
+        (to.pos, to.vel, to.acc, to.euler) = (m.pos, m.vel, m.acc, m.euler);
+        set(&mut to.rotor_speed, &m.rotor_speed);
+        self.body_rates = s.data.vel[s.layout.structure.body].ang;
+        self.flaps.clear();
+        self.flaps.extend(s.layout.hinges().map(|h| s.q[h.idx_q]));
+        let (tq, to) = (s.torques, &mut self.torques);
+        for (to, from) in [
+            (&mut to.height, &tq.height),
+            (&mut to.roll, &tq.roll),
+            (&mut to.pitch, &tq.pitch),
+            (&mut to.yaw, &tq.yaw),
+            (&mut to.counter_drag, &tq.counter_drag),
+            (&mut to.total, &tq.total),
+        ] {
+            set(to, from);
+        }
+        to.attitude_ref = tq.attitude_ref;
+        to.feedback_acceleration = tq.feedback_acceleration;
+        to.adaptive_weight = tq.adaptive_weight;
+        set(&mut self.motor_current, s.motor_current);
+        let (a, to) = (s.aero, &mut self.aero);
+        set(&mut to.blade_lift, &a.blade_lift);
+        set(&mut to.blade_drag, &a.blade_drag);
+        set(&mut to.blade_pressure_centre, &a.blade_pressure_centre);
+        set(&mut to.blade_alpha, &a.blade_alpha);
+        set(&mut to.rotor_thrust, &a.rotor_thrust);
+        set(&mut to.rotor_drag_moment, &a.rotor_drag_moment);
+        set(&mut to.rotor_inflow, &a.rotor_inflow);
+        set(&mut to.inflow_state, s.inflow_state);
+        to.stalled_points = a.stalled_points;
+    }
+}
+
+/// Ticks for the writer thread: the first `len` of `ticks` are filled.
+#[derive(Default)]
+struct TickBatch {
+    ticks: Vec<Tick>,
+    len: usize,
+}
+
+impl TickBatch {
+    /// The next tick to fill, reusing one left from an earlier batch.
+    fn next(&mut self) -> &mut Tick {
+        if self.len == self.ticks.len() {
+            self.ticks.push(Tick::default());
+        }
+        self.len += 1;
+        &mut self.ticks[self.len - 1]
+    }
 }
 
 /// What the writer thread is asked to write.
 enum Job {
-    Batch(Batch),
+    /// The `/scene` message, serialised, at its time, and the frames' names for `/tf`.
+    Scene {
+        payload: Vec<u8>,
+        t: f64,
+        frame_names: Vec<String>,
+    },
+    Ticks(TickBatch),
     Metadata(mcap::records::Metadata),
 }
 
-/// Messages per batch: about ten ticks of the six channels.
-const BATCH_MESSAGES: usize = 64;
+/// Ticks per batch: ten at the default 100 Hz, a tenth of a second of simulated time.
+const TICKS_PER_BATCH: usize = 10;
 
 /// Batches that may wait for the writer thread before the simulation waits for it.
 const QUEUED_BATCHES: usize = 16;
 
+/// The writer thread's MCAP writer with its message counter and serialisation buffer.
+struct LogWriter {
+    path: std::path::PathBuf,
+    writer: mcap::Writer<BufWriter<File>>,
+    sequence: u32,
+    buf: Vec<u8>,
+}
+
+impl LogWriter {
+    /// Writes `value` as JSON on `channel` at simulated time `t`.
+    fn put(&mut self, channel: u16, t: f64, value: &impl serde::Serialize) -> Result<(), IoError> {
+        self.buf.clear();
+        serde_json::to_writer(&mut self.buf, value).expect("JSON values serialise");
+        let payload = std::mem::take(&mut self.buf);
+        let result = self.put_bytes(channel, t, &payload);
+        self.buf = payload;
+        result
+    }
+
+    /// Writes the serialised message `payload` on `channel` at simulated time `t`.
+    fn put_bytes(&mut self, channel: u16, t: f64, payload: &[u8]) -> Result<(), IoError> {
+        let ns = (t * 1e9).round() as u64;
+        self.sequence += 1;
+        let header = mcap::records::MessageHeader {
+            channel_id: channel,
+            sequence: self.sequence,
+            log_time: ns,
+            publish_time: ns,
+        };
+        self.writer
+            .write_to_known_channel(&header, payload)
+            .map_err(|e| log_error(&self.path, e))
+    }
+
+    /// The five messages of one tick.
+    fn tick(&mut self, c: Channels, frame_names: &[String], k: &Tick) -> Result<(), IoError> {
+        let stamp = time(k.t);
+        let transforms: Vec<msg::FrameTransform> = k
+            .frames
+            .iter()
+            .zip(frame_names)
+            .map(|(pose, name)| msg::FrameTransform {
+                timestamp: stamp,
+                parent_frame_id: "world",
+                child_frame_id: name,
+                translation: v3(&pose.pos),
+                rotation: quat_json(&pose.rot),
+            })
+            .collect();
+        self.put(
+            c.tf,
+            k.t,
+            &msg::FrameTransforms {
+                transforms: &transforms,
+            },
+        )?;
+        let r = &k.reference;
+        let yaw_q = UnitQuaternion::from_quaternion(Quaternion::new(
+            (0.5 * r.yaw[0]).cos(),
+            0.0,
+            0.0,
+            (0.5 * r.yaw[0]).sin(),
+        ));
+        self.put(
+            c.reference,
+            k.t,
+            &msg::PoseInFrame {
+                timestamp: stamp,
+                frame_id: "world",
+                pose: msg::Pose {
+                    position: v3(&r.pos[0]),
+                    orientation: msg::Quaternion::of(&yaw_q),
+                },
+            },
+        )?;
+        let m = &k.measurement;
+        self.put(
+            c.state,
+            k.t,
+            &msg::State {
+                t: k.t,
+                position: v3(&m.pos),
+                velocity: v3(&m.vel),
+                acceleration: v3(&m.acc),
+                euler: v3(&m.euler[0]),
+                euler_rates: v3(&m.euler[1]),
+                euler_accelerations: v3(&m.euler[2]),
+                body_rates: v3(&k.body_rates),
+                rotor_speeds: msg::Rounded(&m.rotor_speed),
+                flap_angles: msg::Rounded(&k.flaps),
+                reference: v3(&r.pos[0]),
+                reference_yaw: msg::rounded(r.yaw[0]),
+            },
+        )?;
+        let tq = &k.torques;
+        self.put(
+            c.control,
+            k.t,
+            &msg::Control {
+                t: k.t,
+                height: msg::Rounded(&tq.height),
+                roll: msg::Rounded(&tq.roll),
+                pitch: msg::Rounded(&tq.pitch),
+                yaw: msg::Rounded(&tq.yaw),
+                counter_drag: msg::Rounded(&tq.counter_drag),
+                total: msg::Rounded(&tq.total),
+                attitude_ref: msg::Rounded(&tq.attitude_ref),
+                feedback_acceleration: msg::Rounded(&tq.feedback_acceleration),
+                adaptive_weight: msg::rounded(tq.adaptive_weight),
+                motor_current: msg::Rounded(&k.motor_current),
+            },
+        )?;
+        let a = &k.aero;
+        self.put(
+            c.aero,
+            k.t,
+            &msg::Aero {
+                t: k.t,
+                blade_lift: msg::Rounded(&a.blade_lift),
+                blade_drag: msg::Rounded(&a.blade_drag),
+                blade_pressure_centre: msg::Rounded(&a.blade_pressure_centre),
+                blade_alpha: msg::Rounded(&a.blade_alpha),
+                rotor_thrust: msg::Rounded(&a.rotor_thrust),
+                rotor_drag_moment: msg::Rounded(&a.rotor_drag_moment),
+                rotor_inflow: msg::Rounded(&a.rotor_inflow),
+                inflow_state: msg::Rounded(&a.inflow_state),
+                stalled_points: a.stalled_points,
+            },
+        )
+    }
+}
+
 /// The writer thread: writes every job in order, then closes the file when the recorder hangs
 /// up. Stops at the first error, which `finish` reports.
 fn write_log(
-    path: std::path::PathBuf,
-    mut writer: mcap::Writer<BufWriter<File>>,
+    mut w: LogWriter,
+    channels: Channels,
     jobs: Receiver<Job>,
-    free: Sender<Batch>,
+    free: Sender<TickBatch>,
 ) -> Result<(), IoError> {
+    let mut frame_names = Vec::new();
     for job in jobs {
         match job {
-            Job::Batch(mut batch) => {
-                let mut start = 0;
-                for m in &batch.messages {
-                    let header = mcap::records::MessageHeader {
-                        channel_id: m.channel,
-                        sequence: m.sequence,
-                        log_time: m.log_time_ns,
-                        publish_time: m.log_time_ns,
-                    };
-                    writer
-                        .write_to_known_channel(&header, &batch.bytes[start..m.end])
-                        .map_err(|e| log_error(&path, e))?;
-                    start = m.end;
+            Job::Scene {
+                payload,
+                t,
+                frame_names: names,
+            } => {
+                w.put_bytes(channels.scene, t, &payload)?;
+                frame_names = names;
+            }
+            Job::Ticks(mut batch) => {
+                for k in &batch.ticks[..batch.len] {
+                    w.tick(channels, &frame_names, k)?;
                 }
-                batch.bytes.clear();
-                batch.messages.clear();
+                batch.len = 0;
                 // The recorder may have finished already; the batch is then simply dropped.
                 let _ = free.send(batch);
             }
-            Job::Metadata(m) => writer.write_metadata(&m).map_err(|e| log_error(&path, e))?,
+            Job::Metadata(m) => w
+                .writer
+                .write_metadata(&m)
+                .map_err(|e| log_error(&w.path, e))?,
         }
     }
-    writer.finish().map_err(|e| log_error(&path, e))?;
+    w.writer.finish().map_err(|e| log_error(&w.path, e))?;
     Ok(())
 }
 
@@ -251,55 +474,48 @@ impl McapRecorder {
         .map_err(|e| log_error(path, e))?;
         let (jobs, queue) = sync_channel(QUEUED_BATCHES);
         let (done, free) = mpsc::channel();
-        let thread_path = path.to_path_buf();
+        let log = LogWriter {
+            path: path.to_path_buf(),
+            writer: w,
+            sequence: 0,
+            buf: Vec::with_capacity(4096),
+        };
         let writer = std::thread::Builder::new()
             .name("mcap-writer".into())
-            .spawn(move || write_log(thread_path, w, queue, done))
+            .spawn(move || write_log(log, channels, queue, done))
             .map_err(|error| file_error(path, error))?;
         Ok(Self {
             path: path.to_path_buf(),
-            channels,
-            sequence: 0,
             scene_written: false,
-            batch: Batch::default(),
+            batch: TickBatch::default(),
             jobs: Some(jobs),
             free,
             writer: Some(writer),
         })
     }
 
-    fn write(&mut self, channel: u16, t: f64, value: &impl serde::Serialize) {
-        if self.jobs.is_none() {
-            return;
-        }
-        let b = &mut self.batch;
-        serde_json::to_writer(&mut b.bytes, value).expect("JSON values serialise");
-        self.sequence += 1;
-        b.messages.push(MessageSpan {
-            channel,
-            sequence: self.sequence,
-            log_time_ns: (t * 1e9).round() as u64,
-            end: b.bytes.len(),
-        });
-        if b.messages.len() >= BATCH_MESSAGES {
-            self.send_batch();
+    /// Hands `job` to the writer thread; once it has stopped (on an error, which `finish`
+    /// reports) nothing more is sent.
+    fn send(&mut self, job: Job) {
+        if let Some(jobs) = &self.jobs {
+            if jobs.send(job).is_err() {
+                self.jobs = None;
+            }
         }
     }
 
-    /// Hands the batch to the writer thread and starts an emptied one.
+    /// Hands the filled ticks to the writer thread and starts an emptied batch.
     fn send_batch(&mut self) {
-        let Some(jobs) = &self.jobs else {
+        if self.batch.len == 0 {
             return;
-        };
+        }
         let next = self.free.try_recv().unwrap_or_default();
         let full = std::mem::replace(&mut self.batch, next);
-        if jobs.send(Job::Batch(full)).is_err() {
-            // The writer thread stopped on an error; `finish` reports it.
-            self.jobs = None;
-        }
+        self.send(Job::Ticks(full));
     }
 
-    fn scene(&mut self, model: &Model, layout: &VehicleLayout, t: f64) {
+    /// The `/scene` message (arms, hubs and blades as frame-locked shapes), once.
+    fn scene(model: &Model, layout: &VehicleLayout, t: f64) -> Job {
         let mut entities = Vec::new();
         for (i, f) in model.frames.iter().enumerate() {
             let Some(shape) = model.description.bodies[i].shape else {
@@ -336,8 +552,13 @@ impl McapRecorder {
                 "lines": [], "triangles": [], "texts": [], "models": [],
             }));
         }
-        let c = self.channels.scene;
-        self.write(c, t, &json!({"deletions": [], "entities": entities}));
+        Job::Scene {
+            payload: json!({"deletions": [], "entities": entities})
+                .to_string()
+                .into_bytes(),
+            t,
+            frame_names: model.frames.iter().map(|f| f.name.clone()).collect(),
+        }
     }
 
     /// Writes the parameters and metrics as metadata, closes the file, and reports the first
@@ -395,114 +616,18 @@ impl Drop for McapRecorder {
 
 impl Recorder for McapRecorder {
     fn record(&mut self, s: &Sample) {
+        if self.jobs.is_none() {
+            return;
+        }
         if !self.scene_written {
-            self.scene(s.model, s.layout, s.t);
+            let scene = Self::scene(s.model, s.layout, s.t);
+            self.send(scene);
             self.scene_written = true;
         }
-        // Every frame's world pose in one message per tick.
-        let stamp = time(s.t);
-        let transforms: Vec<msg::FrameTransform> = s
-            .model
-            .frames
-            .iter()
-            .map(|f| {
-                let pose = match f.body {
-                    Some(b) => s.data.world_from_body[b].compose(&f.body_from_frame),
-                    None => f.body_from_frame,
-                };
-                msg::FrameTransform {
-                    timestamp: stamp,
-                    parent_frame_id: "world",
-                    child_frame_id: &f.name,
-                    translation: v3(&pose.pos),
-                    rotation: quat_json(&pose.rot),
-                }
-            })
-            .collect();
-        let c = self.channels.tf;
-        self.write(
-            c,
-            s.t,
-            &msg::FrameTransforms {
-                transforms: &transforms,
-            },
-        );
-        let r = s.reference;
-        let yaw_q = UnitQuaternion::from_quaternion(Quaternion::new(
-            (0.5 * r.yaw[0]).cos(),
-            0.0,
-            0.0,
-            (0.5 * r.yaw[0]).sin(),
-        ));
-        let c = self.channels.reference;
-        self.write(
-            c,
-            s.t,
-            &msg::PoseInFrame {
-                timestamp: stamp,
-                frame_id: "world",
-                pose: msg::Pose {
-                    position: v3(&r.pos[0]),
-                    orientation: msg::Quaternion::of(&yaw_q),
-                },
-            },
-        );
-        let m = s.measurement;
-        let flaps: Vec<f64> = s.layout.hinges().map(|h| s.q[h.idx_q]).collect();
-        let b_str = s.layout.structure.body;
-        let c = self.channels.state;
-        self.write(
-            c,
-            s.t,
-            &msg::State {
-                t: s.t,
-                position: v3(&m.pos),
-                velocity: v3(&m.vel),
-                acceleration: v3(&m.acc),
-                euler: v3(&m.euler[0]),
-                euler_rates: v3(&m.euler[1]),
-                euler_accelerations: v3(&m.euler[2]),
-                body_rates: v3(&s.data.vel[b_str].ang),
-                rotor_speeds: msg::Rounded(&m.rotor_speed),
-                flap_angles: msg::Rounded(&flaps),
-                reference: v3(&r.pos[0]),
-                reference_yaw: msg::rounded(r.yaw[0]),
-            },
-        );
-        let tq = s.torques;
-        let c = self.channels.control;
-        self.write(
-            c,
-            s.t,
-            &msg::Control {
-                t: s.t,
-                height: msg::Rounded(&tq.height),
-                roll: msg::Rounded(&tq.roll),
-                pitch: msg::Rounded(&tq.pitch),
-                yaw: msg::Rounded(&tq.yaw),
-                counter_drag: msg::Rounded(&tq.counter_drag),
-                total: msg::Rounded(&tq.total),
-                attitude_ref: msg::Rounded(&tq.attitude_ref),
-                feedback_acceleration: msg::Rounded(&tq.feedback_acceleration),
-                adaptive_weight: msg::rounded(tq.adaptive_weight),
-                motor_current: msg::Rounded(s.motor_current),
-            },
-        );
-        let a = s.aero;
-        let msg = msg::Aero {
-            t: s.t,
-            blade_lift: msg::Rounded(&a.blade_lift),
-            blade_drag: msg::Rounded(&a.blade_drag),
-            blade_pressure_centre: msg::Rounded(&a.blade_pressure_centre),
-            blade_alpha: msg::Rounded(&a.blade_alpha),
-            rotor_thrust: msg::Rounded(&a.rotor_thrust),
-            rotor_drag_moment: msg::Rounded(&a.rotor_drag_moment),
-            rotor_inflow: msg::Rounded(&a.rotor_inflow),
-            inflow_state: msg::Rounded(s.inflow_state),
-            stalled_points: a.stalled_points,
-        };
-        let c = self.channels.aero;
-        self.write(c, s.t, &msg);
+        self.batch.next().fill(s);
+        if self.batch.len >= TICKS_PER_BATCH {
+            self.send_batch();
+        }
     }
 }
 
@@ -610,9 +735,10 @@ impl Recorder for CsvRecorder {
         }
         let m = s.measurement;
         let r = s.reference;
+        let mut digits = zmij::Buffer::new();
         let mut push = |x: f64| {
-            use std::fmt::Write as _;
-            let _ = write!(line, "{x},");
+            line.push_str(digits.format(x));
+            line.push(',');
         };
         push(s.t);
         for v in [
