@@ -67,3 +67,34 @@ fn aba_matches_crba_rnea_at_flight_speeds() {
     let model = VehicleParams::paper().build().unwrap().model;
     check_tree(&model, 200..210, 500.0);
 }
+
+#[test]
+fn aba_at_the_same_state_under_new_forces_equals_a_full_aba_to_the_bit() {
+    use quadsim_core::multibody::dynamics::aba_at_same_state;
+    let model = VehicleParams::paper().build().unwrap().model;
+    let (mut reused, mut fresh) = (Data::new(&model), Data::new(&model));
+    for seed in 200..210 {
+        let (q, v, tau, inputs) = random_state(&model, seed, 5.0);
+        forward_dynamics(&model, &mut reused, &q, &v, &tau, &inputs);
+        // Other joint torques and force-element inputs at the same state, as a controller's
+        // new command at the same instant.
+        let (_, _, tau2, inputs2) = random_state(&model, seed + 1000, 5.0);
+        quadsim_core::multibody::forces::apply_force_elements(
+            &model,
+            &mut reused,
+            &q,
+            &v,
+            &tau2,
+            &inputs2,
+        );
+        aba_at_same_state(&model, &mut reused);
+        forward_dynamics(&model, &mut fresh, &q, &v, &tau2, &inputs2);
+        assert_ne!(tau, tau2);
+        for (a, b) in reused.qdd.iter().zip(fresh.qdd.iter()) {
+            assert_eq!(a.to_bits(), b.to_bits(), "seed {seed}: {a} vs {b}");
+        }
+        for (a, b) in reused.acc.iter().zip(&fresh.acc) {
+            assert_eq!(a, b, "seed {seed}: body accelerations");
+        }
+    }
+}

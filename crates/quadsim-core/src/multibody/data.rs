@@ -1,7 +1,7 @@
 //! Per-run scratch (Pinocchio's `Data`): everything the algorithms write, preallocated once from a
 //! [`Model`] so that the step loop never touches the heap.
 
-use nalgebra::{DMatrix, DVector, Matrix6, Vector6};
+use nalgebra::{Cholesky, DMatrix, DVector, Matrix6, Vector6, U6};
 
 use crate::math::spatial::{Force, Motion, Pose};
 use crate::multibody::model::Model;
@@ -39,6 +39,13 @@ pub struct Data {
     pub(crate) s_root: Vec<Motion>,
     pub(crate) ia: Vec<Matrix6<f64>>,
     pub(crate) pa: Vec<Force>,
+    /// ABA's velocity part of the bias force, `v ×* I v` (root axes).
+    pub(crate) pa_velocity: Vec<Force>,
+    /// ABA's `Iᴬ c` and `Uᵀ c` of each revolute joint (c its bias acceleration).
+    pub(crate) ia_bias: Vec<Vector6<f64>>,
+    pub(crate) u_bias: Vec<f64>,
+    /// ABA's Cholesky factor of a free joint's articulated inertia.
+    pub(crate) free_factor: Vec<Option<Cholesky<f64, U6>>>,
     pub(crate) u_col: Vec<Vector6<f64>>,
     pub(crate) d_inv: Vec<f64>,
     pub(crate) u_scalar: Vec<f64>,
@@ -68,6 +75,10 @@ impl Data {
             s_root: vec![Motion::ZERO; n],
             ia: vec![Matrix6::zeros(); n],
             pa: vec![Force::ZERO; n],
+            pa_velocity: vec![Force::ZERO; n],
+            ia_bias: vec![Vector6::zeros(); n],
+            u_bias: vec![0.0; n],
+            free_factor: vec![None; n],
             u_col: vec![Vector6::zeros(); n],
             d_inv: vec![0.0; n],
             u_scalar: vec![0.0; n],

@@ -9,7 +9,7 @@ use nalgebra::DVector;
 use crate::error::{Error, Result};
 use crate::math::spatial::Force;
 use crate::multibody::data::Data;
-use crate::multibody::dynamics::{aba, forward_kinematics};
+use crate::multibody::dynamics::{aba, aba_at_same_state, forward_kinematics};
 use crate::multibody::forces::add_force_elements;
 use crate::multibody::model::{JointType, Model};
 
@@ -93,10 +93,14 @@ pub struct System<'a, L: Loads = NoLoads> {
 /// first stage then evaluates the same state again under the new torques. The loads (the
 /// aerodynamics, most of an evaluation's cost) and the kinematics depend on the state alone, so
 /// the second evaluation takes them from here and redoes only the force elements (where the
-/// torques enter) and the dynamics. The match is on the bits of (q, q̇, aux): a reused
+/// torques enter) and ABA's force sweeps (its articulated inertias depend on the state alone
+/// too). The match is on the bits of (q, q̇, aux): a reused
 /// evaluation is the same to the bit as a fresh one.
 struct LoadsCache {
     valid: bool,
+    /// Whether [`aba`] has run on the system's data at this state (its articulated inertias
+    /// are then reused, [`aba_at_same_state`]).
+    articulated: bool,
     q: DVector<f64>,
     v: DVector<f64>,
     aux: DVector<f64>,
@@ -145,6 +149,7 @@ impl<'a, L: Loads> System<'a, L> {
         let data = Data::new(model);
         let cache = LoadsCache {
             valid: false,
+            articulated: false,
             q: DVector::zeros(model.nq),
             v: DVector::zeros(model.nv),
             aux: DVector::zeros(loads.aux_len()),
@@ -175,19 +180,26 @@ impl<'a, L: Loads> System<'a, L> {
     /// Evaluates the accelerations at `(q, v)` and [`System::aux`] into [`Data::qdd`] (and
     /// every body's kinematics and loads into `data`, `loads_out`).
     ///
-    /// The kinematics and loads of the state last evaluated are reused when the state is the
-    /// same to the bit (see `LoadsCache`): then only the force elements, under the present
-    /// `tau` and `inputs`, and the dynamics are evaluated again.
+    /// The kinematics, loads and articulated inertias of the state last evaluated are reused
+    /// when the state is the same to the bit (see `LoadsCache`): then only the force elements,
+    /// under the present `tau` and `inputs`, and ABA's force sweeps are evaluated again.
     pub fn evaluate(&mut self, q: &DVector<f64>, v: &DVector<f64>) {
-        self.evaluate_loads(q, v);
-        aba(self.model, &mut self.data);
+        if self.evaluate_loads(q, v) && self.cache.articulated {
+            aba_at_same_state(self.model, &mut self.data);
+        } else {
+            aba(self.model, &mut self.data);
+            self.cache.articulated = true;
+        }
     }
 
     /// Evaluates only the kinematics, the loads and the force elements at `(q, v)` (into `data`
     /// and `loads_out`), not the accelerations: for callers that need what the loads report,
     /// such as the counter-drag moments, and not the motion.
-    pub fn evaluate_loads(&mut self, q: &DVector<f64>, v: &DVector<f64>) {
-        if self.cache.holds(q, v, &self.aux) {
+    ///
+    /// Returns whether the kinematics and loads were the last evaluation's.
+    pub fn evaluate_loads(&mut self, q: &DVector<f64>, v: &DVector<f64>) -> bool {
+        let reused = self.cache.holds(q, v, &self.aux);
+        if reused {
             self.data.f_ext.copy_from_slice(&self.cache.f_ext);
         } else {
             forward_kinematics(self.model, &mut self.data, q, v);
@@ -200,8 +212,10 @@ impl<'a, L: Loads> System<'a, L> {
             c.aux.copy_from(&self.aux);
             c.f_ext.copy_from_slice(&self.data.f_ext);
             c.valid = true;
+            c.articulated = false;
         }
         add_force_elements(self.model, &mut self.data, q, v, &self.tau, &self.inputs);
+        reused
     }
 }
 

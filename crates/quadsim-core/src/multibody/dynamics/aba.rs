@@ -31,53 +31,94 @@ use crate::multibody::model::{JointType, Model};
 /// revolute joints take the scalar `D = sᵀ Iᴬ s`. No heap allocation, and no panic: a
 /// non-finite state gives non-finite accelerations.
 pub fn aba(model: &Model, data: &mut Data) {
+    articulate(model, data, Reuse::No);
+}
+
+/// [`aba`] again at the state of the last [`aba`] on `data`, under new [`Data::tau`] and
+/// [`Data::f_ext`]: the articulated inertias, their factors and the velocity terms depend on
+/// (q, q̇) alone and are taken as that call left them; only the force sweeps are redone, with
+/// the same operations in the same order, so the accelerations are the same to the bit as a
+/// full [`aba`]'s.
+///
+/// Why: a run evaluates each control instant's state twice, to measure it under the torques
+/// held until then and as the integrator's first stage under the new ones
+/// ([`crate::multibody::system::System::evaluate`]); the articulated inertias are most of ABA's
+/// cost. The caller guarantees that the kinematics and the last full [`aba`] on `data` were at
+/// this state.
+pub fn aba_at_same_state(model: &Model, data: &mut Data) {
+    articulate(model, data, Reuse::Inertias);
+}
+
+/// Whether [`articulate`] recomputes the state-only quantities.
+#[derive(Clone, Copy, PartialEq)]
+enum Reuse {
+    No,
+    Inertias,
+}
+
+fn articulate(model: &Model, data: &mut Data, reuse: Reuse) {
+    let fresh = reuse == Reuse::No;
     // Pass 1: root-axes poses, velocities, bias accelerations, rigid inertias and bias forces.
     for (i, b) in model.bodies.iter().enumerate() {
-        let x = match b.parent {
-            Some(p) => data.root_from_body[p].compose(&data.parent_from_body[i]),
-            None => crate::math::spatial::Pose::IDENTITY,
-        };
-        data.root_from_body[i] = x;
-        let v = x.act_motion(&data.vel[i]);
-        data.vel_root[i] = v;
-        data.bias_root[i] = x.act_motion(&data.bias[i]);
-        if let JointType::Revolute { axis } = b.joint {
-            data.s_root[i] = x.act_motion(&Motion::new(axis.into_inner(), Vector3::zeros()));
+        if fresh {
+            let x = match b.parent {
+                Some(p) => data.root_from_body[p].compose(&data.parent_from_body[i]),
+                None => crate::math::spatial::Pose::IDENTITY,
+            };
+            data.root_from_body[i] = x;
+            let v = x.act_motion(&data.vel[i]);
+            data.vel_root[i] = v;
+            data.bias_root[i] = x.act_motion(&data.bias[i]);
+            if let JointType::Revolute { axis } = b.joint {
+                data.s_root[i] = x.act_motion(&Motion::new(axis.into_inner(), Vector3::zeros()));
+            }
+            let inertia = b.inertia.transformed(&x);
+            data.ia[i] = inertia.to_matrix();
+            data.pa_velocity[i] = v.cross_force(&inertia.mul_motion(&v));
         }
-        let inertia = b.inertia.transformed(&x);
-        data.ia[i] = inertia.to_matrix();
-        data.pa[i] = v.cross_force(&inertia.mul_motion(&v)) - x.act_force(&data.f_ext[i]);
+        data.pa[i] = data.pa_velocity[i] - data.root_from_body[i].act_force(&data.f_ext[i]);
     }
     // Pass 2: articulated inertias, leaves to root; all in the same axes, so they just add.
     for (i, b) in model.bodies.iter().enumerate().rev() {
-        let ia = data.ia[i];
         let pa = data.pa[i];
         match b.joint {
             JointType::Revolute { .. } => {
                 let s = data.s_root[i].to_vector();
-                let u = mat6_mul_vec6(&ia, &s);
-                let d_inv = 1.0 / s.dot(&u);
+                if fresh {
+                    let ia = data.ia[i];
+                    let u = mat6_mul_vec6(&ia, &s);
+                    let d_inv = 1.0 / s.dot(&u);
+                    data.u_col[i] = u;
+                    data.d_inv[i] = d_inv;
+                    if let Some(p) = b.parent {
+                        let c = data.bias_root[i].to_vector();
+                        data.ia_bias[i] = mat6_mul_vec6(&ia, &c);
+                        data.u_bias[i] = u.dot(&c);
+                        // Iᵃ = Iᴬ − U Uᵀ/D, added to the parent without forming Iᵃ: a rank-1
+                        // update in place.
+                        add_rank1_downdate(&mut data.ia[p], &ia, d_inv, &u);
+                    }
+                }
+                let (u, d_inv) = (data.u_col[i], data.d_inv[i]);
                 let u_scalar = data.tau[b.idx_v] - s.dot(&pa.to_vector());
-                data.u_col[i] = u;
-                data.d_inv[i] = d_inv;
                 data.u_scalar[i] = u_scalar;
                 if let Some(p) = b.parent {
-                    // Iᵃ = Iᴬ − U Uᵀ/D and pᵃ = pᴬ + Iᵃ c + U u/D, added to the parent without
-                    // forming Iᵃ: a rank-1 update in place, and Iᵃ c = Iᴬ c − U (Uᵀc)/D.
-                    let c = data.bias_root[i].to_vector();
+                    // pᵃ = pᴬ + Iᵃ c + U u/D, with Iᵃ c = Iᴬ c − U (Uᵀc)/D.
                     let pa_a = pa.to_vector()
-                        + mat6_mul_vec6(&ia, &c)
-                        + u * ((u_scalar - u.dot(&c)) * d_inv);
-                    add_rank1_downdate(&mut data.ia[p], &ia, d_inv, &u);
+                        + data.ia_bias[i]
+                        + u * ((u_scalar - data.u_bias[i]) * d_inv);
                     data.pa[p] += Force::from_vector(&pa_a);
                 }
             }
             JointType::Free => {
                 let tau6 = Vector6::from_column_slice(&data.tau.as_slice()[b.idx_v..b.idx_v + 6]);
+                if fresh {
+                    data.free_factor[i] = data.ia[i].cholesky();
+                }
                 // Positive definite for positive masses and a finite state; a non-finite state
                 // (a run already diverging) is the only way to lose that, and it gets NaN
                 // accelerations, which the caller reports as a non-finite state, not a panic.
-                data.free_acc[i] = match ia.cholesky() {
+                data.free_acc[i] = match &data.free_factor[i] {
                     Some(chol) => chol.solve(&(tau6 - pa.to_vector())),
                     None => Vector6::repeat(f64::NAN),
                 };

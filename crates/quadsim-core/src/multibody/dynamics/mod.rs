@@ -1,7 +1,8 @@
 //! Rigid-body tree algorithms on a [`Model`] with scratch in [`Data`] (Featherstone 2008):
 //!
 //! - [`forward_kinematics`]: poses and velocities of every body (pass 1 of ABA and RNEA);
-//! - [`aba`]: forward dynamics in O(n), the articulated-body algorithm (Featherstone Table 7.1);
+//! - [`aba`]: forward dynamics in O(n), the articulated-body algorithm (Featherstone Table 7.1),
+//!   and [`aba_at_same_state`], its force sweeps alone for new forces at the same state;
 //! - [`rnea`]: inverse dynamics, the recursive Newton-Euler algorithm (Table 5.1);
 //! - [`crba`]: the joint-space mass matrix, the composite-rigid-body algorithm (Table 6.2).
 //!
@@ -18,7 +19,7 @@ mod aba;
 mod crba;
 mod rnea;
 
-pub use aba::aba;
+pub use aba::{aba, aba_at_same_state};
 pub use crba::crba;
 pub use rnea::rnea;
 

@@ -1,0 +1,81 @@
+//! A `System` evaluating the state it evaluated last reuses its kinematics, loads and
+//! articulated inertias (the control instant's measurement, then the integrator's first stage):
+//! the result must be that of a fresh evaluation, to the bit, whatever the torques, and a
+//! changed state must never be served from the reuse.
+
+use quadsim_core::multibody::system::System;
+use quadsim_core::rotorcraft::aero::{AeroModelKind, AeroParams, Aerodynamics, InflowModel};
+use quadsim_core::rotorcraft::vehicle::VehicleParams;
+use quadsim_suite::random_state;
+
+/// The same to the bit, except with a quasi-steady inflow: its Newton solve starts from the
+/// last evaluation's inflow and stops within 1e-9 v_i of the root, so two systems with different
+/// histories agree to that, not to the bit (the loads, and so q̈, to about 1e-9 relative; 1e-7
+/// leaves a margin for the blade dynamics' conditioning).
+fn same(inflow: InflowModel, a: &nalgebra::DVector<f64>, b: &nalgebra::DVector<f64>) -> bool {
+    if inflow == InflowModel::Uniform {
+        (a - b).norm() <= 1e-7 * b.norm()
+    } else {
+        a.iter()
+            .zip(b.iter())
+            .all(|(x, y)| x.to_bits() == y.to_bits())
+    }
+}
+
+#[test]
+fn a_state_evaluated_again_under_new_torques_gives_a_fresh_evaluations_bits() {
+    let vehicle = VehicleParams::paper();
+    let built = vehicle.build().unwrap();
+    let model = &built.model;
+    for inflow in [
+        InflowModel::None,
+        InflowModel::Uniform,
+        InflowModel::PittPeters,
+    ] {
+        let params = AeroParams {
+            model: AeroModelKind::ElasticComplete,
+            inflow,
+            ..AeroParams::default()
+        };
+        let aero = Aerodynamics::new(&built.layout, &vehicle, &params).unwrap();
+        let (_, _, tau, inputs) = random_state(model, 1, 1.0);
+        let mut reusing = System::with_loads(model, &aero, tau.clone(), inputs.clone()).unwrap();
+        for seed in 10..14 {
+            let (q, mut v, _, new_inputs) = random_state(model, seed, 1.0);
+            for r in &built.layout.rotors {
+                v[r.idx_v] = r.spin_sign * 420.0;
+            }
+            reusing.aux.fill(0.3);
+            reusing.inputs.copy_from_slice(&inputs);
+            reusing.evaluate(&q, &v);
+            // The same state under a new command: served from the reuse.
+            reusing.inputs.copy_from_slice(&new_inputs);
+            reusing.evaluate(&q, &v);
+            let mut fresh = System::with_loads(model, &aero, tau.clone(), new_inputs).unwrap();
+            fresh.aux.fill(0.3);
+            fresh.evaluate(&q, &v);
+            assert!(
+                same(inflow, &reusing.data.qdd, &fresh.data.qdd),
+                "{inflow:?} seed {seed}"
+            );
+            // One coordinate a rounding step away is another state: evaluated afresh.
+            let mut q2 = q.clone();
+            q2[7] = f64::from_bits(q2[7].to_bits() + 1);
+            reusing.evaluate(&q2, &v);
+            fresh.evaluate(&q2, &v);
+            assert!(
+                same(inflow, &reusing.data.qdd, &fresh.data.qdd),
+                "{inflow:?} seed {seed}"
+            );
+            // Loads alone (no ABA) at a state, then the full evaluation there: the articulated
+            // inertias of the earlier state must not be reused.
+            reusing.evaluate_loads(&q, &v);
+            reusing.evaluate(&q, &v);
+            fresh.evaluate(&q, &v);
+            assert!(
+                same(inflow, &reusing.data.qdd, &fresh.data.qdd),
+                "{inflow:?} seed {seed}"
+            );
+        }
+    }
+}
