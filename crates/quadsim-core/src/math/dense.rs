@@ -3,58 +3,61 @@
 
 use nalgebra::{DMatrix, DVector};
 
-/// Overwrites `a`, symmetric positive definite, with its Cholesky factor L (`a = L Lᵀ`) in the
-/// lower triangle and Lᵀ in the upper. Returns false, with `a` partly overwritten, if `a` is not
-/// positive definite.
+/// Overwrites the lower triangle of the symmetric positive-definite `a` with its Cholesky factor
+/// L (`a = L Lᵀ`); the strict upper triangle is left as it was. Returns false, with `a` partly
+/// overwritten, if `a` is not positive definite.
 ///
-/// Why both triangles: nalgebra stores by columns, and the factorisation and the forward solve
-/// read *rows* of L; a row of L is a column of Lᵀ, contiguous in memory. Every sum runs in the
-/// textbook order (k ascending), so the factor is the same to the bit as the row-by-row form.
+/// By columns ("right-looking"): once column k of L is known, its outer product is subtracted
+/// from the columns to its right. nalgebra stores by columns, so every update runs down a
+/// contiguous column, and updates of different entries do not wait on each other. Each entry
+/// still takes its subtractions in the order k = 0, 1, ..., as in the row-by-row textbook form,
+/// so the factor is the same to the bit.
 pub fn cholesky_in_place(a: &mut DMatrix<f64>) -> bool {
     let n = a.nrows();
     let m = a.as_mut_slice();
-    for j in 0..n {
-        // Column j of the upper triangle holds row j of L (entries 0..j, already final).
-        let rest = &mut m[j * n..];
-        let col_j = &mut rest[..n];
-        let d = col_j[..j].iter().fold(col_j[j], |d, &l| d - l * l);
+    for k in 0..n {
+        let (left, right) = m.split_at_mut((k + 1) * n);
+        let col_k = &mut left[k * n..];
+        let d = col_k[k];
         // Written so that NaN, too, is "not positive definite".
         if d.is_nan() || d <= 0.0 {
             return false;
         }
         let d = d.sqrt();
-        col_j[j] = d;
-        // Rows i > j of L, each from a[i, j] (lower triangle, still the input's) and rows i and
-        // j of L; written to both triangles.
-        for i in j + 1..n {
-            let col_i = &rest[(i - j) * n..(i - j) * n + j];
-            let s = col_i
-                .iter()
-                .zip(&rest[..j])
-                .fold(rest[i], |s, (&li, &lj)| s - li * lj);
-            let l = s / d;
-            rest[(i - j) * n + j] = l;
-            rest[i] = l;
+        col_k[k] = d;
+        for l in &mut col_k[k + 1..] {
+            *l /= d;
+        }
+        for j in k + 1..n {
+            let col_j = &mut right[(j - k - 1) * n..(j - k) * n];
+            let ljk = col_k[j];
+            for (aij, &lik) in col_j[j..].iter_mut().zip(&col_k[j..]) {
+                *aij -= lik * ljk;
+            }
         }
     }
     true
 }
 
-/// Solves `L Lᵀ x = b` in place in `b`, with the factor left by [`cholesky_in_place`].
+/// Solves `L Lᵀ x = b` in place in `b`, with L the lower triangle left by [`cholesky_in_place`].
 pub fn cholesky_solve_in_place(l: &DMatrix<f64>, b: &mut DVector<f64>) {
     let n = l.nrows();
     let m = l.as_slice();
     let b = b.as_mut_slice();
-    // L y = b: row i of L is column i of the upper triangle.
+    // L y = b, by columns: once y_i is known, y_i L[k, i] is subtracted from every later b_k
+    // (column i of the lower triangle, contiguous). Each b_k still takes its subtractions in
+    // the order i = 0, 1, ..., as the row-by-row form does, so the bits are the same; but the
+    // updates of different k are independent, where the row form chains every sum to the last.
     for i in 0..n {
         let col = &m[i * n..i * n + n];
-        let s = col[..i]
-            .iter()
-            .zip(&b[..i])
-            .fold(b[i], |s, (&l, &x)| s - l * x);
-        b[i] = s / col[i];
+        let y = b[i] / col[i];
+        b[i] = y;
+        for (bk, &l) in b[i + 1..].iter_mut().zip(&col[i + 1..]) {
+            *bk -= l * y;
+        }
     }
-    // Lᵀ x = y: row i of Lᵀ is column i of the lower triangle.
+    // Lᵀ x = y, row by row: row i of Lᵀ is column i of the lower triangle (contiguous); the
+    // sums run in the textbook order.
     for i in (0..n).rev() {
         let col = &m[i * n..i * n + n];
         let s = col[i + 1..]
