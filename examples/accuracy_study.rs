@@ -1,7 +1,9 @@
 //! The integrator accuracy study of `docs/performance.md`: each integrator and step against a
 //! reference (RK4 at dt = 1e-5 s) on the paper's 1 m X case (elastic complete, paper dampers,
-//! adaptive correction; Figs. 13-14), on the first 20 s of the helix (Figs. 17 and 19), and on
-//! the rigid simple 1 m X case (Fig. 11), where no joint is sprung.
+//! adaptive correction; Figs. 13-14), on the first 20 s of the helix (Figs. 17 and 19), on
+//! the rigid simple 1 m X case (Fig. 11), where no joint is sprung, and on the default sweep's
+//! model (eq. (6) dampers) at its best gains with its stiffest and softest blades (CFRP, ABS),
+//! for the step that sweep may take.
 //!
 //! ```sh
 //! cargo run --release --example accuracy_study -- docs/accuracy.csv
@@ -18,7 +20,7 @@ use std::path::Path;
 use std::time::Instant;
 
 use quadsim_core::scenario::{IntegratorKind, Metrics, Prepared, Recorder, Sample, Scenario};
-use quadsim_io::scenario_file;
+use quadsim_io::{scenario_file, sweep::Sweep};
 use rayon::prelude::*;
 
 /// The time series the study compares, at every control instant.
@@ -81,6 +83,24 @@ fn case(file: &str, duration: Option<f64>) -> Scenario {
     s
 }
 
+/// The default sweep's run at its best gains (k1θ = 0.3, k2θ = 0.4, k3θ = 0.005) with `material`.
+fn sweep_case(material: &str) -> Scenario {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/sweeps/default.toml");
+    let sweep = Sweep::load(&path).expect("the default sweep");
+    let want = ["0.3", "0.4", "0.005", material];
+    sweep
+        .runs
+        .into_iter()
+        .find(|r| {
+            r.values
+                .iter()
+                .zip(want)
+                .all(|(v, w)| v.to_string().trim_matches('"') == w)
+        })
+        .expect("the sweep has this run")
+        .scenario
+}
+
 /// Largest |a − b| over matching samples.
 fn max_diff<T: AsRef<[f64]>>(a: &[T], b: &[T]) -> f64 {
     a.iter()
@@ -120,6 +140,8 @@ fn main() {
             "1 m X, rigid simple (Fig. 11)",
             case("fig11_rigid_simple.toml", None),
         ),
+        ("default sweep, best run, CFRP", sweep_case("cfrp")),
+        ("default sweep, best gains, ABS", sweep_case("abs")),
     ];
     let variants: Vec<(String, IntegratorKind, f64, f64)> = [
         ("RK4", IntegratorKind::Rk4, 1e-4, 0.0),
