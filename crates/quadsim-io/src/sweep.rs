@@ -1272,9 +1272,10 @@ range = { from = 0.001, to = 0.01, count = 3, scale = "log" }
         // The id hashes the complete base scenario (defaults filled in) and the axis values; this
         // one is the first run of the built-in default sweep. It changes only when the scenario
         // a run simulates changes: then a resumed sweep must rerun it. It was 5a99116caa050795
-        // until the default integrator became ROS2 at dt = 5e-4 s.
+        // until the default integrator became ROS2 at dt = 5e-4 s, and 4675e3bf7cf887cc until
+        // the default sweep took dt = 1e-3 s.
         let s = crate::app::sweep_or_default(None).unwrap();
-        assert_eq!(s.runs[0].id, "4675e3bf7cf887cc");
+        assert_eq!(s.runs[0].id, "e93c6ee85720160c");
         assert_eq!(s.runs.len(), 108);
     }
 
