@@ -94,8 +94,10 @@ pub struct System<'a, L: Loads = NoLoads> {
 /// aerodynamics, most of an evaluation's cost) and the kinematics depend on the state alone, so
 /// the second evaluation takes them from here and redoes only the force elements (where the
 /// torques enter) and ABA's force sweeps (its articulated inertias depend on the state alone
-/// too). The match is on the bits of (q, q̇, aux): a reused
-/// evaluation is the same to the bit as a fresh one.
+/// too). The match is on the bits of (q, q̇, aux), so a reused evaluation is the one a fresh
+/// evaluation of the state would give; the one difference is that a quasi-steady inflow solve,
+/// which starts from the last evaluation's inflow, is not started again from its own result
+/// (which would move it by less than its 1e-9 tolerance).
 struct LoadsCache {
     valid: bool,
     /// Whether [`aba`] has run on the system's data at this state (its articulated inertias
