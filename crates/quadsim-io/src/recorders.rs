@@ -188,26 +188,11 @@ impl Tick {
                 None => f.body_from_frame,
             }));
         self.reference = *s.reference;
-        let (m, to) = (s.measurement, &mut self.measurement);
-        (to.pos, to.vel, to.acc, to.euler) = (m.pos, m.vel, m.acc, m.euler);
-        set(&mut to.rotor_speed, &m.rotor_speed);
+        self.measurement.copy_from(s.measurement);
         self.body_rates = s.data.vel[s.layout.structure.body].ang;
         self.flaps.clear();
         self.flaps.extend(s.layout.hinges().map(|h| s.q[h.idx_q]));
-        let (tq, to) = (s.torques, &mut self.torques);
-        for (to, from) in [
-            (&mut to.height, &tq.height),
-            (&mut to.roll, &tq.roll),
-            (&mut to.pitch, &tq.pitch),
-            (&mut to.yaw, &tq.yaw),
-            (&mut to.counter_drag, &tq.counter_drag),
-            (&mut to.total, &tq.total),
-        ] {
-            set(to, from);
-        }
-        to.attitude_ref = tq.attitude_ref;
-        to.feedback_acceleration = tq.feedback_acceleration;
-        to.adaptive_weight = tq.adaptive_weight;
+        self.torques.copy_from(s.torques);
         set(&mut self.motor_current, s.motor_current);
         let (a, to) = (s.aero, &mut self.aero);
         set(&mut to.blade_lift, &a.blade_lift);

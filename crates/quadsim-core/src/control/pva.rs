@@ -389,13 +389,15 @@ pub struct Measurement {
 }
 
 impl Measurement {
-    /// Copies `other` into `self` without allocating (the rotor counts must match).
+    /// Copies `other` into `self`, reusing `self`'s storage: no allocation once `self` has as
+    /// many rotors.
     pub fn copy_from(&mut self, other: &Measurement) {
         self.pos = other.pos;
         self.vel = other.vel;
         self.acc = other.acc;
         self.euler = other.euler;
-        self.rotor_speed.copy_from_slice(&other.rotor_speed);
+        self.rotor_speed.clear();
+        self.rotor_speed.extend_from_slice(&other.rotor_speed);
     }
 }
 
@@ -460,6 +462,25 @@ impl TorqueBreakdown {
             total: vec![0.0; rotors],
             ..Default::default()
         }
+    }
+
+    /// Copies `other` into `self`, reusing `self`'s storage: no allocation once `self` has as
+    /// many rotors (a derived `clone_from` would allocate every vector).
+    pub fn copy_from(&mut self, other: &TorqueBreakdown) {
+        for (to, from) in [
+            (&mut self.height, &other.height),
+            (&mut self.roll, &other.roll),
+            (&mut self.pitch, &other.pitch),
+            (&mut self.yaw, &other.yaw),
+            (&mut self.counter_drag, &other.counter_drag),
+            (&mut self.total, &other.total),
+        ] {
+            to.clear();
+            to.extend_from_slice(from);
+        }
+        self.attitude_ref = other.attitude_ref;
+        self.feedback_acceleration = other.feedback_acceleration;
+        self.adaptive_weight = other.adaptive_weight;
     }
 }
 
