@@ -165,6 +165,14 @@ impl std::ops::Add for Force {
     }
 }
 
+impl std::ops::Mul<f64> for Force {
+    type Output = Force;
+    #[inline]
+    fn mul(self, s: f64) -> Force {
+        Force::new(self.ang * s, self.lin * s)
+    }
+}
+
 impl std::ops::AddAssign for Force {
     #[inline]
     fn add_assign(&mut self, o: Force) {

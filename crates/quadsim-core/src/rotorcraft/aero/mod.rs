@@ -372,6 +372,9 @@ pub struct Aerodynamics {
     points_per_blade: usize,
     /// The blades of each rotor, as indices into the layout's blades.
     rotor_blades: Vec<Vec<usize>>,
+    /// The simple model without inflow as constants, one per element (blade by blade, root to
+    /// tip, as [`AeroOutput`]'s element order); empty for every other model and inflow.
+    simple_elements: Vec<SimpleElement>,
 }
 
 /// Per-step aerodynamic results, preallocated (for logs and metrics).
@@ -447,7 +450,7 @@ impl Aerodynamics {
             rotor_blades[b.rotor].push(slot);
         }
         let (e, tip) = blade_span(vehicle);
-        Ok(Self {
+        let mut aero = Self {
             params: params.clone(),
             induced_drag: params.induced_drag_factor(vehicle),
             chord: vehicle.blade_chord,
@@ -464,7 +467,20 @@ impl Aerodynamics {
                 .collect(),
             points_per_blade,
             rotor_blades,
-        })
+            simple_elements: Vec::new(),
+        };
+        if params.model == AeroModelKind::Simple && params.inflow == InflowModel::None {
+            aero.simple_elements = layout
+                .blades
+                .iter()
+                .flat_map(|b| {
+                    let hub = layout.rotors[b.rotor].body;
+                    b.elements.iter().map(move |el| (el, hub))
+                })
+                .map(|(el, hub)| SimpleElement::new(&aero, el, hub))
+                .collect();
+        }
+        Ok(aero)
     }
 
     /// The parameters.
@@ -513,6 +529,27 @@ impl Aerodynamics {
             }
         }
         z
+    }
+
+    /// Each rotor's drag moment (N m, about +Z of its axis) with the rotors at `speeds`
+    /// (rad/s, one per rotor), when the model makes it a function of the spin alone: the
+    /// simple model without induced inflow and with the paper's rotor-moment drag (7), where it
+    /// is −Ω|Ω| Σ q_w r³ C_D over the rotor's section points, whatever the vehicle's state. The
+    /// same sums in the same order as [`Loads::apply`], so the same bits. None for every other
+    /// model.
+    pub fn spin_only_drag_moments(&self, speeds: &[f64]) -> Option<Vec<f64>> {
+        if self.simple_elements.is_empty() || self.params.drag_model != DragModel::RotorMoment {
+            return None;
+        }
+        let mut moments = vec![0.0; self.layout.rotors.len()];
+        let mut elements = self.simple_elements.iter();
+        for blade in &self.layout.blades {
+            let omega = speeds[blade.rotor];
+            for (_, simple) in blade.elements.iter().zip(elements.by_ref()) {
+                moments[blade.rotor] += -(omega * omega.abs()) * simple.drag_r;
+            }
+        }
+        Some(moments)
     }
 
     /// How many inflow states the model carries: three per rotor for Pitt-Peters (none without
@@ -688,38 +725,123 @@ impl Aerodynamics {
         lift_factor: f64,
         out: &mut AeroOutput,
     ) {
-        let p = &self.params;
         let blade = &self.layout.blades[slot];
-        let rotor_body = self.layout.rotors[blade.rotor].body;
-        let ElementAir {
-            a: air_a,
-            b: air_b,
-            axis_b,
-            axis_e,
-            sigma,
-            omega,
-        } = match solved {
+        let rotor = &self.layout.rotors[blade.rotor];
+        let n = self.rule.len();
+        let point_thrust = &mut out.point_thrust[first..first + n];
+        let simple = self.simple_elements.get(first / n);
+        if let Some((simple, hub)) = simple.and_then(|s| s.hub.as_ref().map(|h| (s, h))) {
+            // A rigid blade on its hub: the whole wrench is a constant times Ω² (lift) and
+            // Ω|Ω| (drag), in the hub's axes.
+            let omega = v[rotor.idx_v];
+            let (lift_scale, drag_scale) = (omega * omega * lift_factor, omega * omega.abs());
+            let mut sums = simple.scaled(omega, &hub.axis_e, lift_factor, point_thrust);
+            data.f_ext[el.body] += hub.lift * lift_scale + hub.drag * drag_scale;
+            match self.params.drag_model {
+                DragModel::RotorMoment => {
+                    data.f_ext[rotor.body] +=
+                        Force::new(Vector3::new(0.0, 0.0, sums.drag_moment), Vector3::zeros())
+                }
+                DragModel::InPlane => sums.drag_moment = hub.drag_moment * drag_scale,
+            }
+            self.record(out, slot, &sums, hub.lift_moment * lift_scale);
+            return;
+        }
+        let air = match solved {
             Some((air, _)) => air,
             None => self.element_air(data, v, slot, el),
         };
-        let solved = solved.map(|(_, points)| points);
-        let half_rho_c = 0.5 * p.air_density * self.chord;
-        let b = el.body;
-        let e = &el.body_from_element;
-        let body_w = data.world_from_body[b];
-        let rotor_w = data.world_from_body[rotor_body];
-        let axis_w = rotor_w.rot * Vector3::z();
+        let frame = ElementFrame {
+            e: el.body_from_element,
+            x_hat: el.body_from_element.rot.column(0).into_owned(),
+            body_w: data.world_from_body[el.body],
+            rotor_w: data.world_from_body[rotor.body],
+        };
+        let sums = match simple {
+            Some(simple) => {
+                let mut sums = simple.scaled(air.omega, &air.axis_e, lift_factor, point_thrust);
+                if self.params.drag_model == DragModel::InPlane {
+                    sums.drag_moment = frame.in_plane_drag_moment(&sums);
+                }
+                sums
+            }
+            None => self.point_sums(
+                el,
+                &air,
+                &frame,
+                (vi, solved.map(|(_, p)| p)),
+                lift_factor,
+                point_thrust,
+            ),
+        };
         // The element is straight and rigid: a point s along it is p(s) = p₀ + x̂ s, so the
-        // relative air is affine in s, w(s) = a − b s (element axes), and the wrench of the
-        // point forces is Σ F about p₀ plus x̂ × Σ s F. The sums run in element axes, where the
-        // complete models' lift has no spanwise part, and are turned to body axes once.
-        let x_hat = e.rot.column(0).into_owned();
-        // Lift and in-plane drag summed over the points, and summed weighted by s (element axes).
-        let (mut lift_f, mut lift_fs) = (Vector3::zeros(), Vector3::zeros());
-        let (mut drag_f, mut drag_fs) = (Vector3::zeros(), Vector3::zeros());
-        let (mut lift, mut drag, mut lift_r, mut lift_alpha) = (0.0, 0.0, 0.0, 0.0);
-        let (mut thrust, mut drag_moment, mut v2_span) = (0.0, 0.0, 0.0);
-        let mut stalled_points = 0;
+        // wrench of the point forces is Σ F about p₀ plus x̂ × Σ s F. The sums are in element
+        // axes, where the complete models' lift has no spanwise part, and are turned to body
+        // axes once.
+        let (e, x_hat, body_w, rotor_w) = (&frame.e, &frame.x_hat, &frame.body_w, &frame.rotor_w);
+        let (lift_sum, lift_s_sum) = (e.rot * sums.lift_f, e.rot * sums.lift_fs);
+        let (f_sum, fs_sum) = match self.params.drag_model {
+            DragModel::RotorMoment => (lift_sum, lift_s_sum),
+            DragModel::InPlane => (
+                lift_sum + e.rot * sums.drag_f,
+                lift_s_sum + e.rot * sums.drag_fs,
+            ),
+        };
+        // The lift's moment about the rotor axis, from its resultant about the carrier body's
+        // origin (as the wrench below) moved to the hub.
+        let hub_b = body_w.rot.transpose() * (rotor_w.pos - body_w.pos);
+        let lift_moment = air
+            .axis_b
+            .dot(&(e.pos.cross(&lift_sum) + x_hat.cross(&lift_s_sum) - hub_b.cross(&lift_sum)));
+        let wrench = Force::new(e.pos.cross(&f_sum) + x_hat.cross(&fs_sum), f_sum);
+        data.f_ext[el.body] += wrench;
+        if self.params.drag_model == DragModel::RotorMoment {
+            data.f_ext[rotor.body] +=
+                Force::new(Vector3::new(0.0, 0.0, sums.drag_moment), Vector3::zeros());
+        }
+        self.record(out, slot, &sums, lift_moment);
+    }
+
+    /// Adds one element's sums, with its lift's moment about the rotor axis, to `out`.
+    #[inline(always)]
+    fn record(&self, out: &mut AeroOutput, slot: usize, sums: &ElementSums, lift_moment: f64) {
+        let rotor = self.layout.blades[slot].rotor;
+        out.stalled_points += sums.stalled_points;
+        out.total_points += self.rule.len();
+        out.rotor_thrust[rotor] += sums.thrust;
+        out.rotor_drag_moment[rotor] += sums.drag_moment;
+        out.rotor_lift_moment[rotor] += lift_moment;
+        out.blade_lift[slot] += sums.lift;
+        out.blade_drag[slot] += sums.drag;
+        out.blade_pressure_centre[slot] += sums.lift_r;
+        out.blade_alpha[slot] += sums.lift_alpha;
+        // Accumulate ∫V² dr here; divided by the blade length and Ω² below.
+        out.blade_representative_radius[slot] += sums.v2_span;
+    }
+
+    /// The sums of one element's section points, point by point: the general case (any model,
+    /// any inflow). Writes each point's thrust into `point_thrust`.
+    #[inline(always)]
+    fn point_sums(
+        &self,
+        el: &BladeElement,
+        air: &ElementAir,
+        frame: &ElementFrame,
+        (vi, solved): (&[f64], Option<&[inflow::PointAir]>),
+        lift_factor: f64,
+        point_thrust: &mut [f64],
+    ) -> ElementSums {
+        let p = &self.params;
+        let &ElementAir {
+            a: air_a,
+            b: air_b,
+            axis_e,
+            sigma,
+            omega,
+            ..
+        } = air;
+        let half_rho_c = 0.5 * p.air_density * self.chord;
+        let mut sums = ElementSums::default();
         for (i, (&(x, w), &vi)) in self.rule.iter().zip(vi).enumerate() {
             let s_pt = x * el.length;
             let r = el.r_root + s_pt;
@@ -744,9 +866,9 @@ impl Aerodynamics {
                 }
             };
             let v2 = u_t * u_t + u_p * u_p;
-            v2_span += v2 * w * el.length;
+            sums.v2_span += v2 * w * el.length;
             let (cl, cd, stalled) = self.coefficients(alpha);
-            stalled_points += stalled as usize;
+            sums.stalled_points += stalled as usize;
             // Dynamic pressure per V² over the point's share of the span: dL = q_w V² C_L.
             let q_w = half_rho_c * w * el.length;
             let (dl, dd) = (q_w * v2 * cl * lift_factor, q_w * v2 * cd);
@@ -763,58 +885,212 @@ impl Aerodynamics {
                 }
                 _ => Vector3::new(0.0, sigma * u_p * k, u_t * k),
             };
-            let point_thrust = axis_e.dot(&lift_e);
-            out.point_thrust[first + i] = point_thrust;
-            thrust += point_thrust;
+            point_thrust[i] = axis_e.dot(&lift_e);
+            sums.thrust += point_thrust[i];
             match p.drag_model {
-                DragModel::RotorMoment => drag_moment -= omega.signum() * dd * r,
+                DragModel::RotorMoment => sums.drag_moment -= omega.signum() * dd * r,
                 DragModel::InPlane => {
                     let drag_e = if axis_only {
                         Vector3::new(0.0, -omega.signum() * dd, 0.0)
                     } else {
                         Vector3::new(0.0, -sigma * u_t, u_p) * (q_w * cd * speed)
                     };
-                    let drag_b = e.rot * drag_e;
-                    let lever_w = body_w.transform_point(&(e.pos + x_hat * s_pt)) - rotor_w.pos;
-                    drag_moment += axis_w.dot(&lever_w.cross(&(body_w.rot * drag_b)));
-                    drag_f += drag_e;
-                    drag_fs += drag_e * s_pt;
+                    let (lever_w, drag_w) = frame.lever_and_force(&drag_e, s_pt);
+                    sums.drag_moment += frame.rotor_axis().dot(&lever_w.cross(&drag_w));
+                    sums.drag_f += drag_e;
+                    sums.drag_fs += drag_e * s_pt;
                 }
             }
-            lift_f += lift_e;
-            lift_fs += lift_e * s_pt;
-            lift += dl;
-            drag += dd;
-            lift_r += dl * r;
-            lift_alpha += dl * alpha;
+            sums.lift_f += lift_e;
+            sums.lift_fs += lift_e * s_pt;
+            sums.lift += dl;
+            sums.drag += dd;
+            sums.lift_r += dl * r;
+            sums.lift_alpha += dl * alpha;
         }
-        let (lift_sum, lift_s_sum) = (e.rot * lift_f, e.rot * lift_fs);
-        let (f_sum, fs_sum) = match p.drag_model {
-            DragModel::RotorMoment => (lift_sum, lift_s_sum),
-            DragModel::InPlane => (lift_sum + e.rot * drag_f, lift_s_sum + e.rot * drag_fs),
-        };
-        // The lift's moment about the rotor axis, from its resultant about the carrier body's
-        // origin (as the wrench below) moved to the hub.
-        let hub_b = body_w.rot.transpose() * (rotor_w.pos - body_w.pos);
-        let lift_moment = axis_b
-            .dot(&(e.pos.cross(&lift_sum) + x_hat.cross(&lift_s_sum) - hub_b.cross(&lift_sum)));
-        let wrench = Force::new(e.pos.cross(&f_sum) + x_hat.cross(&fs_sum), f_sum);
-        data.f_ext[b] += wrench;
-        if p.drag_model == DragModel::RotorMoment {
-            data.f_ext[rotor_body] +=
-                Force::new(Vector3::new(0.0, 0.0, drag_moment), Vector3::zeros());
+        sums
+    }
+}
+
+/// What one element's section points add up to, in element axes, before they become its
+/// wrench and its share of [`AeroOutput`].
+#[derive(Clone, Copy, Debug, Default)]
+struct ElementSums {
+    /// Σ lift force and Σ s · lift force (element axes).
+    lift_f: Vector3<f64>,
+    lift_fs: Vector3<f64>,
+    /// The same for the in-plane drag force (zero with the paper's rotor-moment drag).
+    drag_f: Vector3<f64>,
+    drag_fs: Vector3<f64>,
+    /// Σ dL, Σ dD, Σ dL r, Σ dL α.
+    lift: f64,
+    drag: f64,
+    lift_r: f64,
+    lift_alpha: f64,
+    /// Σ thrust along the rotor axis, the drag moment about it, Σ V² w l.
+    thrust: f64,
+    drag_moment: f64,
+    v2_span: f64,
+    stalled_points: usize,
+}
+
+/// An element's frame and its carrier's and rotor's poses in the world, for the sums.
+struct ElementFrame {
+    e: crate::math::spatial::Pose,
+    /// The span direction x̂ of the element, carrier-body axes.
+    x_hat: Vector3<f64>,
+    body_w: crate::math::spatial::Pose,
+    rotor_w: crate::math::spatial::Pose,
+}
+
+impl ElementFrame {
+    /// The rotor axis, world axes.
+    fn rotor_axis(&self) -> Vector3<f64> {
+        self.rotor_w.rot * Vector3::z()
+    }
+
+    /// The lever from the hub to the point s along the element and a force `f_e` given in
+    /// element axes, both in world axes (for the in-plane drag's moment about the rotor axis).
+    fn lever_and_force(&self, f_e: &Vector3<f64>, s: f64) -> (Vector3<f64>, Vector3<f64>) {
+        let lever = self.body_w.transform_point(&(self.e.pos + self.x_hat * s)) - self.rotor_w.pos;
+        (lever, self.body_w.rot * (self.e.rot * f_e))
+    }
+
+    /// The moment about the rotor axis of in-plane drag forces summed as `sums.drag_f` and
+    /// `sums.drag_fs` (element axes): the lever is affine in s, so Σ (l₀ + x̂ s) × dD =
+    /// l₀ × Σ dD + x̂ × Σ s dD.
+    fn in_plane_drag_moment(&self, sums: &ElementSums) -> f64 {
+        let (l0, d0) = self.lever_and_force(&sums.drag_f, 0.0);
+        let (_, d1) = self.lever_and_force(&sums.drag_fs, 0.0);
+        let x_w = self.body_w.rot * self.x_hat;
+        self.rotor_axis().dot(&(l0.cross(&d0) + x_w.cross(&d1)))
+    }
+}
+
+/// One element's section points under the simple model without induced inflow, (8)-(9) as
+/// constants. Every point sees `U_T = |Ω| r`, `U_P = 0` and `α = θ(r)`, so its coefficients are
+/// fixed and each of its loads is Ω² times a constant of the geometry and the polar: the sums
+/// are taken once, when the aerodynamics are compiled, and an evaluation scales them. The
+/// rounding differs from summing point by point (Ω² is factored out of the sums), by an ulp or
+/// so of each load.
+#[derive(Clone, Debug, Default)]
+struct SimpleElement {
+    /// Per unit Ω²: Σ q_w r² C_L, Σ q_w r² C_L s, Σ q_w r² C_L r, Σ q_w r² C_L α, with
+    /// `q_w = ½ρ c w l` the point's share of the span.
+    lift: f64,
+    lift_s: f64,
+    lift_r: f64,
+    lift_alpha: f64,
+    /// Per unit Ω²: Σ q_w r² C_D, Σ q_w r² C_D s, Σ q_w r² C_D r.
+    drag: f64,
+    drag_s: f64,
+    drag_r: f64,
+    /// Per unit Ω²: Σ r² w l.
+    v2_span: f64,
+    /// Each point's q_w r² C_L (its thrust per unit Ω², before the axis projection).
+    point_lift: Vec<f64>,
+    stalled_points: usize,
+    /// The whole wrench when the element is carried by its rotor's hub (a rigid blade).
+    hub: Option<HubElement>,
+}
+
+/// A simple-model element on its hub: everything in the hub's axes is constant but for Ω.
+#[derive(Clone, Debug)]
+struct HubElement {
+    /// The rotor axis in element axes.
+    axis_e: Vector3<f64>,
+    /// The lift's wrench about the hub per unit Ω² (times the ground-effect factor) and the
+    /// in-plane drag's per unit Ω|Ω| (zero with the rotor-moment drag).
+    lift: Force,
+    drag: Force,
+    /// The lift's moment about the rotor axis per unit Ω², and the in-plane drag's per Ω|Ω|.
+    lift_moment: f64,
+    drag_moment: f64,
+}
+
+impl SimpleElement {
+    fn new(aero: &Aerodynamics, el: &BladeElement, rotor_body: usize) -> Self {
+        let half_rho_c = 0.5 * aero.params.air_density * aero.chord;
+        let mut sums = SimpleElement::default();
+        for &(x, w) in &aero.rule {
+            let s = x * el.length;
+            let r = el.r_root + s;
+            let alpha = aero.pitch_at(r);
+            let (cl, cd, stalled) = aero.coefficients(alpha);
+            let q = half_rho_c * w * el.length * r * r;
+            sums.lift += q * cl;
+            sums.lift_s += q * cl * s;
+            sums.lift_r += q * cl * r;
+            sums.lift_alpha += q * cl * alpha;
+            sums.drag += q * cd;
+            sums.drag_s += q * cd * s;
+            sums.drag_r += q * cd * r;
+            sums.v2_span += r * r * w * el.length;
+            sums.point_lift.push(q * cl);
+            sums.stalled_points += stalled as usize;
         }
-        out.stalled_points += stalled_points;
-        out.total_points += self.rule.len();
-        out.rotor_thrust[blade.rotor] += thrust;
-        out.rotor_drag_moment[blade.rotor] += drag_moment;
-        out.rotor_lift_moment[blade.rotor] += lift_moment;
-        out.blade_lift[slot] += lift;
-        out.blade_drag[slot] += drag;
-        out.blade_pressure_centre[slot] += lift_r;
-        out.blade_alpha[slot] += lift_alpha;
-        // Accumulate ∫V² dr here; divided by the blade length and Ω² below.
-        out.blade_representative_radius[slot] += v2_span;
+        if el.body == rotor_body {
+            // In the hub's axes at unit spin: the body is the rotor, so the lever from the hub
+            // is the element's own position, and the rotor axis is z.
+            let e = &el.body_from_element;
+            let x_hat = e.rot.column(0).into_owned();
+            let axis_e = e.rot.transpose() * Vector3::z();
+            let lift_f = e.rot * (axis_e * sums.lift);
+            let lift_fs = e.rot * (axis_e * sums.lift_s);
+            let (drag_f, drag_fs) = match aero.params.drag_model {
+                DragModel::RotorMoment => (Vector3::zeros(), Vector3::zeros()),
+                DragModel::InPlane => (
+                    e.rot * Vector3::new(0.0, -sums.drag, 0.0),
+                    e.rot * Vector3::new(0.0, -sums.drag_s, 0.0),
+                ),
+            };
+            let moment = |f: &Vector3<f64>, fs: &Vector3<f64>| e.pos.cross(f) + x_hat.cross(fs);
+            let (lift_m, drag_m) = (moment(&lift_f, &lift_fs), moment(&drag_f, &drag_fs));
+            sums.hub = Some(HubElement {
+                axis_e,
+                lift: Force::new(lift_m, lift_f),
+                drag: Force::new(drag_m, drag_f),
+                lift_moment: lift_m.z,
+                drag_moment: drag_m.z,
+            });
+        }
+        sums
+    }
+
+    /// The sums at spin `omega` with the rotor axis `axis_e` (element axes) and lift multiplied
+    /// by `lift_factor`; each point's thrust into `point_thrust`. Lift is along the rotor axis;
+    /// the in-plane drag along −sgn(Ω) ŷ, its moment about the axis left to the caller (it
+    /// needs the element's place).
+    fn scaled(
+        &self,
+        omega: f64,
+        axis_e: &Vector3<f64>,
+        lift_factor: f64,
+        point_thrust: &mut [f64],
+    ) -> ElementSums {
+        let omega2 = omega * omega;
+        let lift_scale = omega2 * lift_factor;
+        let lift = lift_scale * self.lift;
+        // The lift's projection on the axis: |n|² dL (1 up to rounding, as point by point).
+        let axis2 = axis_e.dot(axis_e);
+        for (t, c) in point_thrust.iter_mut().zip(&self.point_lift) {
+            *t = axis2 * (lift_scale * c);
+        }
+        let drag_scale = omega * omega.abs();
+        ElementSums {
+            lift_f: axis_e * lift,
+            lift_fs: axis_e * (lift_scale * self.lift_s),
+            drag_f: Vector3::new(0.0, -drag_scale * self.drag, 0.0),
+            drag_fs: Vector3::new(0.0, -drag_scale * self.drag_s, 0.0),
+            lift,
+            drag: omega2 * self.drag,
+            lift_r: lift_scale * self.lift_r,
+            lift_alpha: lift_scale * self.lift_alpha,
+            thrust: axis2 * lift,
+            drag_moment: -drag_scale * self.drag_r,
+            v2_span: omega2 * self.v2_span,
+            stalled_points: self.stalled_points,
+        }
     }
 }
 
@@ -852,5 +1128,162 @@ impl Loads for Aerodynamics {
 
     fn aux_rate<'o>(&self, out: &'o AeroOutput) -> &'o [f64] {
         &out.inflow_rate
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::multibody::dynamics::forward_kinematics;
+    use crate::multibody::model::JointType;
+
+    /// A moving, tilted state: rotors spinning both ways, flap hinges deflected, the structure
+    /// translating and turning (the simple model must ignore all but the spin).
+    fn moving_state(model: &crate::multibody::model::Model) -> (DVector<f64>, DVector<f64>) {
+        let mut q = model.neutral_configuration();
+        let mut v = DVector::zeros(model.nv);
+        for (i, b) in model.bodies.iter().enumerate() {
+            match b.joint {
+                JointType::Free => {
+                    let quat = nalgebra::UnitQuaternion::from_euler_angles(0.1, -0.2, 0.3);
+                    q[b.idx_q + 2] = 0.15;
+                    (q[b.idx_q + 3], q[b.idx_q + 4]) = (quat.w, quat.i);
+                    (q[b.idx_q + 5], q[b.idx_q + 6]) = (quat.j, quat.k);
+                    for k in 0..6 {
+                        v[b.idx_v + k] = 0.3 * (k as f64 - 2.5);
+                    }
+                }
+                JointType::Revolute { .. } if b.spring.is_some() => {
+                    q[b.idx_q] = 0.02 * (i % 5) as f64 - 0.04;
+                    v[b.idx_v] = 0.5 * (i % 3) as f64 - 0.5;
+                }
+                JointType::Revolute { .. } => {
+                    q[b.idx_q] = 0.7 * i as f64;
+                    v[b.idx_v] = if i % 2 == 0 { 410.0 } else { -437.0 };
+                }
+            }
+        }
+        (q, v)
+    }
+
+    /// The simple model's constants against its point-by-point sums: every wrench and output
+    /// to 1e-13 relative (the two differ only in where Ω² is multiplied), on rigid and elastic
+    /// blades, with both drag models and ground effect.
+    #[test]
+    fn simple_model_constants_equal_the_point_by_point_sums() {
+        for vehicle in [VehicleParams::paper_rigid(), VehicleParams::paper()] {
+            let built = vehicle.build().unwrap();
+            let model = &built.model;
+            let (q, v) = moving_state(model);
+            let mut data = Data::new(model);
+            forward_kinematics(model, &mut data, &q, &v);
+            for drag_model in [DragModel::RotorMoment, DragModel::InPlane] {
+                let params = AeroParams {
+                    model: AeroModelKind::Simple,
+                    drag_model,
+                    ground: Some(GroundPlane { height: 0.0 }),
+                    ..AeroParams::default()
+                };
+                let fast = Aerodynamics::new(&built.layout, &vehicle, &params).unwrap();
+                assert_eq!(
+                    fast.simple_elements.len(),
+                    built.layout.blades.len() * built.layout.blades[0].elements.len()
+                );
+                let slow = Aerodynamics {
+                    simple_elements: Vec::new(),
+                    ..fast.clone()
+                };
+                let mut results = Vec::new();
+                for aero in [&fast, &slow] {
+                    data.f_ext.iter_mut().for_each(|f| *f = Force::ZERO);
+                    let mut out = aero.output_buffers();
+                    aero.apply_loads(&mut data, &v, &[], &mut out);
+                    results.push((data.f_ext.clone(), out));
+                }
+                let close = |a: f64, b: f64, scale: f64, what: &str| {
+                    assert!(
+                        (a - b).abs() <= 1e-13 * scale,
+                        "{drag_model:?} {what}: {a} vs {b}"
+                    );
+                };
+                let (fa, oa) = &results[0];
+                let (fb, ob) = &results[1];
+                let scale = fb.iter().map(|f| f.to_vector().amax()).fold(0.0, f64::max);
+                assert!(scale > 0.1, "loads act: {scale}");
+                for (a, b) in fa.iter().zip(fb) {
+                    for (x, y) in a.to_vector().iter().zip(b.to_vector().iter()) {
+                        close(*x, *y, scale, "wrench");
+                    }
+                }
+                let pairs = [
+                    (&oa.blade_lift, &ob.blade_lift),
+                    (&oa.blade_drag, &ob.blade_drag),
+                    (&oa.blade_pressure_centre, &ob.blade_pressure_centre),
+                    (&oa.blade_alpha, &ob.blade_alpha),
+                    (
+                        &oa.blade_representative_radius,
+                        &ob.blade_representative_radius,
+                    ),
+                    (&oa.rotor_thrust, &ob.rotor_thrust),
+                    (&oa.rotor_drag_moment, &ob.rotor_drag_moment),
+                    (&oa.rotor_lift_moment, &ob.rotor_lift_moment),
+                    (&oa.point_thrust, &ob.point_thrust),
+                ];
+                for (a, b) in pairs {
+                    // A floor for outputs that are zero but for rounding (the simple model's lift
+                    // moment about its own axis).
+                    let scale = b.iter().fold(1e-6_f64, |m, x| m.max(x.abs()));
+                    for (x, y) in a.iter().zip(b) {
+                        close(*x, *y, scale, "output");
+                    }
+                }
+                assert_eq!(
+                    (oa.stalled_points, oa.total_points),
+                    (ob.stalled_points, ob.total_points)
+                );
+            }
+        }
+    }
+
+    /// The counter-drag's shortcut: the simple model's drag moments from the spin alone are
+    /// the evaluated ones to the bit, at a state that moves every other way; other models and
+    /// the in-plane drag have none.
+    #[test]
+    fn spin_only_drag_moments_are_the_evaluated_ones_to_the_bit() {
+        for vehicle in [VehicleParams::paper_rigid(), VehicleParams::paper()] {
+            let built = vehicle.build().unwrap();
+            let model = &built.model;
+            let (q, v) = moving_state(model);
+            let mut data = Data::new(model);
+            forward_kinematics(model, &mut data, &q, &v);
+            let params = AeroParams {
+                model: AeroModelKind::Simple,
+                ..AeroParams::default()
+            };
+            let aero = Aerodynamics::new(&built.layout, &vehicle, &params).unwrap();
+            let mut out = aero.output_buffers();
+            aero.apply_loads(&mut data, &v, &[], &mut out);
+            let speeds: Vec<f64> = built.layout.rotors.iter().map(|r| v[r.idx_v]).collect();
+            let moments = aero.spin_only_drag_moments(&speeds).unwrap();
+            assert_eq!(moments, out.rotor_drag_moment);
+            assert!(moments.iter().all(|m| m.abs() > 1e-3), "{moments:?}");
+            for other in [
+                AeroParams {
+                    model: AeroModelKind::Complete,
+                    ..AeroParams::default()
+                },
+                AeroParams {
+                    drag_model: DragModel::InPlane,
+                    ..params.clone()
+                },
+                AeroParams {
+                    inflow: InflowModel::Uniform,
+                    ..params.clone()
+                },
+            ] {
+                let aero = Aerodynamics::new(&built.layout, &vehicle, &other).unwrap();
+                assert!(aero.spin_only_drag_moments(&speeds).is_none(), "{other:?}");
+            }
+        }
     }
 }
