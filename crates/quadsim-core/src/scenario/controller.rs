@@ -52,18 +52,35 @@ impl<'a> PvaLoop<'a> {
             measurement: Measurement::default(),
         });
         let spin: Vec<f64> = layout.rotors.iter().map(|r| r.spin_sign).collect();
-        let counter_drag =
-            (s.controller.counter_drag == CounterDrag::Model).then(|| CounterDragModel {
-                system: System::with_loads(
-                    model,
-                    &p.aero,
-                    DVector::zeros(model.nv),
-                    vec![0.0; model.inputs.len()],
-                )
-                .expect("same model"),
-                v_hover: DVector::zeros(model.nv),
-                moments: vec![0.0; n_rotors],
-            });
+        let counter_drag = (s.controller.counter_drag == CounterDrag::Model).then(|| {
+            let hover: Vec<f64> = layout
+                .rotors
+                .iter()
+                .map(|r| r.spin_sign * p.hover_speed)
+                .collect();
+            match p.aero.spin_only_drag_moments(&hover) {
+                // The simple model's drag moment at σΩ0 depends on nothing else: the same
+                // numbers as evaluating it at every update, once.
+                Some(drag) => CounterDragModel {
+                    system: None,
+                    v_hover: DVector::zeros(0),
+                    moments: drag.iter().map(|m| -m).collect(),
+                },
+                None => CounterDragModel {
+                    system: Some(
+                        System::with_loads(
+                            model,
+                            &p.aero,
+                            DVector::zeros(model.nv),
+                            vec![0.0; model.inputs.len()],
+                        )
+                        .expect("same model"),
+                    ),
+                    v_hover: DVector::zeros(model.nv),
+                    moments: vec![0.0; n_rotors],
+                },
+            }
+        });
         Some(Self {
             p,
             pva: Pva::new(&s.controller, &spin, p.cdm0),
@@ -120,15 +137,18 @@ impl<'a> PvaLoop<'a> {
             _ => None,
         };
         let cdm = self.counter_drag.as_mut().map(|cd| {
+            let Some(system) = cd.system.as_mut() else {
+                return cd.moments.as_slice();
+            };
             cd.v_hover.copy_from(v);
             for r in &p.vehicle.layout.rotors {
                 cd.v_hover[r.idx_v] = r.spin_sign * p.hover_speed;
             }
             // At the run's inflow states (Pitt-Peters; none otherwise). Only the drag moments
             // are read: no accelerations needed.
-            cd.system.aux.copy_from(aux);
-            cd.system.evaluate_loads(q, &cd.v_hover);
-            let out = &cd.system.loads_out;
+            system.aux.copy_from(aux);
+            system.evaluate_loads(q, &cd.v_hover);
+            let out = &system.loads_out;
             // With induced inflow the tilted lift's torque (the induced power) is part of what
             // the motors must hold at σΩ0 too; without it the paper's (34)-(35) drag moment.
             let inflow = p.scenario.aero.inflow != InflowModel::None;
@@ -156,7 +176,9 @@ struct RigidModel<'a> {
 /// The model-matched counter-drag (34)-(35): the scenario's aerodynamics evaluated with every
 /// rotor at σΩ0.
 struct CounterDragModel<'a> {
-    system: System<'a, Aerodynamics>,
+    /// What evaluates them; None where they are constants
+    /// ([`Aerodynamics::spin_only_drag_moments`]), held in `moments`.
+    system: Option<System<'a, Aerodynamics>>,
     /// The velocity with every rotor at σΩ0.
     v_hover: DVector<f64>,
     /// The moments, one per rotor (N m).
