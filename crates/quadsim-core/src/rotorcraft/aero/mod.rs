@@ -71,7 +71,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{check_min, Error, Result};
 use crate::math::arctan::atan2;
-use crate::math::spatial::Force;
+use crate::math::spatial::{Force, Pose};
 use crate::multibody::data::Data;
 use crate::multibody::system::Loads;
 use crate::rotorcraft::layout::{BladeElement, VehicleLayout};
@@ -752,10 +752,10 @@ impl Aerodynamics {
             None => self.element_air(data, v, slot, el),
         };
         let frame = ElementFrame {
-            e: el.body_from_element,
+            e: &el.body_from_element,
             x_hat: el.body_from_element.rot.column(0).into_owned(),
-            body_w: data.world_from_body[el.body],
-            rotor_w: data.world_from_body[rotor.body],
+            body_w: &data.world_from_body[el.body],
+            rotor_w: &data.world_from_body[rotor.body],
         };
         let sums = match simple {
             Some(simple) => {
@@ -778,7 +778,7 @@ impl Aerodynamics {
         // wrench of the point forces is Σ F about p₀ plus x̂ × Σ s F. The sums are in element
         // axes, where the complete models' lift has no spanwise part, and are turned to body
         // axes once.
-        let (e, x_hat, body_w, rotor_w) = (&frame.e, &frame.x_hat, &frame.body_w, &frame.rotor_w);
+        let (e, x_hat, body_w, rotor_w) = (frame.e, &frame.x_hat, frame.body_w, frame.rotor_w);
         let (lift_sum, lift_s_sum) = (e.rot * sums.lift_f, e.rot * sums.lift_fs);
         let (f_sum, fs_sum) = match self.params.drag_model {
             DragModel::RotorMoment => (lift_sum, lift_s_sum),
@@ -935,15 +935,15 @@ struct ElementSums {
 }
 
 /// An element's frame and its carrier's and rotor's poses in the world, for the sums.
-struct ElementFrame {
-    e: crate::math::spatial::Pose,
+struct ElementFrame<'a> {
+    e: &'a Pose,
     /// The span direction x̂ of the element, carrier-body axes.
     x_hat: Vector3<f64>,
-    body_w: crate::math::spatial::Pose,
-    rotor_w: crate::math::spatial::Pose,
+    body_w: &'a Pose,
+    rotor_w: &'a Pose,
 }
 
-impl ElementFrame {
+impl ElementFrame<'_> {
     /// The rotor axis, world axes.
     fn rotor_axis(&self) -> Vector3<f64> {
         self.rotor_w.rot * Vector3::z()
