@@ -37,7 +37,10 @@
 //! - `simple`, (8)-(9): only the rotor's own spin Ω (relative to the structure) and α = α_s;
 //!   `V = Ω r` along the undeflected radius; lift along the rotor axis. For one element from e
 //!   to R this is exactly (8)-(9) with r_rep0 and r_cp0 of [`representative_radius`] and
-//!   [`pressure_centre_radius`], since the quadrature integrates r² and r³ exactly.
+//!   [`pressure_centre_radius`], since the quadrature integrates r² and r³ exactly. Without
+//!   induced inflow each point's coefficients are fixed, so every load is Ω² (lift) or Ω|Ω|
+//!   (drag) times a constant: the sums are taken once, when the model is compiled, and an
+//!   evaluation only scales them (the same loads as point by point, to rounding).
 //! - `complete`, (10)-(12): the full kinematic velocity and α_i, lift normal to the relative air;
 //!   pressure centre and representative point move.
 //! - `elastic_complete`, (13)-(14): the complete model on an elastic blade, per segment. It is the
