@@ -1169,17 +1169,24 @@ mod tests {
         (q, v)
     }
 
+    /// `vehicle` built, with its velocity and its kinematics at [`moving_state`].
+    fn at_moving_state(
+        vehicle: &VehicleParams,
+    ) -> (crate::rotorcraft::Vehicle, DVector<f64>, Data) {
+        let built = vehicle.build().unwrap();
+        let (q, v) = moving_state(&built.model);
+        let mut data = Data::new(&built.model);
+        forward_kinematics(&built.model, &mut data, &q, &v);
+        (built, v, data)
+    }
+
     /// The simple model's constants against its point-by-point sums: every wrench and output
     /// to 1e-13 relative (the two differ only in where Ω² is multiplied), on rigid and elastic
     /// blades, with both drag models and ground effect.
     #[test]
     fn simple_model_constants_equal_the_point_by_point_sums() {
         for vehicle in [VehicleParams::paper_rigid(), VehicleParams::paper()] {
-            let built = vehicle.build().unwrap();
-            let model = &built.model;
-            let (q, v) = moving_state(model);
-            let mut data = Data::new(model);
-            forward_kinematics(model, &mut data, &q, &v);
+            let (built, v, mut data) = at_moving_state(&vehicle);
             for drag_model in [DragModel::RotorMoment, DragModel::InPlane] {
                 let params = AeroParams {
                     model: AeroModelKind::Simple,
@@ -1254,11 +1261,7 @@ mod tests {
     #[test]
     fn spin_only_drag_moments_are_the_evaluated_ones_to_the_bit() {
         for vehicle in [VehicleParams::paper_rigid(), VehicleParams::paper()] {
-            let built = vehicle.build().unwrap();
-            let model = &built.model;
-            let (q, v) = moving_state(model);
-            let mut data = Data::new(model);
-            forward_kinematics(model, &mut data, &q, &v);
+            let (built, v, mut data) = at_moving_state(&vehicle);
             let params = AeroParams {
                 model: AeroModelKind::Simple,
                 ..AeroParams::default()
