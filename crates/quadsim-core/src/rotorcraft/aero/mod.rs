@@ -734,20 +734,16 @@ impl Aerodynamics {
         let point_thrust = &mut out.point_thrust[first..first + n];
         let simple = self.simple_elements.get(first / n);
         if let Some((simple, hub)) = simple.and_then(|s| s.hub.as_ref().map(|h| (s, h))) {
-            // A rigid blade on its hub: the whole wrench is a constant times Ω² (lift) and
-            // Ω|Ω| (drag), in the hub's axes.
+            // An element on its hub (a rigid blade, an elastic blade's root): the whole wrench
+            // is a constant times Ω² (lift) and Ω|Ω| (drag), in the hub's axes.
             let omega = v[rotor.idx_v];
             let (lift_scale, drag_scale) = (omega * omega * lift_factor, omega * omega.abs());
             let mut sums = simple.scaled(omega, &hub.axis_e, lift_factor, point_thrust);
             data.f_ext[el.body] += hub.lift * lift_scale + hub.drag * drag_scale;
-            match self.params.drag_model {
-                DragModel::RotorMoment => {
-                    data.f_ext[rotor.body] +=
-                        Force::new(Vector3::new(0.0, 0.0, sums.drag_moment), Vector3::zeros())
-                }
-                DragModel::InPlane => sums.drag_moment = hub.drag_moment * drag_scale,
+            if self.params.drag_model == DragModel::InPlane {
+                sums.drag_moment = hub.drag_moment * drag_scale;
             }
-            self.record(out, slot, &sums, hub.lift_moment * lift_scale);
+            self.finish_element(data, out, slot, &sums, hub.lift_moment * lift_scale);
             return;
         }
         let air = match solved {
@@ -798,17 +794,24 @@ impl Aerodynamics {
             .dot(&(e.pos.cross(&lift_sum) + x_hat.cross(&lift_s_sum) - hub_b.cross(&lift_sum)));
         let wrench = Force::new(e.pos.cross(&f_sum) + x_hat.cross(&fs_sum), f_sum);
         data.f_ext[el.body] += wrench;
-        if self.params.drag_model == DragModel::RotorMoment {
-            data.f_ext[rotor.body] +=
-                Force::new(Vector3::new(0.0, 0.0, sums.drag_moment), Vector3::zeros());
-        }
-        self.record(out, slot, &sums, lift_moment);
+        self.finish_element(data, out, slot, &sums, lift_moment);
     }
 
-    /// Adds one element's sums, with its lift's moment about the rotor axis, to `out`.
-    #[inline(always)]
-    fn record(&self, out: &mut AeroOutput, slot: usize, sums: &ElementSums, lift_moment: f64) {
+    /// The paper's drag moment (7) on the hub, and one element's sums, with its lift's moment
+    /// about the rotor axis, into `out`.
+    fn finish_element(
+        &self,
+        data: &mut Data,
+        out: &mut AeroOutput,
+        slot: usize,
+        sums: &ElementSums,
+        lift_moment: f64,
+    ) {
         let rotor = self.layout.blades[slot].rotor;
+        if self.params.drag_model == DragModel::RotorMoment {
+            data.f_ext[self.layout.rotors[rotor].body] +=
+                Force::new(Vector3::new(0.0, 0.0, sums.drag_moment), Vector3::zeros());
+        }
         out.stalled_points += sums.stalled_points;
         out.total_points += self.rule.len();
         out.rotor_thrust[rotor] += sums.thrust;
@@ -824,7 +827,6 @@ impl Aerodynamics {
 
     /// The sums of one element's section points, point by point: the general case (any model,
     /// any inflow). Writes each point's thrust into `point_thrust`.
-    #[inline(always)]
     fn point_sums(
         &self,
         el: &BladeElement,
