@@ -61,13 +61,9 @@ impl<'a> PvaLoop<'a> {
             match p.aero.spin_only_drag_moments(&hover) {
                 // The simple model's drag moment at σΩ0 depends on nothing else: the same
                 // numbers as evaluating it at every update, once.
-                Some(drag) => CounterDragModel {
-                    system: None,
-                    v_hover: DVector::zeros(0),
-                    moments: drag.iter().map(|m| -m).collect(),
-                },
-                None => CounterDragModel {
-                    system: Some(
+                Some(drag) => CounterDragModel::Constant(drag.iter().map(|m| -m).collect()),
+                None => CounterDragModel::Evaluated {
+                    system: Box::new(
                         System::with_loads(
                             model,
                             &p.aero,
@@ -137,29 +133,34 @@ impl<'a> PvaLoop<'a> {
             _ => None,
         };
         let cdm = self.counter_drag.as_mut().map(|cd| {
-            let Some(system) = cd.system.as_mut() else {
-                return cd.moments.as_slice();
+            let (system, v_hover, moments) = match cd {
+                CounterDragModel::Constant(moments) => return moments.as_slice(),
+                CounterDragModel::Evaluated {
+                    system,
+                    v_hover,
+                    moments,
+                } => (system, v_hover, moments),
             };
-            cd.v_hover.copy_from(v);
+            v_hover.copy_from(v);
             for r in &p.vehicle.layout.rotors {
-                cd.v_hover[r.idx_v] = r.spin_sign * p.hover_speed;
+                v_hover[r.idx_v] = r.spin_sign * p.hover_speed;
             }
             // At the run's inflow states (Pitt-Peters; none otherwise). Only the drag moments
             // are read: no accelerations needed.
             system.aux.copy_from(aux);
-            system.evaluate_loads(q, &cd.v_hover);
+            system.evaluate_loads(q, v_hover);
             let out = &system.loads_out;
             // With induced inflow the tilted lift's torque (the induced power) is part of what
             // the motors must hold at σΩ0 too; without it the paper's (34)-(35) drag moment.
             let inflow = p.scenario.aero.inflow != InflowModel::None;
-            for (i, m) in cd.moments.iter_mut().enumerate() {
+            for (i, m) in moments.iter_mut().enumerate() {
                 *m = if inflow {
                     -(out.rotor_drag_moment[i] + out.rotor_lift_moment[i])
                 } else {
                     -out.rotor_drag_moment[i]
                 };
             }
-            cd.moments.as_slice()
+            moments.as_slice()
         });
         pva.update(&self.measured, reference, model_acc, cdm, out);
     }
@@ -173,16 +174,18 @@ struct RigidModel<'a> {
     measurement: Measurement,
 }
 
-/// The model-matched counter-drag (34)-(35): the scenario's aerodynamics evaluated with every
-/// rotor at σΩ0.
-struct CounterDragModel<'a> {
-    /// What evaluates them; None where they are constants
-    /// ([`Aerodynamics::spin_only_drag_moments`]), held in `moments`.
-    system: Option<System<'a, Aerodynamics>>,
-    /// The velocity with every rotor at σΩ0.
-    v_hover: DVector<f64>,
-    /// The moments, one per rotor (N m).
-    moments: Vec<f64>,
+/// The model-matched counter-drag (34)-(35): the scenario's aerodynamics with every rotor at
+/// σΩ0, one moment per rotor (N m).
+enum CounterDragModel<'a> {
+    /// Constants, where the model makes them so ([`Aerodynamics::spin_only_drag_moments`]).
+    Constant(Vec<f64>),
+    /// Evaluated at each update at the vehicle's state, with `v_hover` its velocity with every
+    /// rotor at σΩ0 (boxed: a `System` is large beside a vector).
+    Evaluated {
+        system: Box<System<'a, Aerodynamics>>,
+        v_hover: DVector<f64>,
+        moments: Vec<f64>,
+    },
 }
 
 /// Writes the structure's measurement from the last evaluation into `out`: position, velocity

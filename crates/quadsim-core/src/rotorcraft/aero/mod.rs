@@ -974,7 +974,8 @@ impl ElementFrame<'_> {
 
 /// One element's section points under the simple model without induced inflow, (8)-(9) as
 /// constants. Every point sees `U_T = |Ω| r`, `U_P = 0` and `α = θ(r)`, so its coefficients are
-/// fixed and each of its loads is Ω² times a constant of the geometry and the polar: the sums
+/// fixed and each of its loads is Ω² (lift) or Ω|Ω| (drag) times a constant of the geometry
+/// and the polar: the sums
 /// are taken once, when the aerodynamics are compiled, and an evaluation scales them. The
 /// rounding differs from summing point by point (Ω² is factored out of the sums), by an ulp or
 /// so of each load.
@@ -986,7 +987,7 @@ struct SimpleElement {
     lift_s: f64,
     lift_r: f64,
     lift_alpha: f64,
-    /// Per unit Ω²: Σ q_w r² C_D, Σ q_w r² C_D s, Σ q_w r² C_D r.
+    /// Per unit Ω² (Ω|Ω| with its sign of action): Σ q_w r² C_D, Σ q_w r² C_D s, Σ q_w r² C_D r.
     drag: f64,
     drag_s: f64,
     drag_r: f64,
@@ -995,7 +996,8 @@ struct SimpleElement {
     /// Each point's q_w r² C_L (its thrust per unit Ω², before the axis projection).
     point_lift: Vec<f64>,
     stalled_points: usize,
-    /// The whole wrench when the element is carried by its rotor's hub (a rigid blade).
+    /// The whole wrench when the element is carried by its rotor's hub (a rigid blade, an
+    /// elastic blade's root).
     hub: Option<HubElement>,
 }
 
