@@ -1,6 +1,6 @@
 //! ABA against CRBA + RNEA: two independent solutions of H(q) q̈ + C(q, q̇) = τ + Jᵀ f_ext.
 
-use nalgebra::DVector;
+use nalgebra::{DMatrix, DVector};
 use quadsim_core::multibody::dynamics::{crba, forward_dynamics, rnea};
 use quadsim_core::rotorcraft::vehicle::VehicleParams;
 use quadsim_core::{Data, Model};
@@ -97,4 +97,67 @@ fn aba_at_the_same_state_under_new_forces_equals_a_full_aba_to_the_bit() {
             assert_eq!(a, b, "seed {seed}: body accelerations");
         }
     }
+}
+
+#[test]
+fn articulated_solve_with_armature_matches_a_dense_solve_of_h_plus_a() {
+    use quadsim_core::multibody::dynamics::{
+        factor_articulated, forward_kinematics, solve_articulated,
+    };
+    // The elastic paper quadrotor (a free root, revolute rotors and flap chains) and the rigid
+    // one; an armature on every kind of coordinate, the free joint's included, and none.
+    for model in [
+        VehicleParams::paper().build().unwrap().model,
+        VehicleParams::paper_rigid().build().unwrap().model,
+    ] {
+        let mut data = Data::new(&model);
+        for seed in 300..310 {
+            let (q, v, _, _) = random_state(&model, seed, 5.0);
+            let (_, _, b, _) = random_state(&model, seed + 1000, 5.0);
+            let (_, _, a, _) = random_state(&model, seed + 2000, 5.0);
+            // Armatures of the stiff hinges' size against H's entries (1e-7 to 1 kg m²).
+            let armature = if seed % 3 == 0 {
+                DVector::zeros(model.nv)
+            } else {
+                a.map(|x| 1e-6 * x.abs())
+            };
+            forward_kinematics(&model, &mut data, &q, &v);
+            crba(&model, &mut data);
+            let h = &data.mass_matrix + DMatrix::from_diagonal(&armature);
+            let dense = h
+                .clone()
+                .cholesky()
+                .expect("H + A positive definite")
+                .solve(&b);
+            assert!(factor_articulated(&model, &mut data, &armature));
+            let mut x = b.clone();
+            solve_articulated(&model, &mut data, &mut x);
+            // Both backward stable: within H's condition number (~1e6) times the rounding.
+            let err = (&x - &dense).norm() / dense.norm();
+            assert!(
+                err < TOL,
+                "seed {seed}: articulated vs dense relative error {err:e}"
+            );
+            // The residual of the articulated solution in the dense system.
+            let res = (&h * &x - &b).norm() / b.norm();
+            assert!(res < 1e-12, "seed {seed}: residual {res:e}");
+        }
+    }
+}
+
+#[test]
+fn articulated_factor_refuses_a_matrix_that_is_not_positive_definite() {
+    use quadsim_core::multibody::dynamics::{factor_articulated, forward_kinematics};
+    let model = VehicleParams::paper().build().unwrap().model;
+    let mut data = Data::new(&model);
+    let (q, v, _, _) = random_state(&model, 7, 1.0);
+    forward_kinematics(&model, &mut data, &q, &v);
+    let mut armature = DVector::zeros(model.nv);
+    assert!(factor_articulated(&model, &mut data, &armature));
+    // A negative armature larger than a flap hinge's own inertia, then a NaN.
+    let hinge = model.nv - 1;
+    armature[hinge] = -1.0;
+    assert!(!factor_articulated(&model, &mut data, &armature));
+    armature[hinge] = f64::NAN;
+    assert!(!factor_articulated(&model, &mut data, &armature));
 }

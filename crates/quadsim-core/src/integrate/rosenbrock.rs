@@ -33,21 +33,25 @@
 //! (M + γh C + γ²h² K) dv = M rv − γh K rΘ,      dΘ = rΘ + γh P dv
 //! ```
 //!
-//! (K, C diagonal on the sprung joints, P the selector of their coordinates), factored by
-//! Cholesky. Since any W keeps the order, the matrix is factored once per call of
-//! [`super::Integrator::advance_to`] (one control interval: the mass matrix changes little over
-//! a millisecond) and again only if the step changes; a step then costs two evaluations of the
-//! dynamics and four triangular solves, and allocates nothing.
+//! (K, C diagonal on the sprung joints, P the selector of their coordinates). Written as
+//! `dv = rv − (M + A)⁻¹ (A rv + γh K rΘ)` with `A = γh C + γ²h² K`, it needs no product with M:
+//! `M + A` is the mass matrix with a diagonal armature on the sprung joints, which the
+//! articulated-body algorithm factors and solves in O(n)
+//! ([`crate::multibody::dynamics::factor_articulated`]) without forming M. (The first version
+//! formed M by CRBA and factored `M + A` densely: O(n³), and 15 % of the elastic run.) Since any
+//! W keeps the order, the factors are made once per call of [`super::Integrator::advance_to`]
+//! (one control interval: the mass matrix changes little over a millisecond) and again only if
+//! the step changes; a step then costs two evaluations of the dynamics and two articulated
+//! solves, and allocates nothing.
 //!
 //! The configuration is updated as `q₀ ⊕ Θ` exactly as in the explicit methods
 //! ([`super::integrate_configuration`]), so the attitude stays on SO(3).
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DVector;
 
 use super::{integrate_configuration, tangent_rate, Dynamics};
-use crate::math::dense::{cholesky_in_place, cholesky_solve_in_place};
 use crate::multibody::data::Data;
-use crate::multibody::dynamics::{crba, forward_kinematics};
+use crate::multibody::dynamics::{factor_articulated, forward_kinematics, solve_articulated};
 use crate::multibody::model::Model;
 
 /// ROS2's γ = 1 − 1/√2 (L-stable, the smaller error constant of the two roots).
@@ -57,11 +61,11 @@ const GAMMA: f64 = 1.0 - std::f64::consts::FRAC_1_SQRT_2;
 pub(super) struct Ros2 {
     /// Sprung joints: (velocity index, stiffness, damping).
     springs: Vec<(usize, f64, f64)>,
+    /// The articulated factors of `M + A` (in its ABA scratch).
     data: Data,
-    /// The iteration matrix, factored in place, and the mass matrix it was made from.
-    w: DMatrix<f64>,
-    mass: DMatrix<f64>,
-    /// The step `w` is factored for; NaN when it must be refactored.
+    /// `A = γh C + γ²h² K` on the sprung joints' velocity coordinates, zero elsewhere.
+    armature: DVector<f64>,
+    /// The step the factors are made for; NaN when they must be remade.
     w_step: f64,
     k1_theta: DVector<f64>,
     k1_v: DVector<f64>,
@@ -99,8 +103,7 @@ impl Ros2 {
         Self {
             springs,
             data: Data::new(model),
-            w: DMatrix::zeros(nv, nv),
-            mass: DMatrix::zeros(nv, nv),
+            armature: z(),
             w_step: f64::NAN,
             k1_theta: z(),
             k1_v: z(),
@@ -143,13 +146,10 @@ impl Ros2 {
             let gh = GAMMA * h;
             // W at this step's start: M(q) + γh C + (γh)² K on the sprung joints.
             forward_kinematics(model, &mut self.data, q, v);
-            crba(model, &mut self.data);
-            self.mass.copy_from(&self.data.mass_matrix);
-            self.w.copy_from(&self.mass);
             for &(i, k, c) in &self.springs {
-                self.w[(i, i)] += gh * c + gh * gh * k;
+                self.armature[i] = gh * c + gh * gh * k;
             }
-            if !cholesky_in_place(&mut self.w) {
+            if !factor_articulated(model, &mut self.data, &self.armature) {
                 return Err(NotPositiveDefinite);
             }
             self.w_step = h;
@@ -169,7 +169,7 @@ impl Ros2 {
             aux.stage.axpy(h, aux.k1, 1.0);
             dynamics.set_aux(aux.stage);
         }
-        self.solve(gh, Stage::One);
+        self.solve(model, gh, Stage::One);
         // Stage 2: W k₂ = F(xₙ + h k₁) − 2 k₁.
         self.theta.copy_from(&self.k1_theta);
         self.theta *= h;
@@ -193,7 +193,7 @@ impl Ros2 {
         );
         self.k2_theta.axpy(-2.0, &self.k1_theta, 1.0);
         self.k2_v.axpy(-2.0, &self.k1_v, 1.0);
-        self.solve(gh, Stage::Two);
+        self.solve(model, gh, Stage::Two);
         // xₙ₊₁ = xₙ + (3/2) h k₁ + (1/2) h k₂.
         self.theta.copy_from(&self.k1_theta);
         self.theta *= 1.5 * h;
@@ -206,7 +206,7 @@ impl Ros2 {
     }
 
     /// Replaces the stage's right-hand side (rΘ, rv) by W⁻¹ (rΘ, rv).
-    fn solve(&mut self, gh: f64, stage: Stage) {
+    fn solve(&mut self, model: &Model, gh: f64, stage: Stage) {
         if self.springs.is_empty() {
             return;
         }
@@ -214,12 +214,13 @@ impl Ros2 {
             Stage::One => (&mut self.k1_theta, &mut self.k1_v),
             Stage::Two => (&mut self.k2_theta, &mut self.k2_v),
         };
-        self.rhs.gemv(1.0, &self.mass, r_v, 0.0);
+        // (M + A) dv = M rv − γh K rΘ  ⇔  dv = rv − (M + A)⁻¹ (A rv + γh K rΘ).
+        self.rhs.fill(0.0);
         for &(i, k, _) in &self.springs {
-            self.rhs[i] -= gh * k * r_theta[i];
+            self.rhs[i] = self.armature[i] * r_v[i] + gh * k * r_theta[i];
         }
-        cholesky_solve_in_place(&self.w, &mut self.rhs);
-        r_v.copy_from(&self.rhs);
+        solve_articulated(model, &mut self.data, &mut self.rhs);
+        *r_v -= &self.rhs;
         for &(i, _, _) in &self.springs {
             r_theta[i] += gh * r_v[i];
         }

@@ -2,6 +2,5 @@
 //! Jacobians) and the project's one pseudo-random generator. Imports nothing from the crate.
 
 pub mod arctan;
-pub mod dense;
 pub mod rng;
 pub mod spatial;

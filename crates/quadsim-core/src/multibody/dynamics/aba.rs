@@ -15,10 +15,10 @@
 //! RNEA and CRBA stay in body axes, so the ABA-versus-CRBA test compares two different
 //! algorithms in two different coordinate systems.
 
-use nalgebra::{Vector3, Vector6};
+use nalgebra::{DVector, Vector3, Vector6};
 
 use super::{remove_gravity, world_acceleration, write6};
-use crate::math::spatial::{add_rank1_downdate, mat6_mul_vec6, Force, Motion};
+use crate::math::spatial::{add_rank1_downdate, mat6_mul_vec6, Force, Motion, Pose, RigidInertia};
 use crate::multibody::data::Data;
 use crate::multibody::model::{JointType, Model};
 
@@ -56,65 +56,176 @@ enum Reuse {
     Inertias,
 }
 
+/// Factors `H(q) + A` in articulated form for [`solve_articulated`], at the kinematics set by
+/// [`super::forward_kinematics`] (its poses; the velocities are not read). `armature` has one
+/// entry per velocity coordinate: a joint-space inertia added on the diagonal of H (zero for
+/// none). Returns false, with `data` partly overwritten, if `H + A` is not positive definite.
+///
+/// Why: a linearly implicit integrator solves `(H + A) x = b` with A the stiff joint
+/// spring-dampers' `γh C + γ²h² K`, for one configuration and many right-hand sides. The
+/// articulated-body factorisation is ABA's inertia pass with `A` added to each joint's
+/// `D = sᵀ Iᴬ s` (Featherstone 2008 §7.3, armature), O(n) and exact, where the dense route
+/// (CRBA, then Cholesky) is O(n³) and forms H. It overwrites ABA's state-only scratch, so
+/// [`aba_at_same_state`] on the same `data` needs a full [`aba`] first.
+pub fn factor_articulated(model: &Model, data: &mut Data, armature: &DVector<f64>) -> bool {
+    for i in 0..model.bodies.len() {
+        place_body(model, data, i);
+    }
+    let mut positive = true;
+    for i in (0..model.bodies.len()).rev() {
+        positive &= articulate_body(model, data, i, Some(armature));
+    }
+    positive
+}
+
+/// Replaces `rhs` by `(H(q) + A)⁻¹ rhs`, with the factors of the last [`factor_articulated`] on
+/// `data`: ABA's force and acceleration sweeps with no velocity, gravity or external wrench,
+/// O(n).
+pub fn solve_articulated(model: &Model, data: &mut Data, rhs: &mut DVector<f64>) {
+    data.pa.fill(Force::ZERO);
+    sweep_forces(model, data, rhs.as_slice(), Bias::None);
+    sweep_accelerations(model, data, rhs.as_mut_slice(), Bias::None);
+}
+
+/// Whether the sweeps carry the velocity-product bias and gravity (forward dynamics) or not (a
+/// linear solve with the articulated factors).
+#[derive(Clone, Copy, PartialEq)]
+enum Bias {
+    Included,
+    None,
+}
+
 fn articulate(model: &Model, data: &mut Data, reuse: Reuse) {
-    let fresh = reuse == Reuse::No;
-    // Pass 1: root-axes poses, velocities, bias accelerations, rigid inertias and bias forces.
-    for (i, b) in model.bodies.iter().enumerate() {
-        if fresh {
-            let x = match b.parent {
-                Some(p) => data.root_from_body[p].compose(&data.parent_from_body[i]),
-                None => crate::math::spatial::Pose::IDENTITY,
-            };
-            data.root_from_body[i] = x;
+    if reuse == Reuse::No {
+        // Pass 1: root-axes poses, rigid inertias, velocities, bias accelerations and forces.
+        for i in 0..model.bodies.len() {
+            let inertia = place_body(model, data, i);
+            let x = data.root_from_body[i];
             let v = x.act_motion(&data.vel[i]);
             data.vel_root[i] = v;
             data.bias_root[i] = x.act_motion(&data.bias[i]);
-            if let JointType::Revolute { axis } = b.joint {
-                data.s_root[i] = x.act_motion(&Motion::new(axis.into_inner(), Vector3::zeros()));
-            }
-            let inertia = b.inertia.transformed(&x);
-            data.ia[i] = inertia.to_matrix();
             data.pa_velocity[i] = v.cross_force(&inertia.mul_motion(&v));
         }
+        // Pass 2, its state-only part: articulated inertias, leaves to root, and each revolute
+        // joint's `Iᴬ c` and `Uᵀ c` (c its bias acceleration).
+        for (i, b) in model.bodies.iter().enumerate().rev() {
+            let child = b.parent.is_some() && matches!(b.joint, JointType::Revolute { .. });
+            if child {
+                data.ia_bias[i] = mat6_mul_vec6(&data.ia[i], &data.bias_root[i].to_vector());
+            }
+            // A non-finite state gives NaN factors and NaN accelerations, which the caller
+            // reports as a non-finite state, not a panic: no check here.
+            articulate_body(model, data, i, None);
+            if child {
+                data.u_bias[i] = data.u_col[i].dot(&data.bias_root[i].to_vector());
+            }
+        }
+    }
+    for i in 0..model.bodies.len() {
         data.pa[i] = data.pa_velocity[i] - data.root_from_body[i].act_force(&data.f_ext[i]);
     }
-    // Pass 2: articulated inertias, leaves to root; all in the same axes, so they just add.
+    // Pass 2, the forces; pass 3, the accelerations (moved out of `data` and back: no copy).
+    let tau = std::mem::take(&mut data.tau);
+    sweep_forces(model, data, tau.as_slice(), Bias::Included);
+    data.tau = tau;
+    let mut qdd = std::mem::take(&mut data.qdd);
+    sweep_accelerations(model, data, qdd.as_mut_slice(), Bias::Included);
+    data.qdd = qdd;
+    for i in 0..model.bodies.len() {
+        data.acc[i] = data.root_from_body[i].inv_act_motion(&data.acc_root[i]);
+    }
+    remove_gravity(model, data);
+}
+
+/// Body `i`'s pose in its root's axes, its joint axis there, and its rigid inertia there as the
+/// start of its articulated inertia (parents first). Returns the rigid inertia.
+fn place_body(model: &Model, data: &mut Data, i: usize) -> RigidInertia {
+    let b = &model.bodies[i];
+    let x = match b.parent {
+        Some(p) => data.root_from_body[p].compose(&data.parent_from_body[i]),
+        None => Pose::IDENTITY,
+    };
+    data.root_from_body[i] = x;
+    if let JointType::Revolute { axis } = b.joint {
+        data.s_root[i] = x.act_motion(&Motion::new(axis.into_inner(), Vector3::zeros()));
+    }
+    let inertia = b.inertia.transformed(&x);
+    data.ia[i] = inertia.to_matrix();
+    inertia
+}
+
+/// Body `i`'s joint against its articulated inertia (its children done): a revolute joint's
+/// `U = Iᴬ s` and `1/D`, `D = sᵀU` plus its armature, and `Iᴬ − U Uᵀ/D` added to its parent's
+/// (a rank-1 update in place, without forming it); a free root's Cholesky factor of `Iᴬ` plus
+/// its armature. Returns whether the pivot is positive (false for NaN).
+fn articulate_body(
+    model: &Model,
+    data: &mut Data,
+    i: usize,
+    armature: Option<&DVector<f64>>,
+) -> bool {
+    let b = &model.bodies[i];
+    match b.joint {
+        JointType::Revolute { .. } => {
+            let s = data.s_root[i].to_vector();
+            let u = mat6_mul_vec6(&data.ia[i], &s);
+            let d = match armature {
+                Some(a) => s.dot(&u) + a[b.idx_v],
+                None => s.dot(&u),
+            };
+            let d_inv = 1.0 / d;
+            data.u_col[i] = u;
+            data.d_inv[i] = d_inv;
+            if let Some(p) = b.parent {
+                let ia = data.ia[i];
+                add_rank1_downdate(&mut data.ia[p], &ia, d_inv, &u);
+            }
+            d > 0.0
+        }
+        JointType::Free => {
+            let mut ia = data.ia[i];
+            if let Some(a) = armature {
+                for k in 0..6 {
+                    ia[(k, k)] += a[b.idx_v + k];
+                }
+            }
+            debug_assert!(
+                b.parent.is_none(),
+                "free joints are roots (checked on compile)"
+            );
+            data.free_factor[i] = ia.cholesky();
+            data.free_factor[i].is_some()
+        }
+    }
+}
+
+/// Pass 2's force sweep, leaves to root: each revolute joint's `u = τ − sᵀ pᴬ` and its
+/// articulated bias force `pᵃ = pᴬ + Iᵃ c + U u/D` (with `Iᵃ c = Iᴬ c − U (Uᵀc)/D`) added to its
+/// parent's; a free root's acceleration from its factor. Starts from the bias forces in
+/// [`Data::pa`].
+fn sweep_forces(model: &Model, data: &mut Data, tau: &[f64], bias: Bias) {
     for (i, b) in model.bodies.iter().enumerate().rev() {
         let pa = data.pa[i];
         match b.joint {
             JointType::Revolute { .. } => {
                 let s = data.s_root[i].to_vector();
-                if fresh {
-                    let ia = data.ia[i];
-                    let u = mat6_mul_vec6(&ia, &s);
-                    let d_inv = 1.0 / s.dot(&u);
-                    data.u_col[i] = u;
-                    data.d_inv[i] = d_inv;
-                    if let Some(p) = b.parent {
-                        let c = data.bias_root[i].to_vector();
-                        data.ia_bias[i] = mat6_mul_vec6(&ia, &c);
-                        data.u_bias[i] = u.dot(&c);
-                        // Iᵃ = Iᴬ − U Uᵀ/D, added to the parent without forming Iᵃ: a rank-1
-                        // update in place.
-                        add_rank1_downdate(&mut data.ia[p], &ia, d_inv, &u);
-                    }
-                }
                 let (u, d_inv) = (data.u_col[i], data.d_inv[i]);
-                let u_scalar = data.tau[b.idx_v] - s.dot(&pa.to_vector());
+                let u_scalar = tau[b.idx_v] - s.dot(&pa.to_vector());
                 data.u_scalar[i] = u_scalar;
                 if let Some(p) = b.parent {
-                    // pᵃ = pᴬ + Iᵃ c + U u/D, with Iᵃ c = Iᴬ c − U (Uᵀc)/D.
-                    let pa_a = pa.to_vector()
-                        + data.ia_bias[i]
-                        + u * ((u_scalar - data.u_bias[i]) * d_inv);
+                    let pa_a = match bias {
+                        Bias::Included => {
+                            pa.to_vector()
+                                + data.ia_bias[i]
+                                + u * ((u_scalar - data.u_bias[i]) * d_inv)
+                        }
+                        Bias::None => pa.to_vector() + u * (u_scalar * d_inv),
+                    };
                     data.pa[p] += Force::from_vector(&pa_a);
                 }
             }
             JointType::Free => {
-                let tau6 = Vector6::from_column_slice(&data.tau.as_slice()[b.idx_v..b.idx_v + 6]);
-                if fresh {
-                    data.free_factor[i] = data.ia[i].cholesky();
-                }
+                let tau6 = Vector6::from_column_slice(&tau[b.idx_v..b.idx_v + 6]);
                 // Positive definite for positive masses and a finite state; a non-finite state
                 // (a run already diverging) is the only way to lose that, and it gets NaN
                 // accelerations, which the caller reports as a non-finite state, not a panic.
@@ -122,39 +233,35 @@ fn articulate(model: &Model, data: &mut Data, reuse: Reuse) {
                     Some(chol) => chol.solve(&(tau6 - pa.to_vector())),
                     None => Vector6::repeat(f64::NAN),
                 };
-                debug_assert!(
-                    b.parent.is_none(),
-                    "free joints are roots (checked on compile)"
-                );
             }
         }
     }
-    // Pass 3: accelerations, root to leaves.
+}
+
+/// Pass 3, root to leaves: the joint accelerations into `qdd` and the bodies' accelerations
+/// (root axes) into [`Data::acc_root`].
+fn sweep_accelerations(model: &Model, data: &mut Data, qdd: &mut [f64], bias: Bias) {
     let a0 = world_acceleration(model);
     for (i, b) in model.bodies.iter().enumerate() {
-        let a_prime = match b.parent {
-            Some(p) => data.acc_root[p] + data.bias_root[i],
+        let a_prime = match (b.parent, bias) {
+            (Some(p), Bias::Included) => data.acc_root[p] + data.bias_root[i],
+            (Some(p), Bias::None) => data.acc_root[p],
             // A root's axes are its own; the world's fictitious acceleration in them.
-            None => data.world_from_body[i].inv_act_motion(&a0),
+            (None, Bias::Included) => data.world_from_body[i].inv_act_motion(&a0),
+            (None, Bias::None) => Motion::ZERO,
         };
-        let a = match b.joint {
+        data.acc_root[i] = match b.joint {
             JointType::Revolute { .. } => {
-                let qdd =
+                let a =
                     (data.u_scalar[i] - data.u_col[i].dot(&a_prime.to_vector())) * data.d_inv[i];
-                data.qdd[b.idx_v] = qdd;
-                a_prime + data.s_root[i] * qdd
+                qdd[b.idx_v] = a;
+                a_prime + data.s_root[i] * a
             }
             JointType::Free => {
                 let a = data.free_acc[i];
-                write6(
-                    &mut data.qdd.as_mut_slice()[b.idx_v..],
-                    &(a - a_prime.to_vector()),
-                );
+                write6(&mut qdd[b.idx_v..], &(a - a_prime.to_vector()));
                 Motion::from_vector(&a)
             }
         };
-        data.acc_root[i] = a;
-        data.acc[i] = data.root_from_body[i].inv_act_motion(&a);
     }
-    remove_gravity(model, data);
 }

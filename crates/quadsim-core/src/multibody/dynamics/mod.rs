@@ -3,6 +3,8 @@
 //! - [`forward_kinematics`]: poses and velocities of every body (pass 1 of ABA and RNEA);
 //! - [`aba`]: forward dynamics in O(n), the articulated-body algorithm (Featherstone Table 7.1),
 //!   and [`aba_at_same_state`], its force sweeps alone for new forces at the same state;
+//! - [`factor_articulated`] and [`solve_articulated`]: `(H(q) + A) x = b` in O(n) by ABA's
+//!   factors, A a diagonal joint-space armature (the stiff integrator's linear solves);
 //! - [`rnea`]: inverse dynamics, the recursive Newton-Euler algorithm (Table 5.1);
 //! - [`crba`]: the joint-space mass matrix, the composite-rigid-body algorithm (Table 6.2).
 //!
@@ -19,7 +21,7 @@ mod aba;
 mod crba;
 mod rnea;
 
-pub use aba::{aba, aba_at_same_state};
+pub use aba::{aba, aba_at_same_state, factor_articulated, solve_articulated};
 pub use crba::crba;
 pub use rnea::rnea;
 
