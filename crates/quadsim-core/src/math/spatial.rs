@@ -309,12 +309,30 @@ impl Pose {
     }
 }
 
-/// Rotation matrix of `angle` (rad) about the unit `axis` (Rodrigues).
+/// Rotation matrix of `angle` (rad) about the unit `axis` (Rodrigues),
+/// `R = 1 + s [k]× + (1 − c) [k]×²` with `[k]×² = k kᵀ − 1`, entry by entry.
+///
+/// Written out rather than as the matrix products (this is every revolute joint's pose in the
+/// kinematics, the hot path): the diagonal as `1 − (1 − c)(1 − kᵢ²)`, so that a coordinate
+/// axis (the rotors' and flap hinges') gives exactly 1 on its own entry and the same bits as
+/// the products elsewhere.
 #[inline]
 pub fn rotation_about(axis: &Unit<Vector3<f64>>, angle: f64) -> Matrix3<f64> {
-    let k = skew(axis);
     let (s, c) = angle.sin_cos();
-    Matrix3::identity() + k * s + k * k * (1.0 - c)
+    let t = 1.0 - c;
+    let (x, y, z) = (axis.x, axis.y, axis.z);
+    let (txy, txz, tyz) = (t * x * y, t * x * z, t * y * z);
+    Matrix3::new(
+        1.0 - t * (1.0 - x * x),
+        txy - s * z,
+        txz + s * y,
+        txy + s * z,
+        1.0 - t * (1.0 - y * y),
+        tyz - s * x,
+        txz - s * y,
+        tyz + s * x,
+        1.0 - t * (1.0 - z * z),
+    )
 }
 
 /// The inertia of one rigid body: mass, centre of mass and rotational inertia about the centre
@@ -506,6 +524,37 @@ mod tests {
     fn sample_pose() -> Pose {
         let axis = Unit::new_normalize(Vector3::new(0.3, -0.5, 0.8));
         Pose::new(rotation_about(&axis, 0.7), Vector3::new(0.2, -0.1, 0.4))
+    }
+
+    #[test]
+    fn rotation_about_is_the_axis_angle_rotation_and_exact_on_coordinate_axes() {
+        let axes = [
+            Vector3::new(0.3, -0.5, 0.8),
+            Vector3::new(-0.9, 0.1, 0.2),
+            Vector3::x(),
+            -Vector3::y(),
+            Vector3::z(),
+        ];
+        for a in axes {
+            let axis = Unit::new_normalize(a);
+            for angle in [-3.0, -0.4, 0.0, 1e-9, 0.7, 2.5, 40.0] {
+                let r = rotation_about(&axis, angle);
+                let reference = nalgebra::Rotation3::from_axis_angle(&axis, angle);
+                // Both are a few roundings of the same closed form: each entry within a few
+                // ulps (ε = 2.2e-16), so the Frobenius norms of 9 entries stay below ~5ε.
+                let tol = 1e-15;
+                assert!((r - reference.matrix()).norm() < tol, "{a:?} {angle}");
+                assert!((r.transpose() * r - Matrix3::identity()).norm() < tol);
+                assert!((r * axis.into_inner() - axis.into_inner()).norm() < tol);
+            }
+        }
+        // A coordinate axis: exactly 1 on its own entry, exactly 0 off its plane.
+        let r = rotation_about(&Vector3::z_axis(), 2.3);
+        assert_eq!(
+            (r[(2, 2)], r[(0, 2)], r[(2, 0)], r[(1, 2)], r[(2, 1)]),
+            (1.0, 0.0, 0.0, 0.0, 0.0)
+        );
+        assert_eq!(r[(0, 1)], -(2.3f64.sin()));
     }
 
     #[test]
