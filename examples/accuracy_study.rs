@@ -88,17 +88,17 @@ fn sweep_case(material: &str) -> Scenario {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/sweeps/default.toml");
     let sweep = Sweep::load(&path).expect("the default sweep");
     let want = ["0.3", "0.4", "0.005", material];
-    sweep
+    let run = sweep
         .runs
-        .into_iter()
+        .iter()
         .find(|r| {
             r.values
                 .iter()
                 .zip(want)
                 .all(|(v, w)| v.to_string().trim_matches('"') == w)
         })
-        .expect("the sweep has this run")
-        .scenario
+        .expect("the sweep has this run");
+    sweep.scenario(run).expect("validated with the sweep")
 }
 
 /// Largest |a − b| over matching samples.

@@ -64,7 +64,7 @@ fn sweep_metrics() -> Map<String, Value> {
     metrics_of(
         sweep
             .runs
-            .into_iter()
+            .iter()
             .map(|r| {
                 let label = sweep
                     .keys
@@ -73,7 +73,7 @@ fn sweep_metrics() -> Map<String, Value> {
                     .map(|(k, v)| format!("{k}={v}"))
                     .collect::<Vec<_>>()
                     .join(" ");
-                (label, r.scenario)
+                (label, sweep.scenario(r).unwrap())
             })
             .collect(),
     )

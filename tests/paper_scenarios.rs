@@ -29,7 +29,7 @@ fn every_scenario_and_sweep_file_loads_and_trims() {
             // Parsing a sweep validates every run's scenario.
             let sweep = quadsim_io::sweep::Sweep::load(&f).unwrap_or_else(|e| panic!("{e}"));
             assert!(!sweep.runs.is_empty());
-            Prepared::new(&sweep.runs[0].scenario)
+            Prepared::new(&sweep.scenario(&sweep.runs[0]).unwrap())
                 .unwrap_or_else(|e| panic!("{}: {e}", f.display()));
             continue;
         }

@@ -140,15 +140,15 @@ pub struct Sweep {
     pub metrics: Arc<[String]>,
 }
 
-/// One run of a sweep.
+/// One run of a sweep: its id and its axis values. Its scenario is validated when the sweep is
+/// parsed and built again when the run starts ([`Sweep::scenario`]): a plan of a million runs
+/// then holds their values, not a million scenarios.
 #[derive(Clone, Debug)]
 pub struct RunSpec {
     /// Stable id.
     pub id: String,
     /// Values per axis, in axis order.
     pub values: Vec<Value>,
-    /// The scenario.
-    pub scenario: Scenario,
 }
 
 fn err(origin: &str, message: impl Into<String>) -> IoError {
@@ -252,6 +252,19 @@ fn range_point(r: &Range, u: f64) -> f64 {
 }
 
 impl Sweep {
+    /// The scenario of `run` (one of [`Self::runs`]): the base with the run's axis values,
+    /// validated again (it was when the sweep was parsed, so this fails only for a `RunSpec`
+    /// made by hand).
+    pub fn scenario(&self, run: &RunSpec) -> Result<Scenario, IoError> {
+        scenario_with(
+            &self.base,
+            &self.keys,
+            &run.values,
+            &format!("sweep run {}", run.id),
+            &|_| None,
+        )
+    }
+
     /// Reads and validates the sweep file at `path`: every axis key is checked, and every run's
     /// scenario validated, before anything runs.
     pub fn load(path: &Path) -> Result<Self, IoError> {
@@ -320,12 +333,7 @@ impl Sweep {
                 None => crate::scenario_file::line_of(text, &format!("base.{key}")),
             }
         };
-        let runs = identified_runs(&base, &keys, assignments, origin, &locate)?;
-        let rotors = runs
-            .iter()
-            .map(|r| r.scenario.vehicle.rotor_count)
-            .max()
-            .unwrap_or(0);
+        let (runs, rotors) = identified_runs(&base, &keys, assignments, origin, &locate)?;
         let metrics = metric_columns(rotors).into_iter().map(|c| c.name).collect();
         Ok(Self {
             base,
@@ -484,14 +492,16 @@ fn sampled_assignments(
 }
 
 /// The runs of `assignments` with their stable ids: a hash of the base and of the axis values,
-/// so a resumed sweep never mistakes rows of another base; repeated assignments run once.
+/// so a resumed sweep never mistakes rows of another base; repeated assignments run once. Each
+/// run's scenario is validated here; returns the runs and the most rotors among them.
 fn identified_runs(
     base: &Value,
     keys: &[String],
     assignments: Vec<Vec<Value>>,
     origin: &str,
     locate: &dyn Fn(&str) -> Option<usize>,
-) -> Result<Vec<RunSpec>, IoError> {
+) -> Result<(Vec<RunSpec>, usize), IoError> {
+    let mut rotors = 0;
     let mut runs = Vec::with_capacity(assignments.len());
     let mut seen = HashSet::new();
     let base_hash = fnv1a(&toml::to_string(base).map_err(|e| err(origin, e.to_string()))?);
@@ -512,13 +522,10 @@ fn identified_runs(
             &format!("{origin} (run {})", canon.join(", ")),
             locate,
         )?;
-        runs.push(RunSpec {
-            id,
-            values,
-            scenario,
-        });
+        rotors = rotors.max(scenario.vehicle.rotor_count);
+        runs.push(RunSpec { id, values });
     }
-    Ok(runs)
+    Ok((runs, rotors))
 }
 
 /// How a sweep run ended, as the summary's `status` column says.
@@ -581,8 +588,10 @@ pub struct Row {
     pub reason: String,
     /// Axis values, as text.
     pub values: Vec<String>,
-    /// Metric values, as text (shortest round-trip decimal: bit-exact).
-    pub metrics: Vec<String>,
+    /// Metric values (NaN where a run has none). Written as the shortest decimal that reads
+    /// back to the same bits; numbers rather than that text, so that a sweep's rows weigh a
+    /// few hundred bytes each, not a few kilobytes.
+    pub metrics: Vec<f64>,
     /// Wall time (s).
     pub wall_time: f64,
     /// Names of `metrics`, shared by every row of the sweep.
@@ -607,7 +616,7 @@ impl Row {
             quote(&self.reason),
         ];
         f.extend(self.values.iter().map(|v| quote(v)));
-        f.extend(self.metrics.iter().cloned());
+        f.extend(self.metrics.iter().map(|x| format!("{x}")));
         f.push(format!("{}", self.wall_time));
         f.join(",") + "\n"
     }
@@ -626,7 +635,7 @@ impl Row {
         self.metric_names
             .iter()
             .position(|c| c == name)
-            .and_then(|i| self.metrics[i].parse().ok())
+            .map(|i| self.metrics[i])
     }
 }
 
@@ -715,10 +724,7 @@ fn metrics_row(id: &str, values: &[Value], m: &Metrics, wall: f64, names: &Arc<[
         status,
         reason,
         values: values.iter().map(value_text).collect(),
-        metrics: metric_values(m, names.len() - METRICS_WITHOUT_ROTORS)
-            .iter()
-            .map(|x| format!("{x}"))
-            .collect(),
+        metrics: metric_values(m, names.len() - METRICS_WITHOUT_ROTORS),
         wall_time: wall,
         metric_names: names.clone(),
     }
@@ -729,19 +735,25 @@ fn mcap_path(out: &Path, id: &str) -> PathBuf {
 }
 
 /// Runs one sweep run, writing its MCAP when `with_mcap`.
-fn run_one(spec: &RunSpec, out: &Path, with_mcap: bool) -> Result<(Metrics, f64), RunError> {
+fn run_one(
+    sweep: &Sweep,
+    spec: &RunSpec,
+    out: &Path,
+    with_mcap: bool,
+) -> Result<(Metrics, f64), RunError> {
     let started = std::time::Instant::now();
-    let prepared = Prepared::new(&spec.scenario)?;
+    let scenario = sweep.scenario(spec)?;
+    let prepared = Prepared::new(&scenario)?;
     let metrics = if with_mcap {
         let final_path = mcap_path(out, &spec.id);
         let partial = final_path.with_extension("mcap.partial");
-        let text = toml::to_string(&spec.scenario).map_err(|e| IoError::Serialize {
+        let text = toml::to_string(&scenario).map_err(|e| IoError::Serialize {
             what: format!("the scenario of run {}", spec.id),
             message: e.to_string(),
         })?;
         let mut rec = McapRecorder::create(&partial, &text)?;
         let m = prepared.run(&mut rec, &mut |_| {});
-        rec.finish(crate::run_files::parameters(&spec.scenario), &m)?;
+        rec.finish(crate::run_files::parameters(&scenario), &m)?;
         std::fs::rename(&partial, &final_path).map_err(|error| IoError::File {
             path: final_path.display().to_string(),
             error,
@@ -765,19 +777,20 @@ fn parse_row(line: &str, keys: &[String], names: &Arc<[String]>) -> Option<Row> 
     let n = 3 + keys.len() + names.len() + 1;
     let f = split_csv(line);
     let number = |x: &str| x.parse::<f64>().ok();
-    let ok = f.len() == n
-        && f[0].len() == 16
-        && f[0].bytes().all(|b| b.is_ascii_hexdigit())
-        && f[3 + keys.len()..].iter().all(|x| number(x).is_some());
+    let ok = f.len() == n && f[0].len() == 16 && f[0].bytes().all(|b| b.is_ascii_hexdigit());
     if !ok {
         return None;
     }
+    let metrics = f[3 + keys.len()..n - 1]
+        .iter()
+        .map(|x| number(x))
+        .collect::<Option<Vec<f64>>>()?;
     Some(Row {
         id: f[0].clone(),
         status: RowStatus::parse(&f[1])?,
         reason: f[2].clone(),
         values: f[3..3 + keys.len()].to_vec(),
-        metrics: f[3 + keys.len()..n - 1].to_vec(),
+        metrics,
         wall_time: number(&f[n - 1])?,
         metric_names: names.clone(),
     })
@@ -790,14 +803,14 @@ pub fn rejected_path(summary: &Path) -> PathBuf {
 
 /// The summary row of one run: its metrics, or `failed` with the reason (a panic included).
 fn run_row(sweep: &Sweep, spec: &RunSpec, out: &Path, with_mcap: bool) -> Row {
-    match guarded(|| run_one(spec, out, with_mcap)) {
+    match guarded(|| run_one(sweep, spec, out, with_mcap)) {
         Ok((m, wall)) => metrics_row(&spec.id, &spec.values, &m, wall, &sweep.metrics),
         Err(error) => Row {
             id: spec.id.clone(),
             status: RowStatus::Failed,
             reason: error.to_string(),
             values: spec.values.iter().map(value_text).collect(),
-            metrics: vec!["NaN".into(); sweep.metrics.len()],
+            metrics: vec![f64::NAN; sweep.metrics.len()],
             wall_time: 0.0,
             metric_names: sweep.metrics.clone(),
         },
@@ -1120,7 +1133,7 @@ pub fn run_sweep(
             let with_mcap = opts.mcap == McapPolicy::All;
             let mut row = run_row(sweep, spec, &opts.out, with_mcap);
             if opts.mcap == McapPolicy::Failed && row.status != RowStatus::Completed {
-                if let Err(e) = guarded(|| run_one(spec, &opts.out, true)) {
+                if let Err(e) = guarded(|| run_one(sweep, spec, &opts.out, true)) {
                     row.reason.push_str(&format!(" (MCAP not written: {e})"));
                 }
             }
@@ -1154,7 +1167,7 @@ pub fn run_sweep(
         for row in ranked(&rows, &opts.rank_by).into_iter().take(k) {
             if let Some(spec) = sweep.runs.iter().find(|s| s.id == row.id) {
                 if !mcap_path(&opts.out, &spec.id).exists() {
-                    guarded(|| run_one(spec, &opts.out, true))
+                    guarded(|| run_one(sweep, spec, &opts.out, true))
                         .map_err(|e| err(&spec.id, e.to_string()))?;
                 }
             }
@@ -1233,17 +1246,17 @@ range = { from = 0.001, to = 0.01, count = 3, scale = "log" }
         // Log spacing: the middle point is the geometric mean.
         assert!((v[1].1 - (0.001f64 * 0.01).sqrt()).abs() < 1e-15);
         // The axis value is what the run's scenario gets, bit for bit.
-        assert_eq!(s.runs[4].scenario.aero.structure_drag, v[4].1);
+        assert_eq!(s.scenario(&s.runs[4]).unwrap().aero.structure_drag, v[4].1);
     }
 
     fn sampled(mode: &str, count: usize, seed: u64) -> Vec<f64> {
         let text = format!(
             "mode = \"{mode}\"\ncount = {count}\nseed = {seed}\n[[axis]]\nkey = \"aero.structure_drag\"\nrange = {{ from = 0.0, to = 1.0, count = 2 }}\n"
         );
-        parse(&text)
-            .runs
+        let s = parse(&text);
+        s.runs
             .iter()
-            .map(|r| r.scenario.aero.structure_drag)
+            .map(|r| s.scenario(r).unwrap().aero.structure_drag)
             .collect()
     }
 
