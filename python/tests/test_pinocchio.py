@@ -86,6 +86,22 @@ def test_mass_matrix_and_forward_dynamics_match_pinocchio(toml):
         assert err < 1e-10, err
 
 
+def test_a_model_reused_call_after_call_gives_what_a_fresh_one_gives():
+    """A Model keeps its algorithms' scratch between calls: interleaved calls at other states,
+    the mass matrix among them, leave every result bit for bit what a fresh Model returns."""
+    model = quadsim.Model()
+    rng = np.random.default_rng(7)
+    states = [random_state(model, rng, speed=3.0) for _ in range(3)]
+    for q, v, tau in states + states[::-1]:
+        model.mass_matrix(states[0][0])
+        qdd, tau_total = model.forward_dynamics(q, v, tau)
+        fresh = quadsim.Model()
+        qdd_fresh, tau_fresh = fresh.forward_dynamics(q, v, tau)
+        assert qdd.tobytes() == qdd_fresh.tobytes()
+        assert tau_total.tobytes() == tau_fresh.tobytes()
+        assert model.mass_matrix(q).tobytes() == fresh.mass_matrix(q).tobytes()
+
+
 def test_motor_inputs_are_spin_joint_torques():
     """A motor's action-reaction moment between structure and rotor about the spin axis is, in
     joint space, exactly a torque on the rotor's spin joint."""

@@ -127,6 +127,23 @@ type ArrayPair<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
 #[pyclass(frozen, module = "quadsim._core")]
 struct Model {
     model: CoreModel,
+    /// The algorithms' scratch, kept between calls: allocating it (some twenty vectors and a
+    /// mass matrix) cost about as much as the dynamics themselves at 26 DOF. A call holds the
+    /// GIL, so the lock is never contended; it is there because the class is `frozen` (shared).
+    scratch: std::sync::Mutex<Data>,
+}
+
+impl Model {
+    fn of(model: CoreModel) -> Self {
+        let scratch = std::sync::Mutex::new(Data::new(&model));
+        Self { model, scratch }
+    }
+
+    /// The scratch, whatever a panicking call left in it: every algorithm overwrites what it
+    /// reads.
+    fn scratch(&self) -> std::sync::MutexGuard<'_, Data> {
+        self.scratch.lock().unwrap_or_else(|e| e.into_inner())
+    }
 }
 
 /// A vector argument as float64: anything `numpy.asarray(x, dtype=float64)` accepts (lists,
@@ -195,18 +212,14 @@ impl Model {
     #[pyo3(signature = (toml=None))]
     fn new(toml: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
         let scenario = scenario::scenario_arg(toml)?;
-        Ok(Self {
-            model: scenario.vehicle.build().map_err(core_err)?.model,
-        })
+        Ok(Self::of(scenario.vehicle.build().map_err(core_err)?.model))
     }
 
     /// The model of the scenario file at `path`.
     #[staticmethod]
     fn from_file(path: std::path::PathBuf) -> PyResult<Self> {
         let (scenario, _) = scenario_file::load(Some(&path)).map_err(io_err)?;
-        Ok(Self {
-            model: scenario.vehicle.build().map_err(core_err)?.model,
-        })
+        Ok(Self::of(scenario.vehicle.build().map_err(core_err)?.model))
     }
 
     /// Number of configuration coordinates.
@@ -274,7 +287,7 @@ impl Model {
         quadsim_core::multibody::system::check_state(m, &q, &v).map_err(core_err)?;
         let tau = vector("tau", tau, m.nv)?;
         let inputs = vector("inputs", inputs, m.inputs.len())?;
-        let mut data = Data::new(m);
+        let mut data = self.scratch();
         forward_dynamics(m, &mut data, &q, &v, &tau, inputs.as_slice());
         Ok((
             data.qdd.as_slice().to_vec().into_pyarray(py),
@@ -292,7 +305,7 @@ impl Model {
         let q = vector("q", Some(q), m.nq)?;
         let v = DVector::zeros(m.nv);
         quadsim_core::multibody::system::check_state(m, &q, &v).map_err(core_err)?;
-        let mut data = Data::new(m);
+        let mut data = self.scratch();
         forward_kinematics(m, &mut data, &q, &v);
         crba(m, &mut data);
         let h = &data.mass_matrix;
