@@ -6,8 +6,8 @@
 Forward dynamics of the paper's 26-DOF elastic tree (and the 10-DOF rigid one): quadsim's
 `Model.forward_dynamics` against Pinocchio's `aba` on the same tree, loaded from quadsim's URDF
 export with a free-flyer root, at the same random state. Both are called from Python, so both
-times include their binding's call overhead; quadsim's also includes allocating its per-call
-scratch. Prints the median per call and the ratio quadsim / Pinocchio.
+times include their binding's call overhead (both keep their scratch between calls: Pinocchio's
+`Data`, and the one a `quadsim.Model` holds). Prints the median per call and the ratio quadsim / Pinocchio.
 """
 
 import platform
