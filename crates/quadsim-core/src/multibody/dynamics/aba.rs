@@ -64,7 +64,8 @@ enum Reuse {
 /// Why: a linearly implicit integrator solves `(H + A) x = b` with A the stiff joint
 /// spring-dampers' `γh C + γ²h² K`, for one configuration and many right-hand sides. The
 /// articulated-body factorisation is ABA's inertia pass with `A` added to each joint's
-/// `D = sᵀ Iᴬ s` (Featherstone 2008 §7.3, armature), O(n) and exact, where the dense route
+/// `D = sᵀ Iᴬ s` (a joint-space inertia such as a motor's rotor, MuJoCo's "armature", enters
+/// ABA there), O(n) and exact, where the dense route
 /// (CRBA, then Cholesky) is O(n³) and forms H. It overwrites ABA's state-only scratch, so
 /// [`aba_at_same_state`] on the same `data` needs a full [`aba`] first.
 pub fn factor_articulated(model: &Model, data: &mut Data, armature: &DVector<f64>) -> bool {
