@@ -42,11 +42,21 @@ def test_rows_of_an_earlier_base_are_not_returned(tmp_path):
 def test_ctrl_c_stops_a_sweep_between_runs_and_it_resumes(tmp_path):
     import _thread
     import threading
+    import time
 
     many = SWEEP.replace("values = [0.4, 0.5]", "values = [0.3, 0.35, 0.4, 0.45, 0.5, 0.55, 0.6, 0.65]").replace(
         "duration = 1.0", "duration = 20.0"
     )
-    threading.Timer(0.5, _thread.interrupt_main).start()
+    summary = tmp_path / "summary.csv"
+
+    def interrupt_after_the_first_row():
+        # Ctrl-C once a run is recorded, not after a fixed delay: on a loaded machine a timer
+        # can fire after the whole sweep (seen once in CI).
+        while not (summary.exists() and len(summary.read_text().splitlines()) > 1):
+            time.sleep(0.005)
+        _thread.interrupt_main()
+
+    threading.Thread(target=interrupt_after_the_first_row, daemon=True).start()
     try:
         quadsim.sweep_file(tmp_path, many, jobs=1)
     except KeyboardInterrupt:
