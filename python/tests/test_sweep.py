@@ -41,6 +41,7 @@ def test_rows_of_an_earlier_base_are_not_returned(tmp_path):
 
 def test_ctrl_c_stops_a_sweep_between_runs_and_it_resumes(tmp_path):
     import _thread
+    import signal
     import threading
     import time
 
@@ -50,12 +51,15 @@ def test_ctrl_c_stops_a_sweep_between_runs_and_it_resumes(tmp_path):
     summary = tmp_path / "summary.csv"
 
     def interrupt_after_the_first_row():
-        # Ctrl-C once a run is recorded, not after a fixed delay: on a loaded machine a timer
-        # can fire after the whole sweep (seen once in CI).
+        # Ctrl-C once a run is recorded, not after a fixed delay.
         while not (summary.exists() and len(summary.read_text().splitlines()) > 1):
             time.sleep(0.005)
         _thread.interrupt_main()
 
+    # Python installs its KeyboardInterrupt handler only if SIGINT was not ignored when it
+    # started, and a shell ignores SIGINT in the jobs it puts in the background (a test run
+    # as `cmd &`): install it for this test, which is about Ctrl-C.
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
     threading.Thread(target=interrupt_after_the_first_row, daemon=True).start()
     try:
         quadsim.sweep_file(tmp_path, many, jobs=1)
@@ -63,6 +67,8 @@ def test_ctrl_c_stops_a_sweep_between_runs_and_it_resumes(tmp_path):
         pass
     else:
         raise AssertionError("the sweep finished before the interrupt: make it longer")
+    finally:
+        signal.signal(signal.SIGINT, previous)
     done = len((tmp_path / "summary.csv").read_text().splitlines()) - 1
     assert 0 < done < 16
     rows = quadsim.sweep_file(tmp_path, many, jobs=2)
