@@ -138,9 +138,10 @@ fn articulated_solve_with_armature_matches_a_dense_solve_of_h_plus_a() {
                 err < TOL,
                 "seed {seed}: articulated vs dense relative error {err:e}"
             );
-            // The residual of the articulated solution in the dense system.
-            let res = (&h * &x - &b).norm() / b.norm();
-            assert!(res < 1e-12, "seed {seed}: residual {res:e}");
+            // Backward stability, the bound that does not depend on the conditioning: the
+            // residual within a few hundred ε (2.2e-16) of ‖H‖ ‖x‖ (sums of 26 terms, 21 bodies).
+            let res = (&h * &x - &b).norm() / (h.norm() * x.norm());
+            assert!(res < 1e-13, "seed {seed}: residual {res:e}");
         }
     }
 }
