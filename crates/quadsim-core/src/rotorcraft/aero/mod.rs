@@ -134,6 +134,10 @@ pub enum InducedDrag {
     Factor(f64),
 }
 
+/// The most Gauss-Legendre points an element may have ([`AeroParams::gauss_points`]): an
+/// element's per-point scratch lives on the stack, sized by it.
+pub const MAX_GAUSS_POINTS: usize = 16;
+
 /// Aerodynamic parameters (docs/physics.md §2 defaults). Every field is optional in a scenario.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -154,7 +158,7 @@ pub struct AeroParams {
     pub stall_angle: f64,
     /// Drag as rotor moment (paper) or in-plane force.
     pub drag_model: DragModel,
-    /// Gauss-Legendre points per element, 1..=16.
+    /// Gauss-Legendre points per element, 1..=[`MAX_GAUSS_POINTS`].
     pub gauss_points: usize,
     /// Structure translational drag coefficient c_TD (N s/m).
     pub structure_drag: f64,
@@ -231,11 +235,11 @@ impl AeroParams {
         for (i, w) in self.wind.iter().enumerate() {
             check_min(key(&format!("wind[{i}]")), *w, f64::NEG_INFINITY, false)?;
         }
-        if !(1..=16).contains(&self.gauss_points) {
+        if !(1..=MAX_GAUSS_POINTS).contains(&self.gauss_points) {
             return Err(Error::OutOfRange {
                 key: key("gauss_points"),
                 value: self.gauss_points as f64,
-                allowed: "it must be an integer from 1 to 16".into(),
+                allowed: format!("it must be an integer from 1 to {MAX_GAUSS_POINTS}"),
             });
         }
         match self.induced_drag {
@@ -846,13 +850,18 @@ impl Aerodynamics {
             ..
         } = air;
         let half_rho_c = 0.5 * p.air_density * self.chord;
-        let mut sums = ElementSums::default();
-        for (i, (&(x, w), &vi)) in self.rule.iter().zip(vi).enumerate() {
+        // Two passes over the points. The first takes each point's air and incidence: the
+        // incidence's atan2 is a chain of two divisions, and with nothing else in the loop the
+        // points' chains overlap in the processor instead of waiting one after another. The
+        // second takes the loads. Each point's arithmetic is what it was in one pass.
+        let mut incidence = [(0.0, 0.0, 0.0); MAX_GAUSS_POINTS];
+        for (i, ((&(x, _), &vi), slot)) in self.rule.iter().zip(vi).zip(&mut incidence).enumerate()
+        {
             let s_pt = x * el.length;
             let r = el.r_root + s_pt;
             let pitch = self.pitch_at(r);
             // The simple model sees the rotor's own speed and the induced velocity only.
-            let (u_t, u_p, alpha) = match (solved, p.model) {
+            *slot = match (solved, p.model) {
                 // The angle from the solve's point air, which has its full atan2 already.
                 (Some(air), _) => air[i].at(vi),
                 (None, AeroModelKind::Simple) if vi == 0.0 => (omega.abs() * r, 0.0, pitch),
@@ -870,6 +879,13 @@ impl Aerodynamics {
                     (u_t, u_p, pitch + atan2(u_p, u_t))
                 }
             };
+        }
+        let mut sums = ElementSums::default();
+        for (i, ((&(x, w), &vi), &(u_t, u_p, alpha))) in
+            self.rule.iter().zip(vi).zip(&incidence).enumerate()
+        {
+            let s_pt = x * el.length;
+            let r = el.r_root + s_pt;
             let v2 = u_t * u_t + u_p * u_p;
             sums.v2_span += v2 * w * el.length;
             let (cl, cd, stalled) = self.coefficients(alpha);
