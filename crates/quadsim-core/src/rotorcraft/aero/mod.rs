@@ -646,9 +646,11 @@ impl Aerodynamics {
             let n = self.rule.len();
             for (k, el) in blade.elements.iter().enumerate() {
                 let first = self.point_offset[slot] + k * n;
+                // The element's index in the per-element buffers (elements run as points do).
+                let index = slot * blade.elements.len() + k;
                 let vi = &point_inflow[first..first + n];
-                let air = solved.then(|| (elements[first / n], &points[first..first + n]));
-                self.element(data, v, (slot, first), el, (vi, air), ground, out);
+                let air = solved.then(|| (elements[index], &points[first..first + n]));
+                self.element(data, v, (slot, index, first), el, (vi, air), ground, out);
             }
         }
         out.point_inflow = point_inflow;
@@ -715,8 +717,8 @@ impl Aerodynamics {
         }
     }
 
-    /// The loads of one element `el` of blade `slot` (its first section point `first` in the
-    /// per-point buffers), its section points in induced velocities
+    /// The loads of one element `el` of blade `slot` (`index` in the per-element buffers, its
+    /// first section point `first` in the per-point buffers), its section points in induced velocities
     /// `vi` (m/s down the rotor axis, one per Gauss point; with the element's and the points'
     /// air from the inflow solve when it made them) and with lift multiplied by
     /// `lift_factor` (ground effect): its point forces summed into one wrench on the carrier
@@ -726,7 +728,7 @@ impl Aerodynamics {
         &self,
         data: &mut Data,
         v: &DVector<f64>,
-        (slot, first): (usize, usize),
+        (slot, index, first): (usize, usize, usize),
         el: &BladeElement,
         (vi, solved): (&[f64], Option<(ElementAir, &[inflow::PointAir])>),
         lift_factor: f64,
@@ -736,7 +738,7 @@ impl Aerodynamics {
         let rotor = &self.layout.rotors[blade.rotor];
         let n = self.rule.len();
         let point_thrust = &mut out.point_thrust[first..first + n];
-        let simple = self.simple_elements.get(first / n);
+        let simple = self.simple_elements.get(index);
         if let Some((simple, hub)) = simple.and_then(|s| s.hub.as_ref().map(|h| (s, h))) {
             // An element on its hub (a rigid blade, an elastic blade's root): the whole wrench
             // is a constant times Ω² (lift) and Ω|Ω| (drag), in the hub's axes.
