@@ -468,10 +468,15 @@ fn a_run_started_from_another_runs_state_continues_it() {
     }
     let (qa, va) = a.state();
     let (qb, vb) = b.state();
+    // The continuation is the same run to rounding, not to the bit: the two differ by 7e-18
+    // after the first interval (measured), and the closed loop carries that over 200 intervals.
+    // So the bound is relative to the state's largest entries (the rotor speeds, ~440 rad/s,
+    // where 1e-14 is about 80 ulps; 1.7e-12 rad/s measured, 2.8e-13 before ABA's packed
+    // inertias changed the rounding).
+    let (dq, dv) = ((qa - qb).amax(), (va - vb).amax());
     assert!(
-        (qa - qb).amax() < 1e-12 && (va - vb).amax() < 1e-12,
-        "{}",
-        (qa - qb).amax()
+        dq <= 1e-14 * qa.amax().max(1.0) && dv <= 1e-14 * va.amax(),
+        "{dq} {dv}"
     );
     // Wrong lengths are named.
     s2.initial = InitialState::State(Box::new(StateOverrides {

@@ -4,3 +4,4 @@
 pub mod arctan;
 pub mod rng;
 pub mod spatial;
+pub mod sym6;

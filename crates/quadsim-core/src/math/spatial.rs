@@ -14,6 +14,8 @@
 
 use nalgebra::{Matrix3, Matrix6, Unit, UnitQuaternion, Vector3, Vector6};
 
+use super::sym6::Sym6;
+
 /// The skew-symmetric matrix `[a]×` with `[a]× b = a × b`.
 #[inline]
 pub fn skew(a: &Vector3<f64>) -> Matrix3<f64> {
@@ -252,6 +254,28 @@ impl Pose {
         }
     }
 
+    /// `self ∘ (rot, 0)`: the pose followed by a pure rotation, as [`Pose::compose`] with a
+    /// zero translation without its product by zero (a revolute joint's pose on its frame).
+    #[inline]
+    pub fn then_rotation(&self, rot: &Matrix3<f64>) -> Pose {
+        Pose {
+            rot: self.rot * rot,
+            pos: self.pos,
+        }
+    }
+
+    /// The unit-rate motion `[a; 0]` about the axis `a` through this frame's origin (a revolute
+    /// joint's motion subspace), expressed in parent coordinates: [`Pose::act_motion`] without
+    /// its product of the zero linear part.
+    #[inline]
+    pub fn act_axis(&self, axis: &Vector3<f64>) -> Motion {
+        let ang = self.rot * axis;
+        Motion {
+            ang,
+            lin: self.pos.cross(&ang),
+        }
+    }
+
     /// The inverse transform (`child_from_parent`).
     #[inline]
     pub fn inverse(&self) -> Pose {
@@ -397,8 +421,15 @@ impl RigidInertia {
 
     /// The 6×6 spatial inertia matrix about the frame origin, ordered `[ang; lin]`.
     pub fn to_matrix(&self) -> Matrix6<f64> {
+        self.to_sym6().to_matrix()
+    }
+
+    /// The spatial inertia about the frame origin as a packed symmetric matrix (ABA's start of
+    /// each articulated inertia).
+    #[inline]
+    pub fn to_sym6(&self) -> Sym6 {
         // Written out entry by entry: A = I_c − m [c]×², H = m [c]×, M = m 1. This is on the
-        // ABA's per-body path, where the block copies cost more than the arithmetic.
+        // ABA's per-body path, where block copies cost more than the arithmetic.
         let m = self.mass;
         let (x, y, z) = (self.com.x, self.com.y, self.com.z);
         let i = &self.inertia_com;
@@ -410,15 +441,15 @@ impl RigidInertia {
         let a02 = i[(0, 2)] - mx * z;
         let a12 = i[(1, 2)] - my * z;
         #[rustfmt::skip]
-        let out = Matrix6::new(
+        let upper = [
             a00, a01, a02, 0.0, -mz,  my,
-            a01, a11, a12,  mz, 0.0, -mx,
-            a02, a12, a22, -my,  mx, 0.0,
-            0.0,  mz, -my,   m, 0.0, 0.0,
-            -mz, 0.0,  mx, 0.0,   m, 0.0,
-             my, -mx, 0.0, 0.0, 0.0,   m,
-        );
-        out
+                 a11, a12,  mz, 0.0, -mx,
+                      a22, -my,  mx, 0.0,
+                              m, 0.0, 0.0,
+                                   m, 0.0,
+                                        m,
+        ];
+        Sym6::from_upper(upper)
     }
 
     /// Kinetic energy ½ vᵀ I v (J).
@@ -441,19 +472,6 @@ pub fn mat6_mul_vec6(m: &Matrix6<f64>, v: &Vector6<f64>) -> Vector6<f64> {
         }
     }
     Vector6::from(out)
-}
-
-/// `acc += m − d u uᵀ` for 6×6 matrices (ABA's articulated-inertia update), on raw storage.
-#[inline]
-pub fn add_rank1_downdate(acc: &mut Matrix6<f64>, m: &Matrix6<f64>, d: f64, u: &Vector6<f64>) {
-    let a: &[f64; 36] = m.as_slice().try_into().expect("6×6 storage");
-    let out: &mut [f64; 36] = acc.as_mut_slice().try_into().expect("6×6 storage");
-    for c in 0..6 {
-        let duc = d * u[c];
-        for r in 0..6 {
-            out[6 * c + r] += a[6 * c + r] - u[r] * duc;
-        }
-    }
 }
 
 /// Applies a 6×6 inertia-like matrix (motion → force) to a motion.

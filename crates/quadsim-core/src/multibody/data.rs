@@ -4,6 +4,7 @@
 use nalgebra::{Cholesky, DMatrix, DVector, Matrix6, Vector6, U6};
 
 use crate::math::spatial::{Force, Motion, Pose};
+use crate::math::sym6::Sym6;
 use crate::multibody::model::Model;
 
 /// Scratch and results of the dynamics algorithms for one model.
@@ -32,12 +33,17 @@ pub struct Data {
     /// *Result of RNEA*: generalised forces.
     pub rnea_tau: DVector<f64>,
     pub(crate) bias: Vec<Motion>,
+    /// Each revolute joint's rate q̇ as the kinematics last saw it (0 for other joints).
+    pub(crate) joint_rate: Vec<f64>,
     pub(crate) root_from_body: Vec<Pose>,
     pub(crate) vel_root: Vec<Motion>,
     pub(crate) bias_root: Vec<Motion>,
     pub(crate) acc_root: Vec<Motion>,
     pub(crate) s_root: Vec<Motion>,
-    pub(crate) ia: Vec<Matrix6<f64>>,
+    /// ABA's articulated inertias (root axes).
+    pub(crate) ia: Vec<Sym6>,
+    /// CRBA's composite inertias (body axes).
+    pub(crate) composite: Vec<Matrix6<f64>>,
     pub(crate) pa: Vec<Force>,
     /// ABA's velocity part of the bias force, `v ×* I v` (root axes).
     pub(crate) pa_velocity: Vec<Force>,
@@ -68,12 +74,14 @@ impl Data {
             mass_matrix: DMatrix::zeros(model.nv, model.nv),
             rnea_tau: DVector::zeros(model.nv),
             bias: vec![Motion::ZERO; n],
+            joint_rate: vec![0.0; n],
             root_from_body: vec![Pose::IDENTITY; n],
             vel_root: vec![Motion::ZERO; n],
             bias_root: vec![Motion::ZERO; n],
             acc_root: vec![Motion::ZERO; n],
             s_root: vec![Motion::ZERO; n],
-            ia: vec![Matrix6::zeros(); n],
+            ia: vec![Sym6::ZERO; n],
+            composite: vec![Matrix6::zeros(); n],
             pa: vec![Force::ZERO; n],
             pa_velocity: vec![Force::ZERO; n],
             ia_bias: vec![Vector6::zeros(); n],

@@ -15,10 +15,10 @@
 //! RNEA and CRBA stay in body axes, so the ABA-versus-CRBA test compares two different
 //! algorithms in two different coordinate systems.
 
-use nalgebra::{DVector, Vector3, Vector6};
+use nalgebra::{DVector, Vector6};
 
 use super::{remove_gravity, world_acceleration, write6};
-use crate::math::spatial::{add_rank1_downdate, mat6_mul_vec6, Force, Motion, Pose, RigidInertia};
+use crate::math::spatial::{Force, Motion, Pose, RigidInertia};
 use crate::multibody::data::Data;
 use crate::multibody::model::{JointType, Model};
 
@@ -99,12 +99,21 @@ enum Bias {
 fn articulate(model: &Model, data: &mut Data, reuse: Reuse) {
     if reuse == Reuse::No {
         // Pass 1: root-axes poses, rigid inertias, velocities, bias accelerations and forces.
-        for i in 0..model.bodies.len() {
+        // The velocities by their recursion in the common axes, `vᵢ = v_p + sᵢ q̇ᵢ` and
+        // `cᵢ = vᵢ ×ₘ sᵢ q̇ᵢ`, rather than by carrying each body's own-axes velocity over: the
+        // same quantities (a root's axes are its own) for a third of the arithmetic.
+        for (i, b) in model.bodies.iter().enumerate() {
             let inertia = place_body(model, data, i);
-            let x = data.root_from_body[i];
-            let v = x.act_motion(&data.vel[i]);
+            let (v, c) = match (b.parent, b.joint) {
+                (Some(p), JointType::Revolute { .. }) => {
+                    let vj = data.s_root[i] * data.joint_rate[i];
+                    let v = data.vel_root[p] + vj;
+                    (v, v.cross_motion(&vj))
+                }
+                _ => (data.vel[i], data.bias[i]),
+            };
             data.vel_root[i] = v;
-            data.bias_root[i] = x.act_motion(&data.bias[i]);
+            data.bias_root[i] = c;
             data.pa_velocity[i] = v.cross_force(&inertia.mul_motion(&v));
         }
         // Pass 2, its state-only part: articulated inertias, leaves to root, and each revolute
@@ -112,7 +121,7 @@ fn articulate(model: &Model, data: &mut Data, reuse: Reuse) {
         for (i, b) in model.bodies.iter().enumerate().rev() {
             let child = b.parent.is_some() && matches!(b.joint, JointType::Revolute { .. });
             if child {
-                data.ia_bias[i] = mat6_mul_vec6(&data.ia[i], &data.bias_root[i].to_vector());
+                data.ia_bias[i] = data.ia[i].mul_vec(&data.bias_root[i].to_vector());
             }
             // A non-finite state gives NaN factors and NaN accelerations, which the caller
             // reports as a non-finite state, not a panic: no check here.
@@ -148,10 +157,10 @@ fn place_body(model: &Model, data: &mut Data, i: usize) -> RigidInertia {
     };
     data.root_from_body[i] = x;
     if let JointType::Revolute { axis } = b.joint {
-        data.s_root[i] = x.act_motion(&Motion::new(axis.into_inner(), Vector3::zeros()));
+        data.s_root[i] = x.act_axis(&axis);
     }
     let inertia = b.inertia.transformed(&x);
-    data.ia[i] = inertia.to_matrix();
+    data.ia[i] = inertia.to_sym6();
     inertia
 }
 
@@ -169,7 +178,7 @@ fn articulate_body(
     match b.joint {
         JointType::Revolute { .. } => {
             let s = data.s_root[i].to_vector();
-            let u = mat6_mul_vec6(&data.ia[i], &s);
+            let u = data.ia[i].mul_vec(&s);
             let d = match armature {
                 Some(a) => s.dot(&u) + a[b.idx_v],
                 None => s.dot(&u),
@@ -179,22 +188,20 @@ fn articulate_body(
             data.d_inv[i] = d_inv;
             if let Some(p) = b.parent {
                 let ia = data.ia[i];
-                add_rank1_downdate(&mut data.ia[p], &ia, d_inv, &u);
+                data.ia[p].add_rank1_downdate(&ia, d_inv, &u);
             }
             d > 0.0
         }
         JointType::Free => {
-            let mut ia = data.ia[i];
-            if let Some(a) = armature {
-                for k in 0..6 {
-                    ia[(k, k)] += a[b.idx_v + k];
-                }
-            }
+            let ia = match armature {
+                Some(a) => data.ia[i].plus_diagonal(&a.as_slice()[b.idx_v..b.idx_v + 6]),
+                None => data.ia[i],
+            };
             debug_assert!(
                 b.parent.is_none(),
                 "free joints are roots (checked on compile)"
             );
-            data.free_factor[i] = ia.cholesky();
+            data.free_factor[i] = ia.to_matrix().cholesky();
             data.free_factor[i].is_some()
         }
     }

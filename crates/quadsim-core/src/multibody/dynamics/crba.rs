@@ -15,11 +15,11 @@ use crate::multibody::model::{JointType, Model};
 /// zeroes them and this function never writes them.
 pub fn crba(model: &Model, data: &mut Data) {
     for (i, b) in model.bodies.iter().enumerate() {
-        data.ia[i] = b.spatial_inertia;
+        data.composite[i] = b.spatial_inertia;
     }
     let mut col = [0.0; 6];
     for (i, b) in model.bodies.iter().enumerate().rev() {
-        let ic = data.ia[i];
+        let ic = data.composite[i];
         for k in 0..b.joint.nv() {
             let s = match b.joint {
                 JointType::Revolute { axis } => Motion::new(axis.into_inner(), Vector3::zeros()),
@@ -49,7 +49,7 @@ pub fn crba(model: &Model, data: &mut Data) {
             }
         }
         if let Some(p) = b.parent {
-            data.ia[p] += transform_inertia_to_parent(&data.parent_from_body[i], &ic);
+            data.composite[p] += transform_inertia_to_parent(&data.parent_from_body[i], &ic);
         }
     }
 }

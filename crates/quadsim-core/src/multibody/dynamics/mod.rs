@@ -85,16 +85,22 @@ pub(crate) fn remove_gravity(model: &Model, data: &mut Data) {
 }
 
 /// Pass 1: computes every body's pose ([`Data::parent_from_body`], [`Data::world_from_body`]),
-/// spatial velocity ([`Data::vel`]) and velocity-product acceleration `cᵢ = vᵢ × S q̇ᵢ`.
+/// spatial velocity ([`Data::vel`]) and velocity-product acceleration `cᵢ = vᵢ × S q̇ᵢ`, and
+/// keeps each revolute joint's rate for ABA.
 ///
 /// `q` and `v` must have the model's `nq` and `nv` entries (checked by the callers that take user
 /// input, see [`crate::sim`]).
 pub fn forward_kinematics(model: &Model, data: &mut Data, q: &DVector<f64>, v: &DVector<f64>) {
     let (q, v) = (q.as_slice(), v.as_slice());
     for (i, b) in model.bodies.iter().enumerate() {
-        let pfb = b
-            .parent_from_joint
-            .compose(&joint_pose(&b.joint, &q[b.idx_q..]));
+        let pfb = match b.joint {
+            JointType::Revolute { axis } => b
+                .parent_from_joint
+                .then_rotation(&rotation_about(&axis, q[b.idx_q])),
+            JointType::Free => b
+                .parent_from_joint
+                .compose(&joint_pose(&b.joint, &q[b.idx_q..])),
+        };
         let vj = joint_motion(&b.joint, &v[b.idx_v..]);
         let (world, vel) = match b.parent {
             Some(p) => (
@@ -107,6 +113,9 @@ pub fn forward_kinematics(model: &Model, data: &mut Data, q: &DVector<f64>, v: &
         data.world_from_body[i] = world;
         data.vel[i] = vel;
         data.bias[i] = vel.cross_motion(&vj);
+        if let JointType::Revolute { .. } = b.joint {
+            data.joint_rate[i] = v[b.idx_v];
+        }
     }
 }
 
