@@ -10,7 +10,7 @@ use crate::control::{
     euler_derivatives, ControllerKind, CounterDrag, Measurement, Pva, TorqueBreakdown,
 };
 use crate::multibody::data::Data;
-use crate::multibody::dynamics::frame_kinematics;
+use crate::multibody::dynamics::{forward_kinematics, frame_kinematics};
 use crate::multibody::model::Model;
 use crate::multibody::system::System;
 use crate::rotorcraft::aero::{Aerodynamics, InflowModel};
@@ -62,6 +62,13 @@ impl<'a> PvaLoop<'a> {
                 // The simple model's drag moment at σΩ0 depends on nothing else: the same
                 // numbers as evaluating it at every update, once.
                 Some(drag) => CounterDragModel::Constant(drag.iter().map(|m| -m).collect()),
+                // The complete models without inflow: the kinematics and the drag moments
+                // alone, the same bits as the whole evaluation's.
+                None if p.aero.has_drag_moments_alone() => CounterDragModel::DragMoments {
+                    data: Box::new(Data::new(model)),
+                    v_hover: DVector::zeros(model.nv),
+                    moments: vec![0.0; n_rotors],
+                },
                 None => CounterDragModel::Evaluated {
                     system: Box::new(
                         System::with_loads(
@@ -132,19 +139,33 @@ impl<'a> PvaLoop<'a> {
             _ if pva.needs_model_acceleration() => p.recorded.as_ref().map(|r| r.at(t)),
             _ => None,
         };
+        let hover = |v_hover: &mut DVector<f64>| {
+            v_hover.copy_from(v);
+            for r in &p.vehicle.layout.rotors {
+                v_hover[r.idx_v] = r.spin_sign * p.hover_speed;
+            }
+        };
         let cdm = self.counter_drag.as_mut().map(|cd| {
             let (system, v_hover, moments) = match cd {
                 CounterDragModel::Constant(moments) => return moments.as_slice(),
+                CounterDragModel::DragMoments {
+                    data,
+                    v_hover,
+                    moments,
+                } => {
+                    hover(v_hover);
+                    forward_kinematics(&p.vehicle.model, data, q, v_hover);
+                    p.aero.drag_moments(data, v_hover, moments);
+                    moments.iter_mut().for_each(|m| *m = -*m);
+                    return moments.as_slice();
+                }
                 CounterDragModel::Evaluated {
                     system,
                     v_hover,
                     moments,
                 } => (system, v_hover, moments),
             };
-            v_hover.copy_from(v);
-            for r in &p.vehicle.layout.rotors {
-                v_hover[r.idx_v] = r.spin_sign * p.hover_speed;
-            }
+            hover(v_hover);
             // At the run's inflow states (Pitt-Peters; none otherwise). Only the drag moments
             // are read: no accelerations needed.
             system.aux.copy_from(aux);
@@ -179,6 +200,13 @@ struct RigidModel<'a> {
 enum CounterDragModel<'a> {
     /// Constants, where the model makes them so ([`Aerodynamics::spin_only_drag_moments`]).
     Constant(Vec<f64>),
+    /// The kinematics at the vehicle's state with every rotor at σΩ0 (`v_hover`) and the drag
+    /// moments alone, where the model allows it ([`Aerodynamics::drag_moments`]).
+    DragMoments {
+        data: Box<Data>,
+        v_hover: DVector<f64>,
+        moments: Vec<f64>,
+    },
     /// Evaluated at each update at the vehicle's state, with `v_hover` its velocity with every
     /// rotor at σΩ0 (boxed: a `System` is large beside a vector).
     Evaluated {

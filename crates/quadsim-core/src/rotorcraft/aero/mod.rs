@@ -844,57 +844,33 @@ impl Aerodynamics {
     ) -> ElementSums {
         let p = &self.params;
         let &ElementAir {
-            a: air_a,
-            b: air_b,
             axis_e,
             sigma,
             omega,
             ..
         } = air;
-        let half_rho_c = 0.5 * p.air_density * self.chord;
         // Two passes over the points. The first takes each point's air and incidence: the
         // incidence's atan2 is a chain of two divisions, and with nothing else in the loop the
         // points' chains overlap in the processor instead of waiting one after another. The
         // second takes the loads. Each point's arithmetic is what it was in one pass.
-        let mut incidence = [(0.0, 0.0, 0.0); MAX_GAUSS_POINTS];
-        for (i, ((&(x, _), &vi), slot)) in self.rule.iter().zip(vi).zip(&mut incidence).enumerate()
-        {
-            let s_pt = x * el.length;
-            let r = el.r_root + s_pt;
-            let pitch = self.pitch_at(r);
-            // The simple model sees the rotor's own speed and the induced velocity only.
-            *slot = match (solved, p.model) {
-                // The angle from the solve's point air, which has its full atan2 already.
-                (Some(air), _) => air[i].at(vi),
-                (None, AeroModelKind::Simple) if vi == 0.0 => (omega.abs() * r, 0.0, pitch),
-                (None, AeroModelKind::Simple) => {
-                    let (u_t, u_p) = (omega.abs() * r, -vi * axis_e.z);
-                    (u_t, u_p, pitch + atan2(u_p, u_t))
-                }
-                (None, _) => {
-                    let air_e = if vi == 0.0 {
-                        air_a - air_b * s_pt
-                    } else {
-                        air_a - air_b * s_pt - axis_e * vi
-                    };
-                    let (u_t, u_p) = (-sigma * air_e.y, air_e.z);
-                    (u_t, u_p, pitch + atan2(u_p, u_t))
-                }
-            };
-        }
+        let incidence = self.incidences(el, air, (vi, solved));
         let mut sums = ElementSums::default();
-        for (i, ((&(x, w), &vi), &(u_t, u_p, alpha))) in
+        for (i, ((&point, &vi), &(u_t, u_p, alpha))) in
             self.rule.iter().zip(vi).zip(&incidence).enumerate()
         {
-            let s_pt = x * el.length;
-            let r = el.r_root + s_pt;
-            let v2 = u_t * u_t + u_p * u_p;
-            sums.v2_span += v2 * w * el.length;
-            let (cl, cd, stalled) = self.coefficients(alpha);
+            let Section {
+                s: s_pt,
+                r,
+                v2,
+                cl,
+                cd,
+                q_w,
+                dl,
+                dd,
+                stalled,
+            } = self.section(el, point, (u_t, u_p, alpha), lift_factor);
+            sums.v2_span += v2 * point.1 * el.length;
             sums.stalled_points += stalled as usize;
-            // Dynamic pressure per V² over the point's share of the span: dL = q_w V² C_L.
-            let q_w = half_rho_c * w * el.length;
-            let (dl, dd) = (q_w * v2 * cl * lift_factor, q_w * v2 * cd);
             // The simple model without inflow needs no V (lift along the axis, drag in-plane): a
             // square root per point saved on its hot path.
             let axis_only = p.model == AeroModelKind::Simple && vi == 0.0;
@@ -911,7 +887,7 @@ impl Aerodynamics {
             point_thrust[i] = axis_e.dot(&lift_e);
             sums.thrust += point_thrust[i];
             match p.drag_model {
-                DragModel::RotorMoment => sums.drag_moment -= omega.signum() * dd * r,
+                DragModel::RotorMoment => sums.drag_moment += rotor_moment_drag(omega, dd, r),
                 DragModel::InPlane => {
                     let drag_e = if axis_only {
                         Vector3::new(0.0, -omega.signum() * dd, 0.0)
@@ -933,6 +909,137 @@ impl Aerodynamics {
         }
         sums
     }
+
+    /// Each section point's (U_T, U_P, α) on element `el` with the element's air `air`, in
+    /// induced velocities `vi` (and the inflow solve's point air when it made them).
+    fn incidences(
+        &self,
+        el: &BladeElement,
+        air: &ElementAir,
+        (vi, solved): (&[f64], Option<&[inflow::PointAir]>),
+    ) -> [(f64, f64, f64); MAX_GAUSS_POINTS] {
+        let &ElementAir {
+            a: air_a,
+            b: air_b,
+            axis_e,
+            sigma,
+            omega,
+            ..
+        } = air;
+        let mut incidence = [(0.0, 0.0, 0.0); MAX_GAUSS_POINTS];
+        for (i, ((&(x, _), &vi), slot)) in self.rule.iter().zip(vi).zip(&mut incidence).enumerate()
+        {
+            let s_pt = x * el.length;
+            let r = el.r_root + s_pt;
+            let pitch = self.pitch_at(r);
+            // The simple model sees the rotor's own speed and the induced velocity only.
+            *slot = match (solved, self.params.model) {
+                // The angle from the solve's point air, which has its full atan2 already.
+                (Some(air), _) => air[i].at(vi),
+                (None, AeroModelKind::Simple) if vi == 0.0 => (omega.abs() * r, 0.0, pitch),
+                (None, AeroModelKind::Simple) => {
+                    let (u_t, u_p) = (omega.abs() * r, -vi * axis_e.z);
+                    (u_t, u_p, pitch + atan2(u_p, u_t))
+                }
+                (None, _) => {
+                    let air_e = if vi == 0.0 {
+                        air_a - air_b * s_pt
+                    } else {
+                        air_a - air_b * s_pt - axis_e * vi
+                    };
+                    let (u_t, u_p) = (-sigma * air_e.y, air_e.z);
+                    (u_t, u_p, pitch + atan2(u_p, u_t))
+                }
+            };
+        }
+        incidence
+    }
+
+    /// The section quantities of Gauss point `(x, w)` of element `el` at incidence
+    /// `(U_T, U_P, α)`, with lift multiplied by `lift_factor`: (1)-(4) at one point.
+    #[inline]
+    fn section(
+        &self,
+        el: &BladeElement,
+        (x, w): (f64, f64),
+        (u_t, u_p, alpha): (f64, f64, f64),
+        lift_factor: f64,
+    ) -> Section {
+        let s = x * el.length;
+        let v2 = u_t * u_t + u_p * u_p;
+        let (cl, cd, stalled) = self.coefficients(alpha);
+        // Dynamic pressure per V² over the point's share of the span: dL = q_w V² C_L.
+        let q_w = 0.5 * self.params.air_density * self.chord * w * el.length;
+        Section {
+            s,
+            r: el.r_root + s,
+            v2,
+            cl,
+            cd,
+            q_w,
+            dl: q_w * v2 * cl * lift_factor,
+            dd: q_w * v2 * cd,
+            stalled,
+        }
+    }
+
+    /// Whether [`Aerodynamics::drag_moments`] applies: a complete model without induced inflow
+    /// (whose solve needs the thrust) and with the paper's rotor-moment drag (7).
+    pub fn has_drag_moments_alone(&self) -> bool {
+        matches!(
+            self.params.model,
+            AeroModelKind::Complete | AeroModelKind::ElasticComplete
+        ) && self.params.inflow == InflowModel::None
+            && self.params.drag_model == DragModel::RotorMoment
+    }
+
+    /// The drag moment (7) on each rotor (N m, about +Z of its axis) at the state whose
+    /// kinematics are in `data`, into `moments`, where [`Aerodynamics::has_drag_moments_alone`]
+    /// holds: what [`AeroOutput::rotor_drag_moment`] of a whole evaluation holds, by the same
+    /// operations in the same order (the same bits), without the lift, the wrenches or the
+    /// other outputs.
+    ///
+    /// Why: the model-matched counter-drag (34)-(35) evaluates the aerodynamics at σΩ0 at
+    /// every control update and reads only these moments.
+    pub fn drag_moments(&self, data: &Data, v: &DVector<f64>, moments: &mut [f64]) {
+        debug_assert!(self.has_drag_moments_alone());
+        moments.fill(0.0);
+        let no_inflow = [0.0; MAX_GAUSS_POINTS];
+        let vi = &no_inflow[..self.rule.len()];
+        for (slot, blade) in self.layout.blades.iter().enumerate() {
+            for el in &blade.elements {
+                let air = self.element_air(data, v, slot, el);
+                let incidence = self.incidences(el, &air, (vi, None));
+                let mut drag_moment = 0.0;
+                for (&point, &inc) in self.rule.iter().zip(&incidence) {
+                    let section = self.section(el, point, inc, 1.0);
+                    drag_moment += rotor_moment_drag(air.omega, section.dd, section.r);
+                }
+                moments[blade.rotor] += drag_moment;
+            }
+        }
+    }
+}
+
+/// One section point's span position `s` along its element and radius `r` (m), V² (m²/s²),
+/// coefficients, `q_w = ½ρ c w l` (its share of the span), its lift and drag dL, dD (N), and
+/// whether it is beyond stall.
+struct Section {
+    s: f64,
+    r: f64,
+    v2: f64,
+    cl: f64,
+    cd: f64,
+    q_w: f64,
+    dl: f64,
+    dd: f64,
+    stalled: bool,
+}
+
+/// A point's drag dD at radius r as the paper's moment on its rotor (7), against the spin Ω.
+#[inline]
+fn rotor_moment_drag(omega: f64, dd: f64, r: f64) -> f64 {
+    -omega.signum() * dd * r
 }
 
 /// What one element's section points add up to, in element axes, before they become its
@@ -1280,6 +1387,49 @@ mod tests {
     /// The counter-drag's shortcut: the simple model's drag moments from the spin alone are
     /// the evaluated ones to the bit, at a state that moves every other way; other models and
     /// the in-plane drag have none.
+    /// The counter-drag's drag moments alone against a whole evaluation's: the same operations
+    /// in the same order, so equal to the bit; only where the model allows them.
+    #[test]
+    fn drag_moments_alone_are_the_evaluated_ones_to_the_bit() {
+        for (vehicle, model) in [
+            (VehicleParams::paper_rigid(), AeroModelKind::Complete),
+            (VehicleParams::paper(), AeroModelKind::Complete),
+            (VehicleParams::paper(), AeroModelKind::ElasticComplete),
+        ] {
+            let (built, v, mut data) = at_moving_state(&vehicle);
+            let params = AeroParams {
+                model,
+                ground: Some(GroundPlane { height: 0.0 }),
+                ..AeroParams::default()
+            };
+            let aero = Aerodynamics::new(&built.layout, &vehicle, &params).unwrap();
+            assert!(aero.has_drag_moments_alone());
+            let mut out = aero.output_buffers();
+            aero.apply_loads(&mut data, &v, &[], &mut out);
+            let mut moments = vec![f64::NAN; built.layout.rotors.len()];
+            aero.drag_moments(&data, &v, &mut moments);
+            assert_eq!(moments, out.rotor_drag_moment, "{model:?}");
+            assert!(moments.iter().all(|m| m.abs() > 1e-3), "{moments:?}");
+            for other in [
+                AeroParams {
+                    model: AeroModelKind::Simple,
+                    ..params.clone()
+                },
+                AeroParams {
+                    drag_model: DragModel::InPlane,
+                    ..params.clone()
+                },
+                AeroParams {
+                    inflow: InflowModel::Uniform,
+                    ..params.clone()
+                },
+            ] {
+                let aero = Aerodynamics::new(&built.layout, &vehicle, &other).unwrap();
+                assert!(!aero.has_drag_moments_alone(), "{other:?}");
+            }
+        }
+    }
+
     #[test]
     fn spin_only_drag_moments_are_the_evaluated_ones_to_the_bit() {
         for vehicle in [VehicleParams::paper_rigid(), VehicleParams::paper()] {
