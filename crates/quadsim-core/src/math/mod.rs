@@ -1,5 +1,7 @@
 //! Layer 0, mathematics: spatial algebra (poses, twists, wrenches, SO(3) exponential and its
-//! Jacobians) and the project's one pseudo-random generator. Imports nothing from the crate.
+//! Jacobians), packed symmetric 6×6 matrices (ABA's articulated inertias), the blade-element
+//! incidence's arctangent and the project's one pseudo-random generator. Imports nothing from
+//! the crate.
 
 pub mod arctan;
 pub mod rng;
