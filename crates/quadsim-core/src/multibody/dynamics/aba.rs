@@ -100,8 +100,9 @@ fn articulate(model: &Model, data: &mut Data, reuse: Reuse) {
     if reuse == Reuse::No {
         // Pass 1: root-axes poses, rigid inertias, velocities, bias accelerations and forces.
         // The velocities by their recursion in the common axes, `vᵢ = v_p + sᵢ q̇ᵢ` and
-        // `cᵢ = vᵢ ×ₘ sᵢ q̇ᵢ`, rather than by carrying each body's own-axes velocity over: the
-        // same quantities (a root's axes are its own) for a third of the arithmetic.
+        // `cᵢ = vᵢ ×ₘ sᵢ q̇ᵢ`, rather than by carrying each body's own-axes velocity and bias
+        // over: the same quantities (a root's axes are its own), a scaled axis, a sum and a
+        // cross product instead of two spatial transforms per body.
         for (i, b) in model.bodies.iter().enumerate() {
             let inertia = place_body(model, data, i);
             let (v, c) = match (b.parent, b.joint) {

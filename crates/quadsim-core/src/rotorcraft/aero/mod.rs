@@ -1387,6 +1387,25 @@ mod tests {
     /// The counter-drag's shortcut: the simple model's drag moments from the spin alone are
     /// the evaluated ones to the bit, at a state that moves every other way; other models and
     /// the in-plane drag have none.
+    /// `params` with, in turn, the model `model`, the in-plane drag and uniform inflow: each
+    /// rules out a counter-drag shortcut that `params` allows.
+    fn each_other_choice(params: &AeroParams, model: AeroModelKind) -> [AeroParams; 3] {
+        [
+            AeroParams {
+                model,
+                ..params.clone()
+            },
+            AeroParams {
+                drag_model: DragModel::InPlane,
+                ..params.clone()
+            },
+            AeroParams {
+                inflow: InflowModel::Uniform,
+                ..params.clone()
+            },
+        ]
+    }
+
     /// The counter-drag's drag moments alone against a whole evaluation's: the same operations
     /// in the same order, so equal to the bit; only where the model allows them.
     #[test]
@@ -1410,20 +1429,7 @@ mod tests {
             aero.drag_moments(&data, &v, &mut moments);
             assert_eq!(moments, out.rotor_drag_moment, "{model:?}");
             assert!(moments.iter().all(|m| m.abs() > 1e-3), "{moments:?}");
-            for other in [
-                AeroParams {
-                    model: AeroModelKind::Simple,
-                    ..params.clone()
-                },
-                AeroParams {
-                    drag_model: DragModel::InPlane,
-                    ..params.clone()
-                },
-                AeroParams {
-                    inflow: InflowModel::Uniform,
-                    ..params.clone()
-                },
-            ] {
+            for other in each_other_choice(&params, AeroModelKind::Simple) {
                 let aero = Aerodynamics::new(&built.layout, &vehicle, &other).unwrap();
                 assert!(!aero.has_drag_moments_alone(), "{other:?}");
             }
@@ -1445,20 +1451,7 @@ mod tests {
             let moments = aero.spin_only_drag_moments(&speeds).unwrap();
             assert_eq!(moments, out.rotor_drag_moment);
             assert!(moments.iter().all(|m| m.abs() > 1e-3), "{moments:?}");
-            for other in [
-                AeroParams {
-                    model: AeroModelKind::Complete,
-                    ..AeroParams::default()
-                },
-                AeroParams {
-                    drag_model: DragModel::InPlane,
-                    ..params.clone()
-                },
-                AeroParams {
-                    inflow: InflowModel::Uniform,
-                    ..params.clone()
-                },
-            ] {
+            for other in each_other_choice(&params, AeroModelKind::Complete) {
                 let aero = Aerodynamics::new(&built.layout, &vehicle, &other).unwrap();
                 assert!(aero.spin_only_drag_moments(&speeds).is_none(), "{other:?}");
             }
