@@ -32,7 +32,7 @@ const INDEX: [[usize; 6]; 6] = {
 
 /// A symmetric 6×6 matrix, its upper triangle row by row.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Sym6(pub [f64; 21]);
+pub struct Sym6([f64; 21]);
 
 impl Sym6 {
     /// The zero matrix.

@@ -718,9 +718,9 @@ impl Aerodynamics {
     }
 
     /// The loads of one element `el` of blade `slot` (`index` in the per-element buffers, its
-    /// first section point `first` in the per-point buffers), its section points in induced velocities
-    /// `vi` (m/s down the rotor axis, one per Gauss point; with the element's and the points'
-    /// air from the inflow solve when it made them) and with lift multiplied by
+    /// first section point `first` in the per-point buffers), its section points in induced
+    /// velocities `vi` (m/s down the rotor axis, one per Gauss point; with the element's and
+    /// the points' air from the inflow solve when it made them) and with lift multiplied by
     /// `lift_factor` (ground effect): its point forces summed into one wrench on the carrier
     /// body, its drag moment on the hub, and its share of `out`.
     #[allow(clippy::too_many_arguments)]
@@ -1384,9 +1384,6 @@ mod tests {
         }
     }
 
-    /// The counter-drag's shortcut: the simple model's drag moments from the spin alone are
-    /// the evaluated ones to the bit, at a state that moves every other way; other models and
-    /// the in-plane drag have none.
     /// `params` with, in turn, the model `model`, the in-plane drag and uniform inflow: each
     /// rules out a counter-drag shortcut that `params` allows.
     fn each_other_choice(params: &AeroParams, model: AeroModelKind) -> [AeroParams; 3] {
@@ -1436,6 +1433,9 @@ mod tests {
         }
     }
 
+    /// The counter-drag's shortcut: the simple model's drag moments from the spin alone are
+    /// the evaluated ones to the bit, at a state that moves every other way; other models and
+    /// the in-plane drag have none.
     #[test]
     fn spin_only_drag_moments_are_the_evaluated_ones_to_the_bit() {
         for vehicle in [VehicleParams::paper_rigid(), VehicleParams::paper()] {
