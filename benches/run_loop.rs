@@ -1,10 +1,12 @@
-//! One simulated second of the paper's 1 m X case (PVA at 1 kHz, the default ROS2 at 5e-4 s) for
-//! the rigid simple, rigid complete and elastic complete models; the rigid simple one with one
-//! ROS2 step per control period (1e-3 s); the elastic complete run with
-//! the former default, RK4 at 1e-4 s, whose ratio to the ROS2 run is what the stiff integrator
-//! gains; the rigid and elastic complete runs with uniform induced inflow, BEMT and Pitt-Peters,
-//! whose ratios to the runs without are the inflow models' cost; and the elastic complete run with and without MCAP + CSV logging at the default
-//! 100 Hz, whose ratio is the cost of logging.
+//! One simulated second of the paper's 1 m X case (PVA at 1 kHz, the default ROS2 at one step
+//! per control period, 1e-3 s) for the rigid simple, rigid complete and elastic complete
+//! models; the rigid simple and elastic complete ones at two steps per period (5e-4 s, the
+//! default before the stage node c₂ = ½), whose ratio to the default is what the larger step
+//! gains; the elastic complete run with the default before ROS2, RK4 at 1e-4 s, whose ratio
+//! is what the stiff integrator gains; the rigid and elastic complete runs with uniform induced
+//! inflow, BEMT and Pitt-Peters, whose ratios to the runs without are the inflow models' cost;
+//! and the elastic complete run with and without MCAP + CSV logging at the default 100 Hz,
+//! whose ratio is the cost of logging.
 
 // criterion_group! generates an undocumented function.
 #![allow(missing_docs)]
@@ -37,16 +39,20 @@ fn bench_models(c: &mut Criterion) {
     let mut g = c.benchmark_group("one_simulated_second");
     g.sample_size(10);
     for (name, s) in [
+        // The 300× goal: one ROS2 step per 1 kHz control period, the default.
         ("rigid_simple", scenario(true, AeroModelKind::Simple)),
-        // The 300× goal: one ROS2 step per 1 kHz control period (its accuracy on this
-        // case is 0.04 % of the oscillation metric, docs/performance.md).
-        ("rigid_simple_one_step_per_period", {
+        ("rigid_simple_two_steps_per_period", {
             let mut s = scenario(true, AeroModelKind::Simple);
-            s.simulation.dt = 1e-3;
+            s.simulation.dt = 5e-4;
             s
         }),
         ("rigid_complete", scenario(true, AeroModelKind::Complete)),
         ("elastic_complete", scenario(false, AeroModelKind::Complete)),
+        ("elastic_complete_two_steps_per_period", {
+            let mut s = scenario(false, AeroModelKind::Complete);
+            s.simulation.dt = 5e-4;
+            s
+        }),
         (
             "rigid_complete_uniform_inflow",
             with_inflow(true, InflowModel::Uniform),

@@ -35,12 +35,12 @@ for ax, (key, label, bound) in zip(axes, panels):
             ax.loglog(*zip(*pts), markers.get(name, "x"), color=f"C{ci}",
                       label=f"{name}, {case}", alpha=0.85)
     ax.axhline(bound, color="k", lw=0.8, ls=":")
-    ax.axvline(5e-4, color="grey", lw=0.8, ls="--")
+    ax.axvline(1e-3, color="grey", lw=0.8, ls="--")
     ax.set_xlabel("dt (s)")
     ax.set_ylabel(label)
     ax.grid(True, which="both", alpha=0.3)
 axes[0].legend(fontsize=6, loc="lower right")
 fig.suptitle("quadsim: integrator error against an RK4 dt = 1e-5 s reference "
-             "(dotted: the bound; dashed: the default step, ROS2 at 5e-4 s)")
+             "(dotted: the bound; dashed: the default step, ROS2 at 1e-3 s)")
 fig.tight_layout()
 fig.savefig(out, dpi=110)

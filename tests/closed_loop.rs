@@ -304,6 +304,8 @@ fn model_matched_counter_drag_equals_eq33_for_the_simple_model() {
 fn dopri5_and_rk4_fly_the_same_closed_loop() {
     let mut rk4 = rigid_simple();
     rk4.simulation.duration = 4.0;
+    rk4.simulation.integrator = quadsim_core::scenario::IntegratorKind::Rk4;
+    rk4.simulation.dt = 5e-4;
     let mut dp = rk4.clone();
     dp.simulation.integrator = quadsim_core::scenario::IntegratorKind::Dopri5;
     dp.simulation.dt = 1e-3;

@@ -1,13 +1,118 @@
-//! ROS2, the integrator implicit in the joint spring-dampers: its order, its stability where
-//! RK4 fails, and the default integrator's accuracy on the paper's case.
+//! ROS2, the integrator implicit in the joint spring-dampers: its step on a linear hinge and
+//! with no hinge, its order, its stability where RK4 fails, and the default integrator's
+//! accuracy on the paper's case.
 
-use nalgebra::DVector;
+use nalgebra::{DVector, Matrix2, Vector2};
 use quadsim_core::integrate::passive::PassiveRun;
-use quadsim_core::integrate::IntegratorConfig;
+use quadsim_core::integrate::{Dynamics, Integrator, IntegratorConfig};
+use quadsim_core::multibody::model::{JointKind, ModelDescription, Placement, SpringDamper};
+use quadsim_core::multibody::system::System;
 use quadsim_core::rotorcraft::vehicle::VehicleParams;
 use quadsim_core::rotorcraft::Vehicle;
 use quadsim_core::scenario::{IntegratorKind, Prepared, Recorder, Sample, Scenario};
-use quadsim_suite::{deflect_flaps, spin_rotors};
+use quadsim_core::Model;
+use quadsim_suite::{body, deflect_flaps, revolute, spin_rotors};
+
+/// One bar on a hinge about y, its centre of mass `com_below` under the pivot, under `gravity`
+/// (m/s² along −z), with the hinge's `spring`.
+fn hinged_bar(gravity: f64, com_below: f64, spring: Option<SpringDamper>) -> Model {
+    let joint = match spring {
+        Some(_) => JointKind::Revolute {
+            axis: [0.0, 1.0, 0.0],
+            spring,
+        },
+        None => revolute([0.0, 1.0, 0.0]),
+    };
+    ModelDescription {
+        name: "bar".into(),
+        gravity: [0.0, 0.0, -gravity],
+        bodies: vec![body(
+            "bar",
+            None,
+            joint,
+            Placement::IDENTITY,
+            0.5,
+            [0.0, 0.0, -com_below],
+            [1e-2, 1e-2, 2e-3],
+        )],
+        forces: vec![],
+    }
+    .compile()
+    .unwrap()
+}
+
+/// One ROS2 step of `h` from (q, v) on a one-joint `model`.
+fn one_step(model: &Model, q: f64, v: f64, h: f64) -> (f64, f64) {
+    let mut system = System::passive(model, DVector::zeros(1), vec![]).unwrap();
+    let (mut q, mut v) = (DVector::from_element(1, q), DVector::from_element(1, v));
+    Integrator::new(model, IntegratorConfig::Ros2 { dt: h })
+        .advance_to(model, &mut system, 0.0, &mut q, &mut v, h)
+        .unwrap();
+    (q[0], v[0])
+}
+
+#[test]
+fn a_step_on_a_lone_sprung_hinge_is_the_methods_stability_function() {
+    // With no gravity the hinge is linear, x' = A x, and J is exactly A: one step must be
+    // R(hA) x with R(z) = (1 + (1−2γ)z + (γ²−2γ+½)z²)/(1−γz)², whatever the stage node. The
+    // eigenvalues are −20.2 and −1980 /s, so at h = 0.01 s hλ = −0.2 (accuracy) and −19.8
+    // (L-stability: |R| = 0.012 there, where RK4 would amplify 6000-fold).
+    let (k, c, inertia) = (400.0, 20.0, 1e-2);
+    let spring = SpringDamper {
+        stiffness: k,
+        damping: c,
+        rest_angle: 0.0,
+    };
+    // The centre of mass on the axis: the hinge's inertia is the bar's I_yy alone.
+    let model = hinged_bar(0.0, 0.0, Some(spring));
+    let gamma = 1.0 - std::f64::consts::FRAC_1_SQRT_2;
+    let a = Matrix2::new(0.0, 1.0, -k / inertia, -c / inertia);
+    let x0 = Vector2::new(0.1, -0.5);
+    for h in [1e-4, 1e-3, 1e-2, 0.1] {
+        let ha = a * h;
+        let id = Matrix2::identity();
+        let n = id + ha * (1.0 - 2.0 * gamma) + ha * ha * (gamma * gamma - 2.0 * gamma + 0.5);
+        let d = (id - ha * gamma) * (id - ha * gamma);
+        let expected = d.lu().solve(&(n * x0)).unwrap();
+        let (q, v) = one_step(&model, x0.x, x0.y, h);
+        let err = ((q - expected.x).powi(2) + (v - expected.y).powi(2)).sqrt();
+        eprintln!(
+            "h {h:e}: step ({q:.6e}, {v:.6e}), R(hA) x ({:.6e}, {:.6e})",
+            expected.x, expected.y
+        );
+        // A handful of roundings on values of order |x0|.
+        assert!(
+            err <= 1e-13 * x0.norm().max(expected.norm()),
+            "h {h}: error {err:e}"
+        );
+    }
+}
+
+#[test]
+fn without_a_sprung_joint_a_step_is_the_explicit_midpoint_rule() {
+    // A pendulum (nonlinear, no spring: W = I): xₙ₊₁ = xₙ + h F(xₙ + (h/2) F(xₙ)).
+    let model = hinged_bar(9.81, 0.3, None);
+    let mut system = System::passive(&model, DVector::zeros(1), vec![]).unwrap();
+    let mut accel = |q: f64, v: f64| {
+        let mut qdd = DVector::zeros(1);
+        system.acceleration(
+            0.0,
+            &DVector::from_element(1, q),
+            &DVector::from_element(1, v),
+            &mut qdd,
+        );
+        qdd[0]
+    };
+    let (q0, v0, h) = (0.7, -1.3, 0.02);
+    let (qm, vm) = (q0 + 0.5 * h * v0, v0 + 0.5 * h * accel(q0, v0));
+    let expected = (q0 + h * vm, v0 + h * accel(qm, vm));
+    let (q, v) = one_step(&model, q0, v0, h);
+    eprintln!(
+        "step ({q:.15}, {v:.15}), midpoint ({:.15}, {:.15})",
+        expected.0, expected.1
+    );
+    assert!((q - expected.0).abs() <= 1e-15 && (v - expected.1).abs() <= 1e-14);
+}
 
 /// The paper's elastic quadrotor (paper dampers), tumbling slowly with spinning rotors and
 /// deflected flaps, after `duration`: the state as one vector.

@@ -5,8 +5,8 @@ controller, one core each, in one invocation; real-time factors (simulated / wal
     python benches/peers/rotorpy_single.py [--duration 5]
 
 quadsim: the paper's quadrotor with rigid blades and the simple blade-element model, PVA control
-at 1 kHz, the paper's 1 m step along X (a quintic), ROS2 at the scenario default dt = 5e-4 s and
-at one step per period (1e-3 s), logging at 10 Hz into arrays. RotorPy: its Crazyflie, SE3
+at 1 kHz, the paper's 1 m step along X (a quintic), ROS2 at the scenario default of one step
+per period (dt = 1e-3 s) and at two (5e-4 s), logging at 10 Hz into arrays. RotorPy: its Crazyflie, SE3
 controller at 1 kHz (`cmd_motor_speeds`), `Multirotor.step` with dt = 1e-3 s (its SciPy
 solve_ivp inside), hovering at its start point. Not the same vehicle or controller: the figure
 compares what one simulated second costs each simulator's user at the same control rate.
@@ -56,10 +56,10 @@ def main() -> None:
     q1 = quadsim_rtf(a.duration, 1e-3)
     r = rotorpy_rtf(min(a.duration, 2.0))
     print(f"{time.strftime('%Y-%m-%d')}, one core each, 1 kHz control")
-    print(f"  quadsim, rigid simple, ROS2 dt 5e-4 s : {q5:8.1f}x real time")
     print(f"  quadsim, rigid simple, ROS2 dt 1e-3 s : {q1:8.1f}x real time")
+    print(f"  quadsim, rigid simple, ROS2 dt 5e-4 s : {q5:8.1f}x real time")
     print(f"  RotorPy 3.0 Multirotor + SE3Control   : {r:8.2f}x real time")
-    print(f"  ratio quadsim (5e-4) / RotorPy        : {q5 / r:8.0f}")
+    print(f"  ratio quadsim (1e-3) / RotorPy        : {q1 / r:8.0f}")
 
 
 if __name__ == "__main__":

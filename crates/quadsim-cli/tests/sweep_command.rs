@@ -270,7 +270,9 @@ fn ctrl_c_finishes_the_runs_in_flight_and_the_sweep_resumes() {
 #[test]
 fn twenty_kills_at_random_moments_lose_and_duplicate_no_row() {
     let dir = temp("kill20");
-    let f = sweep_file(&dir, 40, 5.0, "");
+    // 80 runs of 10 s: about 2 s of work on 2 threads, so that most of the 20 kills (5-205 ms
+    // apart, each resuming the last) fall mid-sweep.
+    let f = sweep_file(&dir, 40, 10.0, "");
     let reference = dir.join("reference");
     assert!(quadsim(&["sweep", &f, "--out", &reference.display().to_string()]).0);
     let out = dir.join("killed");

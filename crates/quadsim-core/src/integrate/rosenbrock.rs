@@ -7,23 +7,35 @@
 //! removes that bound; the rest of the dynamics (rotor spin, aerodynamics, the rigid body) stays
 //! explicit.
 //!
-//! **Method** (Verwer, Spee, Blom & Hundsdorfer, SIAM J. Sci. Comput. 20, 1999, "ROS2"), for
-//! `x' = F(x)` with x the tangent coordinates Θ and the velocities v, and W = I − γhJ:
+//! **Method.** The two-stage Rosenbrock-W methods of order 2 (Hairer & Wanner, *Solving ODEs
+//! II*, §IV.7; Verwer, Spee, Blom & Hundsdorfer, SIAM J. Sci. Comput. 20, 1999), for `x' = F(x)`
+//! with x the tangent coordinates Θ and the velocities v, W = I − γhJ and a node c₂:
 //!
 //! ```text
 //! W k₁ = F(xₙ)
-//! W k₂ = F(xₙ + h k₁) − 2 k₁
-//! xₙ₊₁ = xₙ + (3/2) h k₁ + (1/2) h k₂,      γ = 1 − 1/√2
+//! W k₂ = F(xₙ + c₂ h k₁) − 2c₂ k₁
+//! xₙ₊₁ = xₙ + h (b₁ k₁ + b₂ k₂),      b₂ = 1/(2c₂),  b₁ = 2 − b₂,  γ = 1 − 1/√2
 //! ```
 //!
-//! It is second order for *any* matrix J (a W-method), and L-stable when J is the Jacobian of
-//! the stiff part, so J may be an approximation. Its stability function is
-//! `R(z) = (1 + (1−2γ)z + (γ²−2γ+½)z²) / (1−γz)²`; both roots γ = 1 ± 1/√2 of γ²−2γ+½ = 0 make it
-//! L-stable (R(∞) = 0), and γ ≥ ¼ makes it A-stable. Verwer et al. take the larger root for
-//! positivity in PDE work; quadsim takes the smaller, whose error constant is smaller: on the
-//! paper's 1 m X case at dt = 1e-3 s the error of the torque-oscillation metric falls from 17 %
-//! to 1.2 % (docs/performance.md). With no sprung joint (rigid blades) W = I and the method is
-//! Heun's explicit trapezoidal rule. quadsim takes J as the Jacobian of the joint
+//! In Hairer & Wanner's form (`W K₂ = h F(xₙ + α₂₁ K₁) + γ₂₁ hJ K₁`, `xₙ₊₁ = xₙ + β₁K₁ + β₂K₂`)
+//! the W-method order-2 conditions, which hold for *any* matrix J, are β₁ + β₂ = 1, β₂ α₂₁ = ½
+//! and β₂ γ₂₁ = −γ; eliminating `hJ K₁ = (K₁ − hF(xₙ))/γ` and writing `K₂ = h k₂ + 2c₂ h k₁`
+//! (c₂ = α₂₁) gives the lines above, with no product with J. Verwer et al.'s ROS2 is c₂ = 1.
+//! With J the exact Jacobian of a linear problem the step is
+//! `R(z) = (1 + (1−2γ)z + (γ²−2γ+½)z²) / (1−γz)²` whatever c₂ (expanding the stages, c₂
+//! cancels): both roots γ = 1 ± 1/√2 of γ²−2γ+½ = 0 make it L-stable (R(∞) = 0), and γ ≥ ¼
+//! makes it A-stable. So c₂ and γ trade accuracy only, and quadsim chose both by the accuracy
+//! study of docs/performance.md:
+//!
+//! - γ = 1 − 1/√2, the smaller root (Verwer et al. take the larger for positivity in PDE work):
+//!   on the paper's 1 m X case at dt = 1e-3 s the error of the torque-oscillation metric falls
+//!   from 17 % to 1.2 %;
+//! - **c₂ = ½** (b₁ = b₂ = 1): against c₂ = 1 at dt = 1e-3 s it cuts the helix's oscillation
+//!   error from 2.8 % to 0.8 % and its largest position error from 2.9e-4 m to 7.2e-5 m, with
+//!   the other cases within the same bounds, which lets the default step be one control period.
+//!   With no sprung joint (rigid blades) W = I and the method is the explicit midpoint rule.
+//!
+//! quadsim takes J as the Jacobian of the joint
 //! spring-dampers alone, with the mass matrix frozen at the step's start:
 //! `∂Θ̇ₕ/∂vₕ = 1`, `∂v̇/∂Θₕ = −M⁻¹ kₕ eₕ`, `∂v̇/∂vₕ = −M⁻¹ cₕ eₕ` for every sprung joint h (the flap
 //! hinges). Eliminating Θ from `W [dΘ; dv] = [rΘ; rv]` leaves one symmetric positive-definite
@@ -57,6 +69,13 @@ use crate::multibody::model::Model;
 /// ROS2's γ = 1 − 1/√2 (L-stable, the smaller error constant of the two roots).
 const GAMMA: f64 = 1.0 - std::f64::consts::FRAC_1_SQRT_2;
 
+/// The second stage's node c₂ (½: the accuracy study's choice, see the module docs).
+const C2: f64 = 0.5;
+
+/// The weights b₂ = 1/(2c₂) and b₁ = 2 − b₂ (order 2 for any J with the stage's −2c₂ k₁).
+const B2: f64 = 1.0 / (2.0 * C2);
+const B1: f64 = 2.0 - B2;
+
 /// ROS2's scratch, allocated once per run.
 pub(super) struct Ros2 {
     /// Sprung joints: (velocity index, stiffness, damping).
@@ -78,8 +97,8 @@ pub(super) struct Ros2 {
 }
 
 /// The first-order states of one ROS2 step and their scratch: explicit stages (W = I on them),
-/// `k₁ = g(xₙ)`, `k₂ = g(xₙ + h k₁) − 2k₁`, `zₙ₊₁ = zₙ + (3/2) h k₁ + (1/2) h k₂` (Heun's rule
-/// for z). All of length 0 without such states.
+/// `k₁ = g(xₙ)`, `k₂ = g(xₙ + c₂h k₁) − 2c₂ k₁`, `zₙ₊₁ = zₙ + h (b₁ k₁ + b₂ k₂)` (the explicit
+/// midpoint rule for z). All of length 0 without such states.
 pub(super) struct AuxStages<'s> {
     pub(super) z: &'s DVector<f64>,
     pub(super) k1: &'s mut DVector<f64>,
@@ -166,23 +185,23 @@ impl Ros2 {
         if with_aux {
             dynamics.aux_rate(aux.k1);
             aux.stage.copy_from(aux.z);
-            aux.stage.axpy(h, aux.k1, 1.0);
+            aux.stage.axpy(C2 * h, aux.k1, 1.0);
             dynamics.set_aux(aux.stage);
         }
         self.solve(model, gh, Stage::One);
-        // Stage 2: W k₂ = F(xₙ + h k₁) − 2 k₁.
+        // Stage 2: W k₂ = F(xₙ + c₂h k₁) − 2c₂ k₁.
         self.theta.copy_from(&self.k1_theta);
-        self.theta *= h;
+        self.theta *= C2 * h;
         self.v_stage.copy_from(v);
-        self.v_stage.axpy(h, &self.k1_v, 1.0);
+        self.v_stage.axpy(C2 * h, &self.k1_v, 1.0);
         integrate_configuration(model, q, &self.theta, &mut self.q_stage);
-        dynamics.acceleration(t + h, &self.q_stage, &self.v_stage, &mut self.k2_v);
+        dynamics.acceleration(t + C2 * h, &self.q_stage, &self.v_stage, &mut self.k2_v);
         if with_aux {
             dynamics.aux_rate(aux.k2);
-            aux.k2.axpy(-2.0, aux.k1, 1.0);
+            aux.k2.axpy(-2.0 * C2, aux.k1, 1.0);
             aux.new.copy_from(aux.z);
-            aux.new.axpy(1.5 * h, aux.k1, 1.0);
-            aux.new.axpy(0.5 * h, aux.k2, 1.0);
+            aux.new.axpy(B1 * h, aux.k1, 1.0);
+            aux.new.axpy(B2 * h, aux.k2, 1.0);
         }
         tangent_rate(
             model,
@@ -191,16 +210,16 @@ impl Ros2 {
             &self.v_stage,
             &mut self.k2_theta,
         );
-        self.k2_theta.axpy(-2.0, &self.k1_theta, 1.0);
-        self.k2_v.axpy(-2.0, &self.k1_v, 1.0);
+        self.k2_theta.axpy(-2.0 * C2, &self.k1_theta, 1.0);
+        self.k2_v.axpy(-2.0 * C2, &self.k1_v, 1.0);
         self.solve(model, gh, Stage::Two);
-        // xₙ₊₁ = xₙ + (3/2) h k₁ + (1/2) h k₂.
+        // xₙ₊₁ = xₙ + h (b₁ k₁ + b₂ k₂).
         self.theta.copy_from(&self.k1_theta);
-        self.theta *= 1.5 * h;
-        self.theta.axpy(0.5 * h, &self.k2_theta, 1.0);
+        self.theta *= B1 * h;
+        self.theta.axpy(B2 * h, &self.k2_theta, 1.0);
         v_new.copy_from(v);
-        v_new.axpy(1.5 * h, &self.k1_v, 1.0);
-        v_new.axpy(0.5 * h, &self.k2_v, 1.0);
+        v_new.axpy(B1 * h, &self.k1_v, 1.0);
+        v_new.axpy(B2 * h, &self.k2_v, 1.0);
         integrate_configuration(model, q, &self.theta, q_new);
         Ok(2)
     }

@@ -30,8 +30,10 @@ pub struct SimulationParams {
     /// `docs/performance.md` (position ≤ 1 mm, flap angle ≤ 1e-3 rad, torque-oscillation metric
     /// within 2 % of an RK4 dt = 1e-5 s reference) on the 1 m X and helix cases.
     pub integrator: IntegratorKind,
-    /// Step (RK4, ROS2) or largest step (DOPRI5) (s). Default 5e-4 s, two steps per control
-    /// period: with ROS2 the helix's oscillation metric is 2.8 % off at 1e-3 s and 0.8 % at 5e-4 s.
+    /// Step (RK4, ROS2) or largest step (DOPRI5) (s). Default 1e-3 s, one ROS2 step per control
+    /// period at the default 1 kHz: the helix's oscillation metric is then 0.8 % off and its
+    /// position 7e-5 m, the 1 m X case's 0.9 % and 2e-5 m (a shorter control period shortens
+    /// the step with it, since steps land on the control instants).
     pub dt: f64,
     /// DOPRI5 relative tolerance.
     pub rtol: f64,
@@ -56,7 +58,7 @@ impl Default for SimulationParams {
     fn default() -> Self {
         Self {
             integrator: IntegratorKind::Ros2,
-            dt: 5e-4,
+            dt: 1e-3,
             rtol: 1e-7,
             atol: 1e-9,
             duration: 8.0,
@@ -74,11 +76,17 @@ impl SimulationParams {
         let key = |k: &str| format!("{prefix}.{k}");
         check_min(key("dt"), self.dt, 0.0, true)?;
         if self.dt > 1.0 / control_rate_hz + 1e-15 {
+            // A control rate above 1 kHz alone meets the default step: say where it came from.
+            let default = if self.dt == Self::default().dt {
+                " (the default step, one control period at 1 kHz: set it with the rate)"
+            } else {
+                ""
+            };
             return Err(Error::OutOfRange {
                 key: key("dt"),
                 value: self.dt,
                 allowed: format!(
-                    "it must not exceed the control period 1/controller.rate_hz = {} s",
+                    "it must not exceed the control period 1/controller.rate_hz = {} s{default}",
                     1.0 / control_rate_hz
                 ),
             });

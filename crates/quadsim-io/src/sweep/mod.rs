@@ -621,9 +621,11 @@ range = { from = 0.001, to = 0.01, count = 3, scale = "log" }
     fn sampled_runs_are_the_ones_earlier_versions_drew() {
         // The first ids of a random and a Latin-hypercube sweep, as the version before the
         // compact plan drew them (its `--dry-run`): the same seed gives the same runs, so a
-        // sweep resumed with a newer quadsim finds its finished rows.
+        // sweep resumed with a newer quadsim finds its finished rows. The base names the step
+        // that version's default gave (an id hashes the scenario with its defaults filled in,
+        // so a changed default changes the ids of the runs that rely on it, as it should).
         let text = |mode: &str| {
-            format!("mode = \"{mode}\"\ncount = 5\nseed = 3\n[base.simulation]\nduration = 0.2\n[[axis]]\nkey = \"controller.gains.k1_theta\"\nrange = {{ from = 0.2, to = 0.8, count = 2 }}\n[[axis]]\nkey = \"vehicle.material\"\nvalues = [\"cfrp\", \"pla\", \"nylon\", \"abs\"]\n")
+            format!("mode = \"{mode}\"\ncount = 5\nseed = 3\n[base.simulation]\nduration = 0.2\ndt = 5e-4\n[[axis]]\nkey = \"controller.gains.k1_theta\"\nrange = {{ from = 0.2, to = 0.8, count = 2 }}\n[[axis]]\nkey = \"vehicle.material\"\nvalues = [\"cfrp\", \"pla\", \"nylon\", \"abs\"]\n")
         };
         let first = |mode: &str| -> Vec<String> {
             parse(&text(mode)).runs().take(2).map(|r| r.id).collect()
