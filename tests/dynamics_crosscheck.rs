@@ -153,6 +153,37 @@ fn articulated_solve_with_armature_matches_a_dense_solve_of_h_plus_a() {
 }
 
 #[test]
+fn factors_from_an_evaluations_poses_are_the_factors_from_the_kinematics_to_the_bit() {
+    use quadsim_core::multibody::dynamics::{
+        aba, factor_articulated, factor_articulated_placed, forward_kinematics, solve_articulated,
+    };
+    let model = VehicleParams::paper().build().unwrap().model;
+    let (mut evaluated, mut own, mut placed) =
+        (Data::new(&model), Data::new(&model), Data::new(&model));
+    for seed in 400..405 {
+        let (q, v, tau, _) = random_state(&model, seed, 5.0);
+        let (_, _, b, _) = random_state(&model, seed + 1000, 5.0);
+        let armature = b.map(|x| 1e-6 * x.abs());
+        // An evaluation at (q, v): kinematics, then ABA (which places the bodies).
+        forward_kinematics(&model, &mut evaluated, &q, &v);
+        evaluated.tau.copy_from(&tau);
+        aba(&model, &mut evaluated);
+        forward_kinematics(&model, &mut own, &q, &v);
+        assert!(factor_articulated(&model, &mut own, &armature));
+        assert!(factor_articulated_placed(
+            &model,
+            &mut placed,
+            &evaluated,
+            &armature
+        ));
+        let (mut x, mut y) = (b.clone(), b.clone());
+        solve_articulated(&model, &mut own, &mut x);
+        solve_articulated(&model, &mut placed, &mut y);
+        assert_eq!(x, y, "seed {seed}");
+    }
+}
+
+#[test]
 fn articulated_factor_refuses_a_matrix_that_is_not_positive_definite() {
     use quadsim_core::multibody::dynamics::{factor_articulated, forward_kinematics};
     let model = VehicleParams::paper().build().unwrap().model;

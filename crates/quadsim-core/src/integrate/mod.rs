@@ -22,6 +22,7 @@ pub mod passive;
 pub mod rosenbrock;
 
 use crate::math::spatial::{dexp_inv, quat_exp};
+use crate::multibody::data::Data;
 use crate::multibody::dynamics::joint_pose;
 use crate::multibody::model::{JointType, Model};
 use crate::multibody::system::{Loads, System};
@@ -64,6 +65,14 @@ pub trait Dynamics {
 
     /// Writes the first-order states' rates at the last [`Dynamics::acceleration`] into `zdot`.
     fn aux_rate(&self, _zdot: &mut DVector<f64>) {}
+
+    /// The tree's data after the last [`Dynamics::acceleration`], when that call ran the
+    /// articulated-body algorithm at its q (its root-axes poses are then at q): ROS2 factors
+    /// its matrix from them ([`crate::multibody::dynamics::factor_articulated_placed`]) instead
+    /// of making the kinematics again. None by default.
+    fn articulated(&self) -> Option<&Data> {
+        None
+    }
 }
 
 /// Why integration stopped early.
@@ -615,5 +624,11 @@ impl<L: Loads> Dynamics for System<'_, L> {
 
     fn aux_rate(&self, zdot: &mut DVector<f64>) {
         zdot.copy_from_slice(self.loads().aux_rate(&self.loads_out));
+    }
+
+    /// [`System::evaluate`] ends with ABA at the state it was given (a full one, or one at the
+    /// state of the last full one, whose poses are still in `data`).
+    fn articulated(&self) -> Option<&Data> {
+        Some(&self.data)
     }
 }

@@ -63,7 +63,9 @@ use nalgebra::DVector;
 
 use super::{integrate_configuration, tangent_rate, Dynamics};
 use crate::multibody::data::Data;
-use crate::multibody::dynamics::{factor_articulated, forward_kinematics, solve_articulated};
+use crate::multibody::dynamics::{
+    factor_articulated, factor_articulated_placed, forward_kinematics, solve_articulated,
+};
 use crate::multibody::model::Model;
 
 /// ROS2's γ = 1 − 1/√2 (L-stable, the smaller error constant of the two roots).
@@ -160,21 +162,6 @@ impl Ros2 {
         // keeps W: any W keeps the order, and this one is within 1e-6 of its own.
         // (w_step is NaN when a refresh is due, and NaN compares unequal.)
         let reuse = (h - self.w_step).abs() <= 1e-6 * h;
-        // With no sprung joint W = I exactly (J = 0): no mass matrix, no solves.
-        if !reuse && !self.springs.is_empty() {
-            let gh = GAMMA * h;
-            // W at this step's start: M(q) + γh C + (γh)² K on the sprung joints.
-            forward_kinematics(model, &mut self.data, q, v);
-            for &(i, k, c) in &self.springs {
-                self.armature[i] = gh * c + gh * gh * k;
-            }
-            if !factor_articulated(model, &mut self.data, &self.armature) {
-                return Err(NotPositiveDefinite);
-            }
-            self.w_step = h;
-        }
-        // The solves use the γh that W was factored with.
-        let gh = GAMMA * self.w_step;
         // Stage 1: W k₁ = F(xₙ).
         self.theta.fill(0.0);
         tangent_rate(model, q, &self.theta, v, &mut self.k1_theta);
@@ -188,6 +175,30 @@ impl Ros2 {
             aux.stage.axpy(C2 * h, aux.k1, 1.0);
             dynamics.set_aux(aux.stage);
         }
+        // With no sprung joint W = I exactly (J = 0): no mass matrix, no solves.
+        if !reuse && !self.springs.is_empty() {
+            let gh = GAMMA * h;
+            // W at this step's start: M(q) + γh C + (γh)² K on the sprung joints, from the
+            // poses stage 1 has just evaluated when the dynamics keep them.
+            for &(i, k, c) in &self.springs {
+                self.armature[i] = gh * c + gh * gh * k;
+            }
+            let positive = match dynamics.articulated() {
+                Some(placed) => {
+                    factor_articulated_placed(model, &mut self.data, placed, &self.armature)
+                }
+                None => {
+                    forward_kinematics(model, &mut self.data, q, v);
+                    factor_articulated(model, &mut self.data, &self.armature)
+                }
+            };
+            if !positive {
+                return Err(NotPositiveDefinite);
+            }
+            self.w_step = h;
+        }
+        // The solves use the γh that W was factored with.
+        let gh = GAMMA * self.w_step;
         self.solve(model, gh, Stage::One);
         // Stage 2: W k₂ = F(xₙ + c₂h k₁) − 2c₂ k₁.
         self.theta.copy_from(&self.k1_theta);

@@ -72,6 +72,34 @@ pub fn factor_articulated(model: &Model, data: &mut Data, armature: &DVector<f64
     for i in 0..model.bodies.len() {
         place_body(model, data, i);
     }
+    articulate_with(model, data, armature)
+}
+
+/// [`factor_articulated`] at the configuration of the last [`aba`] (or [`aba_at_same_state`])
+/// on `placed`, whose root-axes poses and joint axes are taken instead of being made again
+/// from the kinematics: the same factors, to the bit.
+///
+/// Why: a linearly implicit step factors its matrix at the step's start, the state its first
+/// stage has just evaluated; the poses are already in that evaluation's data, and making them
+/// again (the kinematics and each body's pose in root axes) was two thirds of the
+/// factorisation.
+pub fn factor_articulated_placed(
+    model: &Model,
+    data: &mut Data,
+    placed: &Data,
+    armature: &DVector<f64>,
+) -> bool {
+    data.root_from_body.copy_from_slice(&placed.root_from_body);
+    data.s_root.copy_from_slice(&placed.s_root);
+    for (i, b) in model.bodies.iter().enumerate() {
+        data.ia[i] = b.inertia.transformed(&data.root_from_body[i]).to_sym6();
+    }
+    articulate_with(model, data, armature)
+}
+
+/// The articulated inertias and factors of `H + A`, leaves to root, from the rigid inertias
+/// placed in [`Data::ia`]; whether every pivot is positive.
+fn articulate_with(model: &Model, data: &mut Data, armature: &DVector<f64>) -> bool {
     let mut positive = true;
     for i in (0..model.bodies.len()).rev() {
         positive &= articulate_body(model, data, i, Some(armature));

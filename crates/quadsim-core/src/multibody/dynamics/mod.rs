@@ -21,7 +21,9 @@ mod aba;
 mod crba;
 mod rnea;
 
-pub use aba::{aba, aba_at_same_state, factor_articulated, solve_articulated};
+pub use aba::{
+    aba, aba_at_same_state, factor_articulated, factor_articulated_placed, solve_articulated,
+};
 pub use crba::crba;
 pub use rnea::rnea;
 
