@@ -521,6 +521,9 @@ fn calling_the_builtin_pva_from_outside_is_the_builtin_run() {
             sim.measurement(),
             sim.reference(),
             &held,
+            // No evaluation's poses, as quadsim.Pva: the counter-drag makes its own, to the
+            // same bits as the built-in loop's reused ones.
+            None,
             &mut out,
         );
         if !sim.step(Some(&out.total), &mut none).unwrap() {

@@ -184,6 +184,33 @@ fn factors_from_an_evaluations_poses_are_the_factors_from_the_kinematics_to_the_
 }
 
 #[test]
+fn velocities_at_made_poses_are_the_kinematics_to_the_bit() {
+    use quadsim_core::multibody::dynamics::{aba, forward_kinematics, forward_velocities};
+    let model = VehicleParams::paper().build().unwrap().model;
+    let (mut posed, mut full, mut reused) =
+        (Data::new(&model), Data::new(&model), Data::new(&model));
+    for seed in 500..505 {
+        let (q, v, tau, _) = random_state(&model, seed, 5.0);
+        let (_, other_v, _, _) = random_state(&model, seed + 1000, 5.0);
+        // Poses made at (q, v); velocities wanted at (q, other_v), as the counter-drag does.
+        forward_kinematics(&model, &mut posed, &q, &v);
+        forward_kinematics(&model, &mut full, &q, &other_v);
+        forward_velocities(&model, &mut reused, &posed, &other_v);
+        for i in 0..model.bodies.len() {
+            assert_eq!(reused.vel[i], full.vel[i], "seed {seed}: body {i} velocity");
+            assert_eq!(reused.world_from_body[i], full.world_from_body[i]);
+            assert_eq!(reused.parent_from_body[i], full.parent_from_body[i]);
+        }
+        // And what the rest of the kinematics feeds (the joint rates too): the same dynamics.
+        for d in [&mut reused, &mut full] {
+            d.tau.copy_from(&tau);
+            aba(&model, d);
+        }
+        assert_eq!(reused.qdd, full.qdd, "seed {seed}");
+    }
+}
+
+#[test]
 fn articulated_factor_refuses_a_matrix_that_is_not_positive_definite() {
     use quadsim_core::multibody::dynamics::{factor_articulated, forward_kinematics};
     let model = VehicleParams::paper().build().unwrap().model;

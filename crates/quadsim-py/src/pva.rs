@@ -102,6 +102,7 @@ impl Pva {
                 sim.measurement(),
                 sim.reference(),
                 &sim.torques().total,
+                None,
                 out,
             )
         });

@@ -10,7 +10,9 @@ use crate::control::{
     euler_derivatives, ControllerKind, CounterDrag, Measurement, Pva, TorqueBreakdown,
 };
 use crate::multibody::data::Data;
-use crate::multibody::dynamics::{body_acceleration, forward_kinematics, frame_kinematics};
+use crate::multibody::dynamics::{
+    body_acceleration, forward_kinematics, forward_velocities, frame_kinematics,
+};
 use crate::multibody::model::Model;
 use crate::multibody::system::System;
 use crate::rotorcraft::aero::{Aerodynamics, InflowModel};
@@ -105,6 +107,9 @@ impl<'a> PvaLoop<'a> {
     /// the torques `held` over the last interval (the rigid twin is evaluated under them): the
     /// noise, the adaptive rule's rigid-model acceleration, the counter-drag, then the torques
     /// to hold, by loop, into `out` (sized by [`TorqueBreakdown::zeros`]).
+    ///
+    /// `posed`, when given, is the vehicle's data of an evaluation at this q (the measurement's):
+    /// the counter-drag takes its poses instead of making them (the same bits either way).
     #[allow(clippy::too_many_arguments)]
     pub fn update(
         &mut self,
@@ -115,6 +120,7 @@ impl<'a> PvaLoop<'a> {
         truth: &Measurement,
         reference: &RefSample,
         held: &[f64],
+        posed: Option<&Data>,
         out: &mut TorqueBreakdown,
     ) {
         let p = self.p;
@@ -154,7 +160,10 @@ impl<'a> PvaLoop<'a> {
                     moments,
                 } => {
                     hover(v_hover);
-                    forward_kinematics(&p.vehicle.model, data, q, v_hover);
+                    match posed {
+                        Some(posed) => forward_velocities(&p.vehicle.model, data, posed, v_hover),
+                        None => forward_kinematics(&p.vehicle.model, data, q, v_hover),
+                    }
                     p.aero.drag_moments(data, v_hover, moments);
                     moments.iter_mut().for_each(|m| *m = -*m);
                     return moments.as_slice();

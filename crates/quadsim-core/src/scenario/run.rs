@@ -357,6 +357,8 @@ impl<'a> Run<'a> {
                 &self.truth,
                 &self.reference,
                 &self.held,
+                // The measurement's evaluation at this q (`observe`).
+                Some(&self.system.data),
                 &mut self.torques,
             );
             self.held.copy_from_slice(&self.torques.total);

@@ -1,10 +1,12 @@
 //! Rigid-body tree algorithms on a [`Model`] with scratch in [`Data`] (Featherstone 2008):
 //!
-//! - [`forward_kinematics`]: poses and velocities of every body (pass 1 of ABA and RNEA);
+//! - [`forward_kinematics`]: poses and velocities of every body (pass 1 of ABA and RNEA), and
+//!   [`forward_velocities`], the velocities alone at poses already made;
 //! - [`aba`]: forward dynamics in O(n), the articulated-body algorithm (Featherstone Table 7.1),
 //!   and [`aba_at_same_state`], its force sweeps alone for new forces at the same state;
-//! - [`factor_articulated`] and [`solve_articulated`]: `(H(q) + A) x = b` in O(n) by ABA's
-//!   factors, A a diagonal joint-space armature (the stiff integrator's linear solves);
+//! - [`factor_articulated`] (or [`factor_articulated_placed`], from an evaluation's poses) and
+//!   [`solve_articulated`]: `(H(q) + A) x = b` in O(n) by ABA's factors, A a diagonal
+//!   joint-space armature (the stiff integrator's linear solves);
 //! - [`rnea`]: inverse dynamics, the recursive Newton-Euler algorithm (Table 5.1);
 //! - [`crba`]: the joint-space mass matrix, the composite-rigid-body algorithm (Table 6.2).
 //!
@@ -128,20 +130,44 @@ pub fn forward_kinematics(model: &Model, data: &mut Data, q: &DVector<f64>, v: &
                 .parent_from_joint
                 .compose(&joint_pose(&b.joint, &q[b.idx_q..])),
         };
-        let vj = joint_motion(&b.joint, &v[b.idx_v..]);
-        let (world, vel) = match b.parent {
-            Some(p) => (
-                data.world_from_body[p].compose(&pfb),
-                pfb.inv_act_motion(&data.vel[p]) + vj,
-            ),
-            None => (pfb, vj),
+        data.world_from_body[i] = match b.parent {
+            Some(p) => data.world_from_body[p].compose(&pfb),
+            None => pfb,
         };
         data.parent_from_body[i] = pfb;
-        data.world_from_body[i] = world;
-        data.vel[i] = vel;
-        if let JointType::Revolute { .. } = b.joint {
-            data.joint_rate[i] = v[b.idx_v];
-        }
+        place_velocity(model, data, i, v);
+    }
+}
+
+/// [`forward_kinematics`] at velocity `v` with the poses of `posed`, which must hold the
+/// kinematics of the same q: its poses are copied, and only the velocities are made, by the
+/// same operations (the same bits as [`forward_kinematics`] at (q, v)).
+///
+/// Why: the model-matched counter-drag evaluates the drag at the control instant's
+/// configuration with the rotors at σΩ0; the poses are the measurement's, and making them again
+/// (a sine and cosine per joint, a composition per body) was half of that kinematics.
+pub fn forward_velocities(model: &Model, data: &mut Data, posed: &Data, v: &DVector<f64>) {
+    data.parent_from_body
+        .copy_from_slice(&posed.parent_from_body);
+    data.world_from_body.copy_from_slice(&posed.world_from_body);
+    let v = v.as_slice();
+    for i in 0..model.bodies.len() {
+        place_velocity(model, data, i, v);
+    }
+}
+
+/// Body `i`'s velocity in its own axes, `vᵢ = ᵢX_p v_p + sᵢ q̇ᵢ` (its parent's done and its pose
+/// placed), and its joint rate.
+#[inline]
+fn place_velocity(model: &Model, data: &mut Data, i: usize, v: &[f64]) {
+    let b = &model.bodies[i];
+    let vj = joint_motion(&b.joint, &v[b.idx_v..]);
+    data.vel[i] = match b.parent {
+        Some(p) => data.parent_from_body[i].inv_act_motion(&data.vel[p]) + vj,
+        None => vj,
+    };
+    if let JointType::Revolute { .. } = b.joint {
+        data.joint_rate[i] = v[b.idx_v];
     }
 }
 
