@@ -428,6 +428,8 @@ pub struct AeroOutput {
     /// loads then reuse.
     points: Vec<inflow::PointAir>,
     elements: Vec<ElementAir>,
+    /// One element's incidences at a time (scratch, so that no element fills or copies its own).
+    incidence: Incidences,
 }
 
 impl Aerodynamics {
@@ -523,6 +525,7 @@ impl Aerodynamics {
             total_points: 0,
             points: vec![inflow::PointAir::default(); np],
             elements: vec![ElementAir::default(); np / self.rule.len().max(1)],
+            incidence: Incidences::default(),
         }
     }
 
@@ -776,7 +779,7 @@ impl Aerodynamics {
                 &frame,
                 (vi, solved.map(|(_, p)| p)),
                 lift_factor,
-                point_thrust,
+                (point_thrust, &mut out.incidence),
             ),
         };
         // The element is straight and rigid: a point s along it is p(s) = p₀ + x̂ s, so the
@@ -840,7 +843,7 @@ impl Aerodynamics {
         frame: &ElementFrame,
         (vi, solved): (&[f64], Option<&[inflow::PointAir]>),
         lift_factor: f64,
-        point_thrust: &mut [f64],
+        (point_thrust, incidence): (&mut [f64], &mut Incidences),
     ) -> ElementSums {
         let p = &self.params;
         let &ElementAir {
@@ -852,7 +855,7 @@ impl Aerodynamics {
         // Two passes over the points. The first takes each point's air and incidence, the
         // arctangents side by side in vector lanes (`incidences`); the second takes the loads.
         // Each point's arithmetic is what it was in one pass.
-        let incidence = self.incidences(el, air, (vi, solved));
+        self.incidences(el, air, (vi, solved), incidence);
         let mut sums = ElementSums::default();
         for (i, (&point, &vi)) in self.rule.iter().zip(vi).enumerate() {
             let (u_t, u_p, alpha) = incidence.point(i);
@@ -909,7 +912,8 @@ impl Aerodynamics {
     }
 
     /// Each section point's (U_T, U_P, α) on element `el` with the element's air `air`, in
-    /// induced velocities `vi` (and the inflow solve's point air when it made them).
+    /// induced velocities `vi` (and the inflow solve's point air when it made them), into the
+    /// first points of `inc`.
     ///
     /// The points' velocities first, then their arctangents in one loop of their own
     /// ([`atan2_each`]), which runs in vector lanes: the arctangent is the largest single cost
@@ -919,18 +923,14 @@ impl Aerodynamics {
         el: &BladeElement,
         air: &ElementAir,
         (vi, solved): (&[f64], Option<&[inflow::PointAir]>),
-    ) -> Incidences {
-        let mut inc = Incidences {
-            u_t: [0.0; MAX_GAUSS_POINTS],
-            u_p: [0.0; MAX_GAUSS_POINTS],
-            alpha: [0.0; MAX_GAUSS_POINTS],
-        };
+        inc: &mut Incidences,
+    ) {
         if let Some(air) = solved {
             // The angle from the solve's point air, which has its full atan2 already.
             for (i, (air, &vi)) in air.iter().zip(vi).enumerate() {
                 (inc.u_t[i], inc.u_p[i], inc.alpha[i]) = air.at(vi);
             }
-            return inc;
+            return;
         }
         let &ElementAir {
             a: air_a,
@@ -959,7 +959,6 @@ impl Aerodynamics {
         for (&(x, _), alpha) in self.rule.iter().zip(&mut inc.alpha) {
             *alpha += self.pitch_at(el.r_root + x * el.length);
         }
-        inc
     }
 
     /// The section quantities of Gauss point `(x, w)` of element `el` at incidence
@@ -1013,10 +1012,11 @@ impl Aerodynamics {
         moments.fill(0.0);
         let no_inflow = [0.0; MAX_GAUSS_POINTS];
         let vi = &no_inflow[..self.rule.len()];
+        let mut incidence = Incidences::default();
         for (slot, blade) in self.layout.blades.iter().enumerate() {
             for el in &blade.elements {
                 let air = self.element_air(data, v, slot, el);
-                let incidence = self.incidences(el, &air, (vi, None));
+                self.incidences(el, &air, (vi, None), &mut incidence);
                 let mut drag_moment = 0.0;
                 for (i, &point) in self.rule.iter().enumerate() {
                     let section = self.section(el, point, incidence.point(i), 1.0);
@@ -1046,6 +1046,7 @@ struct Section {
 /// An element's section points' U_T, U_P (m/s) and α (rad), point by point (the first
 /// [`Aerodynamics::rule`]'s length of each), side by side so that their arctangents run in
 /// vector lanes.
+#[derive(Clone, Debug, Default)]
 struct Incidences {
     u_t: [f64; MAX_GAUSS_POINTS],
     u_p: [f64; MAX_GAUSS_POINTS],
