@@ -32,8 +32,8 @@ pub struct SimulationParams {
     pub integrator: IntegratorKind,
     /// Step (RK4, ROS2) or largest step (DOPRI5) (s). Default 1e-3 s, one ROS2 step per control
     /// period at the default 1 kHz: the helix's oscillation metric is then 0.8 % off and its
-    /// position 7e-5 m, the 1 m X case's 0.9 % and 2e-5 m (a shorter control period shortens
-    /// the step with it, since steps land on the control instants).
+    /// position 7e-5 m, the 1 m X case's 0.9 % and 2e-5 m. At most the control period (steps
+    /// land on the control instants): a control rate above 1 kHz needs its own dt.
     pub dt: f64,
     /// DOPRI5 relative tolerance.
     pub rtol: f64,
