@@ -7,7 +7,12 @@
 //!
 //! ```sh
 //! cargo run --release --example accuracy_study -- docs/accuracy.csv
+//! cargo run --release --example accuracy_study -- mine.csv my_vehicle.toml   # your own cases
 //! ```
+//!
+//! Scenario files after the CSV path replace the built-in cases: the same integrators and
+//! steps against the same reference, for a vehicle of your own (the default step's bounds are
+//! the built-in cases'; a stiffer blade or another rotor may need a smaller step).
 //!
 //! Prints a Markdown table and writes the same rows as CSV. Per run: the largest position error
 //! and flap-angle error against the reference at the control instants, the RMS of the
@@ -19,7 +24,9 @@
 use std::path::Path;
 use std::time::Instant;
 
-use quadsim_core::scenario::{IntegratorKind, Metrics, Prepared, Recorder, Sample, Scenario};
+use quadsim_core::scenario::{
+    IntegratorKind, Metrics, Prepared, Recorder, Sample, Scenario, Status,
+};
 use quadsim_io::{scenario_file, sweep::Sweep};
 use rayon::prelude::*;
 
@@ -73,14 +80,26 @@ fn with(s: &Scenario, kind: IntegratorKind, dt: f64, rtol: f64) -> Scenario {
 }
 
 fn case(file: &str, duration: Option<f64>) -> Scenario {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("scenarios/paper")
-        .join(file);
-    let (mut s, _) = scenario_file::load(Some(&path)).expect("paper scenario");
+    let mut s = load(
+        &Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("scenarios/paper")
+            .join(file),
+    );
     if let Some(d) = duration {
         s.simulation.duration = d;
     }
     s
+}
+
+/// A scenario file, or the program stops with its error (the file, key and value named).
+fn load(path: &Path) -> Scenario {
+    match scenario_file::load(Some(path)) {
+        Ok((s, _)) => s,
+        Err(e) => {
+            eprintln!("{e}");
+            std::process::exit(2);
+        }
+    }
 }
 
 /// The default sweep's run at its best gains (k1θ = 0.3, k2θ = 0.4, k3θ = 0.005) with `material`.
@@ -125,23 +144,31 @@ fn rms_diff(a: &[Vec<f64>], b: &[Vec<f64>]) -> f64 {
 }
 
 fn main() {
-    let csv_path = std::env::args().nth(1);
-    let cases = [
-        (
-            "1 m X (Figs. 13-14)",
-            case("fig13_elastic_corrected.toml", None),
-        ),
-        (
-            "helix, first 20 s (Figs. 17, 19)",
-            case("fig17_helix.toml", Some(20.0)),
-        ),
-        (
-            "1 m X, rigid simple (Fig. 11)",
-            case("fig11_rigid_simple.toml", None),
-        ),
-        ("default sweep, best run, CFRP", sweep_case("cfrp")),
-        ("default sweep, best gains, ABS", sweep_case("abs")),
-    ];
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let csv_path = args.first().cloned();
+    let cases: Vec<(String, Scenario)> = if args.len() > 1 {
+        args[1..]
+            .iter()
+            .map(|f| (f.clone(), load(Path::new(f))))
+            .collect()
+    } else {
+        vec![
+            (
+                "1 m X (Figs. 13-14)".into(),
+                case("fig13_elastic_corrected.toml", None),
+            ),
+            (
+                "helix, first 20 s (Figs. 17, 19)".into(),
+                case("fig17_helix.toml", Some(20.0)),
+            ),
+            (
+                "1 m X, rigid simple (Fig. 11)".into(),
+                case("fig11_rigid_simple.toml", None),
+            ),
+            ("default sweep, best run, CFRP".into(), sweep_case("cfrp")),
+            ("default sweep, best gains, ABS".into(), sweep_case("abs")),
+        ]
+    };
     let variants: Vec<(String, IntegratorKind, f64, f64)> = [
         ("RK4", IntegratorKind::Rk4, 1e-4, 0.0),
         ("RK4", IntegratorKind::Rk4, 5e-5, 0.0),
@@ -168,6 +195,19 @@ fn main() {
         let osc_ref = &reference.metrics.torque_oscillation_rms;
         let mut previous: Option<(&str, f64, f64)> = None;
         for ((label, _, dt, _), o) in variants.iter().zip(&out[1..]) {
+            // A run that stopped early has no errors to compare: say where and why it stopped.
+            if let Status::Diverged { time, reason } = &o.metrics.status {
+                println!(
+                    "| {name} | {label} (diverged at {time} s: {reason}) | {dt:.3e} | | | | | | {:.2} | |",
+                    o.wall
+                );
+                csv.push_str(&format!(
+                    "\"{name}\",{label} (diverged),{dt},,,,,,{},\n",
+                    o.wall
+                ));
+                previous = None;
+                continue;
+            }
             let osc = o
                 .metrics
                 .torque_oscillation_rms
@@ -191,13 +231,8 @@ fn main() {
                 _ => String::new(),
             };
             previous = Some((label, *dt, row.1));
-            let status = if o.metrics.simulated_time < base.simulation.duration - 1e-9 {
-                " (diverged)"
-            } else {
-                ""
-            };
             println!(
-                "| {name} | {label}{status} | {dt:.3e} | {:.2e} | {:.2e} | {:.2e} | {:.2}% | {order} | {:.2} | {:.1} |",
+                "| {name} | {label} | {dt:.3e} | {:.2e} | {:.2e} | {:.2e} | {:.2}% | {order} | {:.2} | {:.1} |",
                 row.0, row.1, row.2, 100.0 * row.3, row.4, row.5
             );
             csv.push_str(&format!(
