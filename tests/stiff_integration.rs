@@ -11,17 +11,14 @@ use quadsim_core::rotorcraft::vehicle::VehicleParams;
 use quadsim_core::rotorcraft::Vehicle;
 use quadsim_core::scenario::{IntegratorKind, Prepared, Recorder, Sample, Scenario};
 use quadsim_core::Model;
-use quadsim_suite::{body, deflect_flaps, revolute, spin_rotors};
+use quadsim_suite::{body, deflect_flaps, spin_rotors};
 
 /// One bar on a hinge about y, its centre of mass `com_below` under the pivot, under `gravity`
 /// (m/s² along −z), with the hinge's `spring`.
 fn hinged_bar(gravity: f64, com_below: f64, spring: Option<SpringDamper>) -> Model {
-    let joint = match spring {
-        Some(_) => JointKind::Revolute {
-            axis: [0.0, 1.0, 0.0],
-            spring,
-        },
-        None => revolute([0.0, 1.0, 0.0]),
+    let joint = JointKind::Revolute {
+        axis: [0.0, 1.0, 0.0],
+        spring,
     };
     ModelDescription {
         name: "bar".into(),
@@ -56,7 +53,7 @@ fn a_step_on_a_lone_sprung_hinge_is_the_methods_stability_function() {
     // With no gravity the hinge is linear, x' = A x, and J is exactly A: one step must be
     // R(hA) x with R(z) = (1 + (1−2γ)z + (γ²−2γ+½)z²)/(1−γz)², whatever the stage node. The
     // eigenvalues are −20.2 and −1980 /s, so at h = 0.01 s hλ = −0.2 (accuracy) and −19.8
-    // (L-stability: |R| = 0.012 there, where RK4 would amplify 6000-fold).
+    // (L-stability: R = −0.16 there and → 0 as hλ → −∞, where RK4 would amplify 5300-fold).
     let (k, c, inertia) = (400.0, 20.0, 1e-2);
     let spring = SpringDamper {
         stiffness: k,
@@ -86,6 +83,46 @@ fn a_step_on_a_lone_sprung_hinge_is_the_methods_stability_function() {
             "h {h}: error {err:e}"
         );
     }
+}
+
+/// The paper's elastic tree as dynamics that keep no articulated data ([`Dynamics::articulated`]
+/// left at its default), as a caller's own dynamics would be.
+struct Opaque<'a>(System<'a>);
+
+impl Dynamics for Opaque<'_> {
+    fn acceleration(&mut self, t: f64, q: &DVector<f64>, v: &DVector<f64>, qdd: &mut DVector<f64>) {
+        self.0.acceleration(t, q, v, qdd);
+    }
+}
+
+#[test]
+fn a_step_factored_from_its_own_kinematics_is_the_step_from_the_evaluations_poses() {
+    // ROS2 factors W from the poses its first stage left in a System's data; dynamics that
+    // keep none get the kinematics made for the factorisation instead: the same bits.
+    let vehicle = VehicleParams::paper().build().unwrap();
+    let model = &vehicle.model;
+    let mut q0 = model.neutral_configuration();
+    let mut v0 = DVector::zeros(model.nv);
+    spin_rotors(&vehicle.layout, &mut v0, 50.0);
+    v0[0] = 0.5;
+    deflect_flaps(&vehicle.layout, &mut q0, 0.05);
+    fn five_steps(
+        model: &Model,
+        dynamics: &mut impl Dynamics,
+        (q, v): (&DVector<f64>, &DVector<f64>),
+    ) -> (DVector<f64>, DVector<f64>) {
+        let (mut q, mut v) = (q.clone(), v.clone());
+        Integrator::new(model, IntegratorConfig::Ros2 { dt: 1e-3 })
+            .advance_to(model, dynamics, 0.0, &mut q, &mut v, 5e-3)
+            .unwrap();
+        (q, v)
+    }
+    let inputs = vec![0.02, -0.01, 0.0, 0.01];
+    let system = || System::passive(model, DVector::zeros(model.nv), inputs.clone()).unwrap();
+    let a = five_steps(model, &mut system(), (&q0, &v0));
+    let b = five_steps(model, &mut Opaque(system()), (&q0, &v0));
+    assert_ne!(a.0, q0, "the steps moved the tree");
+    assert_eq!(a, b);
 }
 
 #[test]
