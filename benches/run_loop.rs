@@ -35,24 +35,37 @@ fn with_inflow(rigid: bool, inflow: InflowModel) -> Scenario {
     s
 }
 
+/// `s` integrated by `integrator` at `dt`.
+fn with_step(mut s: Scenario, integrator: IntegratorKind, dt: f64) -> Scenario {
+    s.simulation.integrator = integrator;
+    s.simulation.dt = dt;
+    s
+}
+
 fn bench_models(c: &mut Criterion) {
     let mut g = c.benchmark_group("one_simulated_second");
     g.sample_size(10);
     for (name, s) in [
         // The 300× goal: one ROS2 step per 1 kHz control period, the default.
         ("rigid_simple", scenario(true, AeroModelKind::Simple)),
-        ("rigid_simple_two_steps_per_period", {
-            let mut s = scenario(true, AeroModelKind::Simple);
-            s.simulation.dt = 5e-4;
-            s
-        }),
+        (
+            "rigid_simple_two_steps_per_period",
+            with_step(
+                scenario(true, AeroModelKind::Simple),
+                IntegratorKind::Ros2,
+                5e-4,
+            ),
+        ),
         ("rigid_complete", scenario(true, AeroModelKind::Complete)),
         ("elastic_complete", scenario(false, AeroModelKind::Complete)),
-        ("elastic_complete_two_steps_per_period", {
-            let mut s = scenario(false, AeroModelKind::Complete);
-            s.simulation.dt = 5e-4;
-            s
-        }),
+        (
+            "elastic_complete_two_steps_per_period",
+            with_step(
+                scenario(false, AeroModelKind::Complete),
+                IntegratorKind::Ros2,
+                5e-4,
+            ),
+        ),
         (
             "rigid_complete_uniform_inflow",
             with_inflow(true, InflowModel::Uniform),
@@ -74,12 +87,14 @@ fn bench_models(c: &mut Criterion) {
             "elastic_complete_pitt_peters",
             with_inflow(false, InflowModel::PittPeters),
         ),
-        ("elastic_complete_rk4_1e-4", {
-            let mut s = scenario(false, AeroModelKind::Complete);
-            s.simulation.integrator = IntegratorKind::Rk4;
-            s.simulation.dt = 1e-4;
-            s
-        }),
+        (
+            "elastic_complete_rk4_1e-4",
+            with_step(
+                scenario(false, AeroModelKind::Complete),
+                IntegratorKind::Rk4,
+                1e-4,
+            ),
+        ),
     ] {
         let p = Prepared::new(&s).unwrap();
         g.bench_function(name, |b| b.iter(|| p.run(&mut NoRecorder, &mut |_| {})));
