@@ -197,8 +197,10 @@ impl Tick {
         let (a, to) = (s.aero, &mut self.aero);
         set(&mut to.blade_lift, &a.blade_lift);
         set(&mut to.blade_drag, &a.blade_drag);
-        set(&mut to.blade_pressure_centre, &a.blade_pressure_centre);
-        set(&mut to.blade_alpha, &a.blade_alpha);
+        to.blade_pressure_centre.clear();
+        to.blade_pressure_centre.extend(a.blade_pressure_centres());
+        to.blade_alpha.clear();
+        to.blade_alpha.extend(a.blade_alphas());
         set(&mut to.rotor_thrust, &a.rotor_thrust);
         set(&mut to.rotor_drag_moment, &a.rotor_drag_moment);
         set(&mut to.rotor_inflow, &a.rotor_inflow);

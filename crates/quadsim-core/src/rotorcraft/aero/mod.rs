@@ -365,7 +365,6 @@ pub struct Aerodynamics {
     twist: BladeTwist,
     layout: VehicleLayout,
     rule: Vec<(f64, f64)>,
-    blade_length: f64,
     /// e, the root radius.
     root_radius: f64,
     /// R = e + l_b, the radius of the momentum disc.
@@ -391,13 +390,13 @@ pub struct AeroOutput {
     pub blade_lift: Vec<f64>,
     /// Drag on each blade (N).
     pub blade_drag: Vec<f64>,
-    /// Lift-weighted pressure-centre radius of each blade (m), along the undeflected blade.
-    pub blade_pressure_centre: Vec<f64>,
-    /// Lift-weighted mean angle of attack of each blade (rad).
-    pub blade_alpha: Vec<f64>,
-    /// Representative radius of each blade (m): the r at which the rotor's own speed Ω r gives
-    /// the blade's span-averaged V², as r_rep in (10) (`√(mean V²) / |Ω|`; 0 if Ω = 0).
-    pub blade_representative_radius: Vec<f64>,
+    /// Each blade's Σ dL r and Σ dL α (N m, N rad), whose ratios to its lift are read by
+    /// [`AeroOutput::blade_pressure_centres`] and [`AeroOutput::blade_alphas`].
+    ///
+    /// Why the sums and not the ratios: the ratios are read only where a tick is logged, and
+    /// two divisions per blade at every integrator stage were a fiftieth of a rigid run.
+    blade_lift_r: Vec<f64>,
+    blade_lift_alpha: Vec<f64>,
     /// Thrust of each rotor along its axis (N).
     pub rotor_thrust: Vec<f64>,
     /// Aerodynamic drag moment on each rotor about +Z of its axis (N m).
@@ -430,6 +429,26 @@ pub struct AeroOutput {
     elements: Vec<ElementAir>,
     /// One element's incidences at a time (scratch, so that no element fills or copies its own).
     incidence: Incidences,
+}
+
+impl AeroOutput {
+    /// Each blade's lift-weighted pressure-centre radius (m, along the undeflected blade),
+    /// blade by blade (index `rotor * B + blade`).
+    pub fn blade_pressure_centres(&self) -> impl Iterator<Item = f64> + '_ {
+        lift_weighted(&self.blade_lift_r, &self.blade_lift)
+    }
+
+    /// Each blade's lift-weighted mean angle of attack (rad), blade by blade.
+    pub fn blade_alphas(&self) -> impl Iterator<Item = f64> + '_ {
+        lift_weighted(&self.blade_lift_alpha, &self.blade_lift)
+    }
+}
+
+/// Each `sum / lift`, or the sum itself where the lift is exactly zero.
+fn lift_weighted<'a>(sums: &'a [f64], lift: &'a [f64]) -> impl Iterator<Item = f64> + 'a {
+    sums.iter()
+        .zip(lift)
+        .map(|(&s, &l)| if l != 0.0 { s / l } else { s })
 }
 
 impl Aerodynamics {
@@ -467,7 +486,6 @@ impl Aerodynamics {
             twist: vehicle.blade_twist,
             layout: layout.clone(),
             rule,
-            blade_length: vehicle.blade_length,
             root_radius: e,
             tip_radius: tip,
             max_drag: 1.11 + 0.018 * (vehicle.blade_length / vehicle.blade_chord).min(50.0),
@@ -510,9 +528,8 @@ impl Aerodynamics {
         AeroOutput {
             blade_lift: vec![0.0; nb],
             blade_drag: vec![0.0; nb],
-            blade_pressure_centre: vec![0.0; nb],
-            blade_alpha: vec![0.0; nb],
-            blade_representative_radius: vec![0.0; nb],
+            blade_lift_r: vec![0.0; nb],
+            blade_lift_alpha: vec![0.0; nb],
             rotor_thrust: vec![0.0; nr],
             rotor_drag_moment: vec![0.0; nr],
             rotor_lift_moment: vec![0.0; nr],
@@ -612,9 +629,8 @@ impl Aerodynamics {
         let p = &self.params;
         out.blade_lift.fill(0.0);
         out.blade_drag.fill(0.0);
-        out.blade_pressure_centre.fill(0.0);
-        out.blade_alpha.fill(0.0);
-        out.blade_representative_radius.fill(0.0);
+        out.blade_lift_r.fill(0.0);
+        out.blade_lift_alpha.fill(0.0);
         out.rotor_thrust.fill(0.0);
         out.rotor_drag_moment.fill(0.0);
         out.rotor_lift_moment.fill(0.0);
@@ -661,20 +677,6 @@ impl Aerodynamics {
         out.elements = elements;
         if p.inflow == InflowModel::PittPeters {
             self.pitt_peters_rates(data, aux, out);
-        }
-        let span = self.blade_length;
-        for (k, blade) in self.layout.blades.iter().enumerate() {
-            let l = out.blade_lift[k];
-            if l != 0.0 {
-                out.blade_pressure_centre[k] /= l;
-                out.blade_alpha[k] /= l;
-            }
-            let omega = v[self.layout.rotors[blade.rotor].idx_v].abs();
-            out.blade_representative_radius[k] = if omega > 0.0 {
-                (out.blade_representative_radius[k] / span).sqrt() / omega
-            } else {
-                0.0
-            };
         }
     }
 
@@ -828,10 +830,8 @@ impl Aerodynamics {
         out.rotor_lift_moment[rotor] += lift_moment;
         out.blade_lift[slot] += sums.lift;
         out.blade_drag[slot] += sums.drag;
-        out.blade_pressure_centre[slot] += sums.lift_r;
-        out.blade_alpha[slot] += sums.lift_alpha;
-        // Accumulate ∫V² dr here; divided by the blade length and Ω² below.
-        out.blade_representative_radius[slot] += sums.v2_span;
+        out.blade_lift_r[slot] += sums.lift_r;
+        out.blade_lift_alpha[slot] += sums.lift_alpha;
     }
 
     /// The sums of one element's section points, point by point: the general case (any model,
@@ -870,7 +870,6 @@ impl Aerodynamics {
                 dd,
                 stalled,
             } = self.section(el, point, (u_t, u_p, alpha), lift_factor);
-            sums.v2_span += v2 * point.1 * el.length;
             sums.stalled_points += stalled as usize;
             // The simple model without inflow needs no V (lift along the axis, drag in-plane): a
             // square root per point saved on its hot path.
@@ -1082,10 +1081,9 @@ struct ElementSums {
     drag: f64,
     lift_r: f64,
     lift_alpha: f64,
-    /// Σ thrust along the rotor axis, the drag moment about it, Σ V² w l.
+    /// Σ thrust along the rotor axis, the drag moment about it.
     thrust: f64,
     drag_moment: f64,
-    v2_span: f64,
     stalled_points: usize,
 }
 
@@ -1141,8 +1139,6 @@ struct SimpleElement {
     drag: f64,
     drag_s: f64,
     drag_r: f64,
-    /// Per unit Ω²: Σ r² w l.
-    v2_span: f64,
     /// Each point's q_w r² C_L (its thrust per unit Ω², before the axis projection).
     point_lift: Vec<f64>,
     stalled_points: usize,
@@ -1182,7 +1178,6 @@ impl SimpleElement {
             sums.drag += q * cd;
             sums.drag_s += q * cd * s;
             sums.drag_r += q * cd * r;
-            sums.v2_span += r * r * w * el.length;
             sums.point_lift.push(q * cl);
             sums.stalled_points += stalled as usize;
         }
@@ -1245,7 +1240,6 @@ impl SimpleElement {
             lift_alpha: lift_scale * self.lift_alpha,
             thrust: axis2 * lift,
             drag_moment: -drag_scale * self.drag_r,
-            v2_span: omega2 * self.v2_span,
             stalled_points: self.stalled_points,
         }
     }
@@ -1379,15 +1373,13 @@ mod tests {
                         close(*x, *y, scale, "wrench");
                     }
                 }
+                let centres: [Vec<f64>; 2] = [oa, ob].map(|o| o.blade_pressure_centres().collect());
+                let alphas: [Vec<f64>; 2] = [oa, ob].map(|o| o.blade_alphas().collect());
                 let pairs = [
                     (&oa.blade_lift, &ob.blade_lift),
                     (&oa.blade_drag, &ob.blade_drag),
-                    (&oa.blade_pressure_centre, &ob.blade_pressure_centre),
-                    (&oa.blade_alpha, &ob.blade_alpha),
-                    (
-                        &oa.blade_representative_radius,
-                        &ob.blade_representative_radius,
-                    ),
+                    (&centres[0], &centres[1]),
+                    (&alphas[0], &alphas[1]),
                     (&oa.rotor_thrust, &ob.rotor_thrust),
                     (&oa.rotor_drag_moment, &ob.rotor_drag_moment),
                     (&oa.rotor_lift_moment, &ob.rotor_lift_moment),
