@@ -15,6 +15,7 @@
 use nalgebra::{Matrix3, Matrix6, Unit, UnitQuaternion, Vector3, Vector6};
 
 use super::sym6::Sym6;
+use super::trig::sin_cos;
 
 /// The skew-symmetric matrix `[a]×` with `[a]× b = a × b`.
 #[inline]
@@ -342,7 +343,14 @@ impl Pose {
 /// the products elsewhere.
 #[inline]
 pub fn rotation_about(axis: &Unit<Vector3<f64>>, angle: f64) -> Matrix3<f64> {
-    let (s, c) = angle.sin_cos();
+    let (s, c) = sin_cos(angle);
+    rotation_about_sin_cos(axis, s, c)
+}
+
+/// [`rotation_about`] from the angle's sine `s` and cosine `c`, for callers that take the
+/// sines of many angles at once ([`crate::math::trig::sin_cos_each`]).
+#[inline]
+pub fn rotation_about_sin_cos(axis: &Unit<Vector3<f64>>, s: f64, c: f64) -> Matrix3<f64> {
     let t = 1.0 - c;
     let (x, y, z) = (axis.x, axis.y, axis.z);
     let (txy, txz, tyz) = (t * x * y, t * x * z, t * y * z);

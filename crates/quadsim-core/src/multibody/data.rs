@@ -35,6 +35,11 @@ pub struct Data {
     pub rnea_tau: DVector<f64>,
     /// Each revolute joint's rate q̇ as the kinematics last saw it (0 for other joints).
     pub(crate) joint_rate: Vec<f64>,
+    /// Each revolute joint's angle, and its sine and cosine, as the kinematics last took them
+    /// side by side (0, 0 and 1 for other joints).
+    pub(crate) joint_angle: Vec<f64>,
+    pub(crate) joint_sin: Vec<f64>,
+    pub(crate) joint_cos: Vec<f64>,
     pub(crate) root_from_body: Vec<Pose>,
     pub(crate) vel_root: Vec<Motion>,
     pub(crate) bias_root: Vec<Motion>,
@@ -74,6 +79,9 @@ impl Data {
             mass_matrix: DMatrix::zeros(model.nv, model.nv),
             rnea_tau: DVector::zeros(model.nv),
             joint_rate: vec![0.0; n],
+            joint_angle: vec![0.0; n],
+            joint_sin: vec![0.0; n],
+            joint_cos: vec![1.0; n],
             root_from_body: vec![Pose::IDENTITY; n],
             vel_root: vec![Motion::ZERO; n],
             bias_root: vec![Motion::ZERO; n],

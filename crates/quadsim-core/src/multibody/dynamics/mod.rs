@@ -31,7 +31,8 @@ pub use rnea::rnea;
 
 use nalgebra::{DVector, Quaternion, UnitQuaternion, Vector3, Vector6};
 
-use crate::math::spatial::{rotation_about, Force, Motion, Pose};
+use crate::math::spatial::{rotation_about, rotation_about_sin_cos, Force, Motion, Pose};
+use crate::math::trig::sin_cos_each;
 use crate::multibody::data::Data;
 use crate::multibody::model::{JointType, Model};
 
@@ -121,11 +122,19 @@ pub fn body_acceleration(model: &Model, data: &Data, i: usize) -> Motion {
 /// input, with [`crate::multibody::system::check_state`]).
 pub fn forward_kinematics(model: &Model, data: &mut Data, q: &DVector<f64>, v: &DVector<f64>) {
     let (q, v) = (q.as_slice(), v.as_slice());
+    // The revolute joints' sines and cosines first, side by side in vector lanes (a loop of
+    // their own, as the aerodynamics' arctangents): the same bits as one call per joint.
+    for (angle, b) in data.joint_angle.iter_mut().zip(&model.bodies) {
+        if let JointType::Revolute { .. } = b.joint {
+            *angle = q[b.idx_q];
+        }
+    }
+    sin_cos_each(&data.joint_angle, &mut data.joint_sin, &mut data.joint_cos);
     for (i, b) in model.bodies.iter().enumerate() {
         let pfb = match b.joint {
-            JointType::Revolute { axis } => b
-                .parent_from_joint
-                .then_rotation(&rotation_about(&axis, q[b.idx_q])),
+            JointType::Revolute { axis } => b.parent_from_joint.then_rotation(
+                &rotation_about_sin_cos(&axis, data.joint_sin[i], data.joint_cos[i]),
+            ),
             JointType::Free => b
                 .parent_from_joint
                 .compose(&joint_pose(&b.joint, &q[b.idx_q..])),
