@@ -77,13 +77,21 @@ fn simple_model_hover_trim_balances_weight_and_drag_exactly() {
         assert!((trim.motor_torques[i] - sigma * 0.0561).abs() < 1e-6 * 0.0561);
     }
     let r_cp0 = pressure_centre_radius(0.05, 0.12);
-    for r in &out.blade_pressure_centre {
+    for r in out.blade_pressure_centres() {
         assert!((r - r_cp0).abs() < 1e-12, "pressure centre {r}");
     }
-    for r in &out.blade_representative_radius {
+    // (8): each blade's lift is a uniform lift at the representative radius's speed Ω r_rep0.
+    let r_rep = representative_radius(0.05, 0.12);
+    let closed_form = 0.5
+        * params.air_density
+        * vehicle.blade_chord
+        * vehicle.blade_length
+        * params.hover_lift_coefficient(&vehicle)
+        * (trim.rotor_speed * r_rep).powi(2);
+    for l in &out.blade_lift {
         assert!(
-            (r - representative_radius(0.05, 0.12)).abs() < 1e-12,
-            "r_rep {r}"
+            (l - closed_form).abs() < 1e-12 * closed_form,
+            "blade lift {l} N, (8) at r_rep0 {closed_form} N"
         );
     }
     assert_eq!(out.stalled_points, 0);
