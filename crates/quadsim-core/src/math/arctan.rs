@@ -14,12 +14,15 @@
 //! π split in two parts (`MOREBITS`), so the constants add no rounding of their own. The error
 //! against libm is measured in this module's tests (within one ulp of π over every octant).
 //!
-//! **Branch-free, and the second reduction from the magnitudes.** The reduced argument above
-//! 0.66 is taken as `(n − d)/(n + d)`, which equals `(t − 1)/(t + 1)` and does not wait for t:
-//! both divisions start at once, and n − d is exact there (Sterbenz: d/2 ≤ n ≤ d), so it has one
-//! rounding fewer than Cephes' form. Every case is then computed and the right one selected, with
-//! no branch, so a loop of arctangents ([`atan2_each`]) runs in the processor's vector lanes; a
-//! single call gives the same bits as the loop.
+//! **Branch-free, with one division before the rational function.** The reduced argument above
+//! 0.66 is taken as `(n − d)/(n + d)`, which equals `(t − 1)/(t + 1)` without forming t, and
+//! n − d is exact there (Sterbenz: d/2 ≤ n ≤ d), so it has one rounding fewer than Cephes' form.
+//! Which reduction applies is decided on the magnitudes, `n ≤ 0.66 d`, so only the chosen
+//! quotient is divided out (a division is the slowest step of the function; deciding on `n/d`
+//! took both). The two tests differ only where `n/d` rounds across 0.66, where either reduction
+//! is accurate. The other cases are computed and the right one selected, with no branch, so a
+//! loop of arctangents ([`atan2_each`]) runs in the processor's vector lanes; a single call
+//! gives the same bits as the loop.
 
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
 
@@ -56,11 +59,15 @@ pub fn atan2(y: f64, x: f64) -> f64 {
     let (ax, ay) = (x.abs(), y.abs());
     let steep = ay > ax;
     let (num, den) = if steep { (ax, ay) } else { (ay, ax) };
-    // t = tan of the angle to the nearer axis, in [0, 1] (0 at the origin, where num = den = 0
-    // and the unselected second argument is NaN).
-    let t = if den == 0.0 { num } else { num / den };
-    let near = t <= 0.66;
-    let reduced = atan_reduced(if near { t } else { (num - den) / (num + den) });
+    // num/den is the tan of the angle to the nearer axis, in [0, 1]; at most 0.66 it is the
+    // reduced argument itself (0 at the origin, where num = den = 0).
+    let near = num <= 0.66 * den;
+    let (n, d) = if near {
+        (num, den)
+    } else {
+        (num - den, num + den)
+    };
+    let reduced = atan_reduced(if d == 0.0 { n } else { n / d });
     let a = if near {
         reduced
     } else {
