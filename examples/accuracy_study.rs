@@ -22,49 +22,11 @@
 //! are indicative only; `cargo bench` measures speed.
 
 use std::path::Path;
-use std::time::Instant;
 
-use quadsim_core::scenario::{
-    IntegratorKind, Metrics, Prepared, Recorder, Sample, Scenario, Status,
-};
-use quadsim_io::{scenario_file, sweep::Sweep};
+use quadsim_core::scenario::{IntegratorKind, Scenario, Status};
+use quadsim_io::sweep::Sweep;
+use quadsim_suite::study::{load, max_diff, paper_case, rms_diff, simulate, Outcome};
 use rayon::prelude::*;
-
-/// The time series the study compares, at every control instant.
-#[derive(Default)]
-struct Series {
-    pos: Vec<[f64; 3]>,
-    flap: Vec<Vec<f64>>,
-    torque: Vec<Vec<f64>>,
-}
-
-impl Recorder for Series {
-    fn record(&mut self, s: &Sample) {
-        let p = s.measurement.pos;
-        self.pos.push([p.x, p.y, p.z]);
-        self.flap
-            .push(s.layout.hinges().map(|h| s.q[h.idx_q]).collect());
-        self.torque.push(s.torques.total.clone());
-    }
-}
-
-struct Outcome {
-    series: Series,
-    metrics: Metrics,
-    wall: f64,
-}
-
-fn simulate(s: &Scenario) -> Outcome {
-    let p = Prepared::new(s).expect("study scenarios are valid");
-    let mut series = Series::default();
-    let started = Instant::now();
-    let metrics = p.run(&mut series, &mut |_| {});
-    Outcome {
-        series,
-        metrics,
-        wall: started.elapsed().as_secs_f64(),
-    }
-}
 
 fn with(s: &Scenario, kind: IntegratorKind, dt: f64, rtol: f64) -> Scenario {
     let mut s = s.clone();
@@ -77,29 +39,6 @@ fn with(s: &Scenario, kind: IntegratorKind, dt: f64, rtol: f64) -> Scenario {
     // Every control instant is compared.
     s.simulation.log_rate_hz = s.controller.rate_hz;
     s
-}
-
-fn case(file: &str, duration: Option<f64>) -> Scenario {
-    let mut s = load(
-        &Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("scenarios/paper")
-            .join(file),
-    );
-    if let Some(d) = duration {
-        s.simulation.duration = d;
-    }
-    s
-}
-
-/// A scenario file, or the program stops with its error (the file, key and value named).
-fn load(path: &Path) -> Scenario {
-    match scenario_file::load(Some(path)) {
-        Ok((s, _)) => s,
-        Err(e) => {
-            eprintln!("{e}");
-            std::process::exit(2);
-        }
-    }
 }
 
 /// The default sweep's run at its best gains (k1θ = 0.3, k2θ = 0.4, k3θ = 0.005) with `material`.
@@ -119,30 +58,6 @@ fn sweep_case(material: &str) -> Scenario {
     sweep.scenario(&run).expect("validated with the sweep")
 }
 
-/// Largest |a − b| over matching samples.
-fn max_diff<T: AsRef<[f64]>>(a: &[T], b: &[T]) -> f64 {
-    a.iter()
-        .zip(b)
-        .flat_map(|(x, y)| {
-            x.as_ref()
-                .iter()
-                .zip(y.as_ref())
-                .map(|(p, q)| (p - q).abs())
-        })
-        .fold(0.0, f64::max)
-}
-
-fn rms_diff(a: &[Vec<f64>], b: &[Vec<f64>]) -> f64 {
-    let (mut sum, mut n) = (0.0, 0usize);
-    for (x, y) in a.iter().zip(b) {
-        for (p, q) in x.iter().zip(y) {
-            sum += (p - q).powi(2);
-            n += 1;
-        }
-    }
-    (sum / n.max(1) as f64).sqrt()
-}
-
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let csv_path = args.first().cloned();
@@ -155,15 +70,15 @@ fn main() {
         vec![
             (
                 "1 m X (Figs. 13-14)".into(),
-                case("fig13_elastic_corrected.toml", None),
+                paper_case("fig13_elastic_corrected.toml", None),
             ),
             (
                 "helix, first 20 s (Figs. 17, 19)".into(),
-                case("fig17_helix.toml", Some(20.0)),
+                paper_case("fig17_helix.toml", Some(20.0)),
             ),
             (
                 "1 m X, rigid simple (Fig. 11)".into(),
-                case("fig11_rigid_simple.toml", None),
+                paper_case("fig11_rigid_simple.toml", None),
             ),
             ("default sweep, best run, CFRP".into(), sweep_case("cfrp")),
             ("default sweep, best gains, ABS".into(), sweep_case("abs")),

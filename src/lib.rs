@@ -1,4 +1,7 @@
-//! Helpers shared by quadsim's end-to-end tests and benchmarks: reproducible random states.
+//! Helpers shared by quadsim's end-to-end tests, benchmarks and studies: reproducible random
+//! states, small test trees, and the studies' series and differences ([`study`]).
+
+pub mod study;
 
 use nalgebra::{DVector, UnitQuaternion, Vector3};
 use quadsim_core::multibody::model::{JointType, Model};

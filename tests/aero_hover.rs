@@ -291,7 +291,9 @@ fn fast_descent_stalls_the_blades_and_counts_them() {
         )
     };
     let (stalled, total, _) = state(0.0);
-    assert_eq!((stalled, total), (0, 32));
+    // Eight blades of one element each.
+    let points = aero(AeroModelKind::Complete).quadrature_points();
+    assert_eq!((stalled, total), (0, 8 * points));
     // Descending at 8 m/s: α = 9.5° + atan(8 / (420 r)) passes 12° everywhere (at the tip
     // atan(8/50.4) = 9.0°), so every point is stalled and C_L is held at its 12° value.
     let (stalled, total, lift) = state(8.0);

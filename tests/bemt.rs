@@ -142,8 +142,8 @@ fn annulus_inflow(
 fn prandtl_losses_lower_the_thrust_by_what_the_loss_factor_predicts() {
     let vehicle = VehicleParams::paper_rigid();
     let (e, l) = (vehicle.blade_root_radius, vehicle.blade_length);
-    let rule = gauss_legendre_unit(AeroParams::default().gauss_points);
     let none = bemt(AeroModelKind::Simple, PrandtlLoss::None);
+    let rule = gauss_legendre_unit(none.quadrature_points());
     let mut thrusts = Vec::new();
     for loss in [PrandtlLoss::None, PrandtlLoss::Tip, PrandtlLoss::TipAndRoot] {
         // All three at the lossless trim's state, so only the losses differ.

@@ -25,7 +25,7 @@ fn params(inflow: InflowModel) -> AeroParams {
 /// `nu`, written out from (1)-(3) with U_T = Ωr, U_P = −ν: Σ_blades ∫ ½ρc V C_L(θ − atan(ν/Ωr)) Ωr dr.
 fn hover_thrust(vehicle: &VehicleParams, aero: &AeroParams, omega: f64, nu: f64) -> f64 {
     let (e, l) = (vehicle.blade_root_radius, vehicle.blade_length);
-    gauss_legendre_unit(aero.gauss_points)
+    gauss_legendre_unit(aero.quadrature_points())
         .iter()
         .map(|&(x, w)| {
             let r = e + x * l;

@@ -1,16 +1,17 @@
 //! ROS2, the integrator implicit in the joint spring-dampers: its step on a linear hinge and
-//! with no hinge, its order, its stability where RK4 fails, and the default integrator's
-//! accuracy on the paper's case.
+//! with no hinge, its order, its stability where RK4 fails, and the default integrator's and
+//! the default quadrature's accuracy on the paper's case.
 
-use nalgebra::{DVector, Matrix2, Vector2};
+use nalgebra::{DVector, Matrix2, Vector2, Vector3};
 use quadsim_core::integrate::passive::PassiveRun;
 use quadsim_core::integrate::{Dynamics, Integrator, IntegratorConfig};
 use quadsim_core::multibody::model::{JointKind, ModelDescription, Placement, SpringDamper};
 use quadsim_core::multibody::system::System;
 use quadsim_core::rotorcraft::vehicle::VehicleParams;
 use quadsim_core::rotorcraft::Vehicle;
-use quadsim_core::scenario::{IntegratorKind, Prepared, Recorder, Sample, Scenario};
+use quadsim_core::scenario::{IntegratorKind, Scenario};
 use quadsim_core::Model;
+use quadsim_suite::study::{max_diff, paper_case, rms_diff, simulate};
 use quadsim_suite::{body, deflect_flaps, spin_rotors};
 
 /// One bar on a hinge about y, its centre of mass `com_below` under the pivot, under `gravity`
@@ -221,26 +222,11 @@ fn ros2_is_stable_at_a_millisecond_where_rk4_diverges_at_a_fifth_of_it() {
     assert!(beta < 1e-3, "largest flap angle after 0.2 s: {beta}");
 }
 
-/// Position, flap angles and torques at every control instant.
-#[derive(Default)]
-struct Series(Vec<(nalgebra::Vector3<f64>, Vec<f64>, Vec<f64>)>);
-
-impl Recorder for Series {
-    fn record(&mut self, s: &Sample) {
-        let flaps = s.layout.hinges().map(|h| s.q[h.idx_q]).collect();
-        self.0
-            .push((s.measurement.pos, flaps, s.torques.total.clone()));
-    }
-}
-
 #[test]
 fn the_default_integrator_meets_the_accuracy_bounds_on_the_papers_case() {
     // The paper's 1 m X with the elastic complete model, paper dampers and the adaptive
     // correction (Figs. 13-14), shortened to the first 3 s (the manoeuvre's bulk).
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("scenarios/paper/fig13_elastic_corrected.toml");
-    let (mut s, _) = quadsim_io::scenario_file::load(Some(&path)).unwrap();
-    s.simulation.duration = 3.0;
+    let mut s = paper_case("fig13_elastic_corrected.toml", Some(3.0));
     s.simulation.log_rate_hz = s.controller.rate_hz;
     assert_eq!(
         s.simulation.integrator,
@@ -249,24 +235,20 @@ fn the_default_integrator_meets_the_accuracy_bounds_on_the_papers_case() {
     let mut reference = s.clone();
     reference.simulation.integrator = IntegratorKind::Rk4;
     reference.simulation.dt = 1e-5;
-    let fly = |s: &Scenario| {
-        let mut series = Series::default();
-        let m = Prepared::new(s).unwrap().run(&mut series, &mut |_| {});
-        (series, m)
-    };
-    let ((a, ma), (b, mb)) = std::thread::scope(|scope| {
-        let r = scope.spawn(|| fly(&reference));
-        (fly(&s), r.join().unwrap())
+    let (a, b) = std::thread::scope(|scope| {
+        let r = scope.spawn(|| simulate(&reference));
+        (simulate(&s), r.join().unwrap())
     });
-    assert_eq!(a.0.len(), b.0.len());
-    let mut pos: f64 = 0.0;
-    let mut flap: f64 = 0.0;
-    for ((pa, fa, _), (pb, fb, _)) in a.0.iter().zip(&b.0) {
-        pos = pos.max((pa - pb).norm());
-        for (x, y) in fa.iter().zip(fb) {
-            flap = flap.max((x - y).abs());
-        }
-    }
+    assert_eq!(a.series.pos.len(), b.series.pos.len());
+    let pos = a
+        .series
+        .pos
+        .iter()
+        .zip(&b.series.pos)
+        .map(|(p, q)| (Vector3::from(*p) - Vector3::from(*q)).norm())
+        .fold(0.0, f64::max);
+    let flap = max_diff(&a.series.flap, &b.series.flap);
+    let (ma, mb) = (&a.metrics, &b.metrics);
     let osc = ma
         .torque_oscillation_rms
         .iter()
@@ -279,4 +261,29 @@ fn the_default_integrator_meets_the_accuracy_bounds_on_the_papers_case() {
     );
     // The bounds of docs/performance.md.
     assert!(pos <= 1e-3 && flap <= 1e-3 && osc <= 0.02);
+}
+
+#[test]
+fn the_default_quadrature_flies_the_papers_case_as_sixteen_points_do() {
+    // The paper's 1 m X, elastic complete (Figs. 13-14), first 3 s, with the default rule (2
+    // points without induced inflow) and with 16.
+    let mut s = paper_case("fig13_elastic_corrected.toml", Some(3.0));
+    s.simulation.log_rate_hz = s.controller.rate_hz;
+    assert_eq!(s.aero.quadrature_points(), 2);
+    let mut reference = s.clone();
+    reference.aero.gauss_points = Some(16);
+    let (a, b) = std::thread::scope(|scope| {
+        let r = scope.spawn(|| simulate(&reference));
+        (simulate(&s), r.join().unwrap())
+    });
+    let pos = max_diff(&a.series.pos, &b.series.pos);
+    let flap = max_diff(&a.series.flap, &b.series.flap);
+    let torque = rms_diff(&a.series.torque, &b.series.torque);
+    eprintln!(
+        "2 vs 16 points: position {pos:.2e} m, flap {flap:.2e} rad, torque rms {torque:.2e} N m"
+    );
+    // docs/performance.md, "The quadrature": 1e-14 m, 1e-14 rad and 3e-14 N m measured over
+    // 10 s, rounding; 1e-9 is a millionth of the default integrator's own error here
+    // (1.3e-5 m, 8e-6 rad) and would still see a rule that integrates the loads' cubic wrongly.
+    assert!(pos <= 1e-9 && flap <= 1e-9 && torque <= 1e-9);
 }

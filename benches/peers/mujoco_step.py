@@ -108,10 +108,16 @@ def main() -> None:
     print(f"same tree: after 0.01 s the structure's position differs by {dp:.2e} m, blade 11's root flap angle by {df:.2e} rad")
     print("| step | quadsim | MuJoCo | ratio |")
     print("|---|---|---|---|")
+    times = {}
     for dt, (q_int, m_int) in [(1e-4, ("rk4", "RK4")), (1e-3, ("ros2", "implicitfast")), (5e-4, ("ros2", "implicitfast"))]:
         tq = quadsim_step_time(dt, q_int)
         tm = mujoco_step_time(dt, m_int, int(round(1.0 / dt)))
+        times[(q_int, dt)], times[(m_int, dt)] = tq, tm
         print(f"| quadsim {q_int} vs MuJoCo {m_int}, dt = {dt:g} s | {tq * 1e6:.2f} µs | {tm * 1e6:.2f} µs | {tq / tm:.2f} |")
+    # A step's cost does not depend on its length: quadsim's step as a user takes it (ROS2 at its
+    # default 1e-3 s) against MuJoCo's RK4 step (at 1e-4 s, where it is stable on this tree).
+    tq, tm = times[("ros2", 1e-3)], times[("RK4", 1e-4)]
+    print(f"| quadsim ros2 (dt = 0.001 s) vs MuJoCo RK4 (dt = 0.0001 s), per step | {tq * 1e6:.2f} µs | {tm * 1e6:.2f} µs | {tq / tm:.2f} |")
 
 
 if __name__ == "__main__":

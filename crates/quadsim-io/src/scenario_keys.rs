@@ -98,7 +98,7 @@ pub const KEYS: &[KeyInfo] = &[
     k("aero.induced_drag.factor", "-", ">= 0", "k given directly"),
     k("aero.stall_angle", "rad", "in (0, pi/2)", "angle of attack past which C_L is held and the point counted as stalled"),
     k("aero.drag_model", "", "\"rotor_moment\" (paper (7)) | \"in_plane\"", "blade drag as a moment about the rotor axis, or as in-plane forces (with the H-force)"),
-    k("aero.gauss_points", "-", "integer 1..=16", "Gauss-Legendre points per blade element"),
+    k("aero.gauss_points", "-", "integer 1..=16", "Gauss-Legendre points per blade element (default 2 without induced inflow, 4 with)"),
     k("aero.structure_drag", "N s/m", ">= 0", "structure translational drag coefficient c_TD"),
     k("aero.inflow", "", "\"none\" (paper) | \"uniform\" | \"bemt\" | \"pitt_peters\"", "induced inflow through each rotor disc: none, as in the paper; quasi-steady momentum theory (Glauert), solved at every evaluation; blade-element momentum per annulus with Prandtl's losses; or Pitt-Peters dynamic inflow, three states per rotor integrated with the vehicle"),
     k("aero.prandtl_loss", "", "\"tip_and_root\" (default) | \"tip\" | \"none\"; only with inflow = \"bemt\"", "Prandtl's loss factors of the BEMT annuli"),
@@ -298,7 +298,7 @@ mod tests {
             "[vehicle]\nmotor = { type = \"dc\", torque_constant = 0.02, resistance = 0.3, supply_voltage = 11.1, current_limit = 10.0, friction = 0.002, esc_time_constant = 0.02 }\n[aero]\ninflow = \"uniform\"\ncalibrate = \"pitch_for_omega0\"\npost_stall = \"viterna\"\nground = { height = 0.0 }\n[reference]\npath = { type = \"hold\", position = [0.0, 0.0, 1.0] }\n",
             "[reference]\npath = { type = \"step\", from = [0.0, 0.0, 0.0], to = [1.0, 0.0, 0.0] }\n",
             "[vehicle]\nblade_twist = { type = \"linear\", tip_minus_root = -0.1 }\n[aero]\ninflow = \"bemt\"\nprandtl_loss = \"tip\"\n",
-            "[vehicle]\nblade_twist = { type = \"ideal\" }\n[aero]\ninflow = \"pitt_peters\"\n",
+            "[vehicle]\nblade_twist = { type = \"ideal\" }\n[aero]\ninflow = \"pitt_peters\"\ngauss_points = 6\n",
             "[initial]\ntype = \"state\"\ntime = 0.5\nposition = [0.0, 0.0, 1.0]\nattitude = [0.1, 0.0, 0.0]\nvelocity = [0.0, 0.0, 0.0]\nbody_rates = [0.0, 0.0, 0.0]\nrotor_speeds = [1.0, -1.0, 1.0, -1.0]\nflap_angles = []\nflap_rates = []\nq = []\nv = []\ntorques = [0.0, 0.0, 0.0, 0.0]\n",
         ];
         texts

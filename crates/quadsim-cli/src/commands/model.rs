@@ -9,7 +9,7 @@ use quadsim_core::math::spatial::RigidInertia;
 use quadsim_core::multibody::dynamics::forward_kinematics;
 use quadsim_core::multibody::model::{JointKind, Model};
 use quadsim_core::rotorcraft::aero::{
-    hover_drag_moment, hover_speed, pressure_centre_radius, representative_radius,
+    hover_drag_moment, hover_speed, pressure_centre_radius, representative_radius, InflowModel,
 };
 use quadsim_core::Data;
 
@@ -97,6 +97,15 @@ pub fn info(scenario: Option<&Path>) -> Result<()> {
         a.induced_drag_factor(p),
         representative_radius(p.blade_root_radius, p.blade_root_radius + p.blade_length),
         pressure_centre_radius(p.blade_root_radius, p.blade_root_radius + p.blade_length)
+    );
+    out += &format!(
+        "blade elements: {} Gauss-Legendre points each ({})\n",
+        a.quadrature_points(),
+        match (a.gauss_points, a.inflow) {
+            (Some(_), _) => "aero.gauss_points",
+            (None, InflowModel::None) => "the default without induced inflow",
+            (None, _) => "the default with induced inflow",
+        }
     );
     super::emit(&out);
     Ok(())

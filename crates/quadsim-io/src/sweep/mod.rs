@@ -567,10 +567,11 @@ range = { from = 0.001, to = 0.01, count = 3, scale = "log" }
         // The id hashes the complete base scenario (defaults filled in) and the axis values; this
         // one is the first run of the built-in default sweep. It changes only when the scenario
         // a run simulates changes: then a resumed sweep must rerun it. It was 5a99116caa050795
-        // until the default integrator became ROS2 at dt = 5e-4 s, and 4675e3bf7cf887cc until
-        // the default sweep took dt = 1e-3 s.
+        // until the default integrator became ROS2 at dt = 5e-4 s, 4675e3bf7cf887cc until the
+        // default sweep took dt = 1e-3 s, and e93c6ee85720160c until the quadrature's default
+        // became 2 points without induced inflow.
         let s = crate::app::sweep_or_default(None).unwrap();
-        assert_eq!(s.run(0).id, "e93c6ee85720160c");
+        assert_eq!(s.run(0).id, "13eac8dc388c45ee");
         assert_eq!(s.len(), 108);
     }
 
@@ -622,10 +623,11 @@ range = { from = 0.001, to = 0.01, count = 3, scale = "log" }
         // The first ids of a random and a Latin-hypercube sweep, as the version before the
         // compact plan drew them (its `--dry-run`): the same seed gives the same runs, so a
         // sweep resumed with a newer quadsim finds its finished rows. The base names the step
-        // that version's default gave (an id hashes the scenario with its defaults filled in,
-        // so a changed default changes the ids of the runs that rely on it, as it should).
+        // and the quadrature that version's defaults gave (an id hashes the scenario with its
+        // defaults filled in, so a changed default changes the ids of the runs that rely on it,
+        // as it should).
         let text = |mode: &str| {
-            format!("mode = \"{mode}\"\ncount = 5\nseed = 3\n[base.simulation]\nduration = 0.2\ndt = 5e-4\n[[axis]]\nkey = \"controller.gains.k1_theta\"\nrange = {{ from = 0.2, to = 0.8, count = 2 }}\n[[axis]]\nkey = \"vehicle.material\"\nvalues = [\"cfrp\", \"pla\", \"nylon\", \"abs\"]\n")
+            format!("mode = \"{mode}\"\ncount = 5\nseed = 3\n[base.aero]\ngauss_points = 4\n[base.simulation]\nduration = 0.2\ndt = 5e-4\n[[axis]]\nkey = \"controller.gains.k1_theta\"\nrange = {{ from = 0.2, to = 0.8, count = 2 }}\n[[axis]]\nkey = \"vehicle.material\"\nvalues = [\"cfrp\", \"pla\", \"nylon\", \"abs\"]\n")
         };
         let first = |mode: &str| -> Vec<String> {
             parse(&text(mode)).runs().take(2).map(|r| r.id).collect()

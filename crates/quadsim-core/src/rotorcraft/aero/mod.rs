@@ -4,7 +4,8 @@
 //! **Elements.** Every blade body is an aerodynamic element: a rigid blade is one element from
 //! the root radius e to the tip R = e + l_b; an elastic blade has one element per segment (the
 //! fixed root segment included), each in its own, flapped, frame. Along each element the loads
-//! are integrated with an n-point Gauss-Legendre rule (settable, default 4).
+//! are integrated with an n-point Gauss-Legendre rule (settable; by default 2 points without
+//! induced inflow and 4 with it, [`AeroParams::quadrature_points`]).
 //!
 //! **Section velocities.** At each Gauss point the air velocity relative to the blade, `w`,
 //! comes from the multibody kinematics (vehicle translation and rotation, rotor spin, flap rate)
@@ -158,8 +159,10 @@ pub struct AeroParams {
     pub stall_angle: f64,
     /// Drag as rotor moment (paper) or in-plane force.
     pub drag_model: DragModel,
-    /// Gauss-Legendre points per element, 1..=[`MAX_GAUSS_POINTS`].
-    pub gauss_points: usize,
+    /// Gauss-Legendre points per element, 1..=[`MAX_GAUSS_POINTS`]; when left out,
+    /// [`AeroParams::quadrature_points`] chooses (and a serialised scenario leaves it out).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gauss_points: Option<usize>,
     /// Structure translational drag coefficient c_TD (N s/m).
     pub structure_drag: f64,
     /// Constant wind in world axes (m/s).
@@ -195,7 +198,7 @@ impl Default for AeroParams {
             induced_drag: InducedDrag::FromHoverMoment(0.0561),
             stall_angle: 12f64.to_radians(),
             drag_model: DragModel::RotorMoment,
-            gauss_points: 4,
+            gauss_points: None,
             structure_drag: 0.005,
             wind: [0.0; 3],
             inflow: InflowModel::None,
@@ -208,6 +211,26 @@ impl Default for AeroParams {
 }
 
 impl AeroParams {
+    /// The Gauss-Legendre points per element: [`AeroParams::gauss_points`] when given, else
+    /// 2 without induced inflow and 4 with it.
+    ///
+    /// Why these defaults (docs/performance.md, "The quadrature"): without induced inflow a
+    /// section's loads along an element are a cubic in the span but for terms in (U_P/U_T)²,
+    /// and the 2-point rule integrates a cubic exactly: on every paper scenario and the
+    /// hexacopter its flights differ from 16 points' by at most 3.4e-10 m, 1.8e-10 rad and
+    /// 8e-11 N m, where 1 point errs by centimetres, and it halves an evaluation's section
+    /// points. An induced inflow bends the integrand (v_i/Ωr grows toward the root): 2 points
+    /// then differ by up to 1e-5 N m in the torques, 4 points by 2e-8 N m (uniform and
+    /// Pitt-Peters). BEMT's annuli are its section points, so its resolution is this number
+    /// too, and it converges slowly (1.8e-3 of the oscillation metric at 4 points).
+    pub fn quadrature_points(&self) -> usize {
+        match (self.gauss_points, self.inflow) {
+            (Some(n), _) => n,
+            (None, InflowModel::None) => 2,
+            (None, _) => 4,
+        }
+    }
+
     /// Checks the values, naming keys under `prefix` (e.g. `aero`).
     pub fn validate(&self, prefix: &str, vehicle: &VehicleParams) -> Result<()> {
         let key = |k: &str| format!("{prefix}.{k}");
@@ -235,10 +258,10 @@ impl AeroParams {
         for (i, w) in self.wind.iter().enumerate() {
             check_min(key(&format!("wind[{i}]")), *w, f64::NEG_INFINITY, false)?;
         }
-        if !(1..=MAX_GAUSS_POINTS).contains(&self.gauss_points) {
+        if !(1..=MAX_GAUSS_POINTS).contains(&self.quadrature_points()) {
             return Err(Error::OutOfRange {
                 key: key("gauss_points"),
-                value: self.gauss_points as f64,
+                value: self.quadrature_points() as f64,
                 allowed: format!("it must be an integer from 1 to {MAX_GAUSS_POINTS}"),
             });
         }
@@ -459,7 +482,7 @@ impl Aerodynamics {
         params: &AeroParams,
     ) -> Result<Self> {
         params.validate("aero", vehicle)?;
-        let rule = gauss_legendre_unit(params.gauss_points);
+        let rule = gauss_legendre_unit(params.quadrature_points());
         let counts: Vec<usize> = layout
             .blades
             .iter()
