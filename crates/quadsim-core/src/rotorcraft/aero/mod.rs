@@ -399,6 +399,8 @@ pub struct Aerodynamics {
     point_offset: Vec<usize>,
     /// Section points per blade (the same on every blade: the builder makes them alike).
     points_per_blade: usize,
+    /// Each section point's place and pitch, in the per-point buffers' order.
+    stations: Stations,
     /// The blades of each rotor, as indices into the layout's blades.
     rotor_blades: Vec<Vec<usize>>,
     /// The simple model without inflow as constants, one per element (blade by blade, root to
@@ -516,9 +518,19 @@ impl Aerodynamics {
                 .map(|k| k * points_per_blade)
                 .collect(),
             points_per_blade,
+            stations: Stations::default(),
             rotor_blades,
             simple_elements: Vec::new(),
         };
+        for el in layout.blades.iter().flat_map(|b| &b.elements) {
+            for &(x, _) in &aero.rule {
+                let s = x * el.length;
+                let r = el.r_root + s;
+                aero.stations.span.push(s);
+                aero.stations.radius.push(r);
+                aero.stations.pitch.push(aero.pitch_at(r));
+            }
+        }
         if params.model == AeroModelKind::Simple && params.inflow == InflowModel::None {
             aero.simple_elements = layout
                 .blades
@@ -800,6 +812,7 @@ impl Aerodynamics {
             }
             None => self.point_sums(
                 el,
+                first,
                 &air,
                 &frame,
                 (vi, solved.map(|(_, p)| p)),
@@ -859,9 +872,11 @@ impl Aerodynamics {
 
     /// The sums of one element's section points, point by point: the general case (any model,
     /// any inflow). Writes each point's thrust into `point_thrust`.
+    #[allow(clippy::too_many_arguments)]
     fn point_sums(
         &self,
         el: &BladeElement,
+        first: usize,
         air: &ElementAir,
         frame: &ElementFrame,
         (vi, solved): (&[f64], Option<&[inflow::PointAir]>),
@@ -878,7 +893,7 @@ impl Aerodynamics {
         // Two passes over the points. The first takes each point's air and incidence, the
         // arctangents side by side in vector lanes (`incidences`); the second takes the loads.
         // Each point's arithmetic is what it was in one pass.
-        self.incidences(el, air, (vi, solved), incidence);
+        self.incidences(first, air, (vi, solved), incidence);
         let mut sums = ElementSums::default();
         for (i, (&point, &vi)) in self.rule.iter().zip(vi).enumerate() {
             let (u_t, u_p, alpha) = incidence.point(i);
@@ -933,16 +948,19 @@ impl Aerodynamics {
         sums
     }
 
-    /// Each section point's (U_T, U_P, α) on element `el` with the element's air `air`, in
-    /// induced velocities `vi` (and the inflow solve's point air when it made them), into the
-    /// first points of `inc`.
+    /// Each section point's (U_T, U_P, α) on an element whose first section point is `first`
+    /// (in the per-point buffers), with the element's air `air`, in induced velocities `vi`
+    /// (and the inflow solve's point air when it made them), into the first points of `inc`.
     ///
     /// The points' velocities first, then their arctangents in one loop of their own
     /// ([`atan2_each`]), which runs in vector lanes: the arctangent is the largest single cost
     /// of an evaluation of the complete models, and each one a chain of dependent operations.
+    /// The velocity loops are branch-free over the points (the model and inflow chosen before
+    /// them) so that they run in vector lanes too and store what the arctangents load in the
+    /// same widths (a scalar store read back by a vector load stalls the processor).
     fn incidences(
         &self,
-        el: &BladeElement,
+        first: usize,
         air: &ElementAir,
         (vi, solved): (&[f64], Option<&[inflow::PointAir]>),
         inc: &mut Incidences,
@@ -955,31 +973,45 @@ impl Aerodynamics {
             return;
         }
         let &ElementAir {
-            a: air_a,
-            b: air_b,
+            a,
+            b,
             axis_e,
             sigma,
             omega,
             ..
         } = air;
         let n = self.rule.len();
-        for (i, (&(x, _), &vi)) in self.rule.iter().zip(vi).enumerate() {
-            let s_pt = x * el.length;
-            (inc.u_t[i], inc.u_p[i]) = if self.params.model == AeroModelKind::Simple {
-                // The simple model sees the rotor's own speed and the induced velocity only.
-                (omega.abs() * (el.r_root + s_pt), -vi * axis_e.z)
-            } else {
-                let air_e = if vi == 0.0 {
-                    air_a - air_b * s_pt
-                } else {
-                    air_a - air_b * s_pt - axis_e * vi
-                };
-                (-sigma * air_e.y, air_e.z)
-            };
+        let st = &self.stations;
+        let points = first..first + n;
+        let (span, radius, pitch) = (
+            &st.span[points.clone()],
+            &st.radius[points.clone()],
+            &st.pitch[points],
+        );
+        let (u_t, u_p) = (&mut inc.u_t[..n], &mut inc.u_p[..n]);
+        if self.params.model == AeroModelKind::Simple {
+            // The simple model sees the rotor's own speed and the induced velocity only.
+            let speed = omega.abs();
+            for i in 0..n {
+                u_t[i] = speed * radius[i];
+                u_p[i] = -vi[i] * axis_e.z;
+            }
+        } else if self.params.inflow == InflowModel::None {
+            // The relative air in element axes, w(s) = a − b s.
+            for i in 0..n {
+                u_t[i] = -sigma * (a.y - b.y * span[i]);
+                u_p[i] = a.z - b.z * span[i];
+            }
+        } else {
+            // The induced velocity is air moving down the rotor axis: −n v_i more.
+            for i in 0..n {
+                u_t[i] = -sigma * (a.y - b.y * span[i] - axis_e.y * vi[i]);
+                u_p[i] = a.z - b.z * span[i] - axis_e.z * vi[i];
+            }
         }
         atan2_each(&inc.u_p[..n], &inc.u_t[..n], &mut inc.alpha[..n]);
-        for (&(x, _), alpha) in self.rule.iter().zip(&mut inc.alpha) {
-            *alpha += self.pitch_at(el.r_root + x * el.length);
+        for (alpha, pitch) in inc.alpha[..n].iter_mut().zip(pitch) {
+            *alpha += pitch;
         }
     }
 
@@ -1035,10 +1067,12 @@ impl Aerodynamics {
         let no_inflow = [0.0; MAX_GAUSS_POINTS];
         let vi = &no_inflow[..self.rule.len()];
         let mut incidence = Incidences::default();
+        let n = self.rule.len();
         for (slot, blade) in self.layout.blades.iter().enumerate() {
-            for el in &blade.elements {
+            for (k, el) in blade.elements.iter().enumerate() {
                 let air = self.element_air(data, v, slot, el);
-                self.incidences(el, &air, (vi, None), &mut incidence);
+                let first = self.point_offset[slot] + k * n;
+                self.incidences(first, &air, (vi, None), &mut incidence);
                 let mut drag_moment = 0.0;
                 for (i, &point) in self.rule.iter().enumerate() {
                     let section = self.section(el, point, incidence.point(i), 1.0);
@@ -1063,6 +1097,18 @@ struct Section {
     dl: f64,
     dd: f64,
     stalled: bool,
+}
+
+/// Each section point's constants of the geometry, point by point in the per-point buffers'
+/// order, side by side so that the incidences' loops run in vector lanes.
+#[derive(Clone, Debug, Default)]
+struct Stations {
+    /// Span position s along its element (m).
+    span: Vec<f64>,
+    /// Radius along the undeflected blade, r = r_root + s (m).
+    radius: Vec<f64>,
+    /// Section pitch θ(r) (rad): α_s, or the twisted blade's.
+    pitch: Vec<f64>,
 }
 
 /// An element's section points' U_T, U_P (m/s) and α (rad), point by point (the first
