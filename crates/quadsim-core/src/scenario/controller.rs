@@ -14,8 +14,8 @@ use crate::multibody::dynamics::{
     body_acceleration, forward_kinematics, forward_velocities, frame_kinematics,
 };
 use crate::multibody::model::Model;
-use crate::multibody::system::System;
-use crate::rotorcraft::aero::{Aerodynamics, InflowModel};
+use crate::multibody::system::{Loads, System};
+use crate::rotorcraft::aero::{AeroOutput, Aerodynamics, InflowModel};
 use crate::rotorcraft::layout::{RotorLayout, StructureLayout};
 use crate::rotorcraft::Vehicle;
 use crate::scenario::prepared::Prepared;
@@ -68,6 +68,7 @@ impl<'a> PvaLoop<'a> {
                 // alone, the same bits as the whole evaluation's.
                 None if p.aero.has_drag_moments_alone() => CounterDragModel::DragMoments {
                     data: Box::new(Data::new(model)),
+                    scratch: Box::new(p.aero.output()),
                     v_hover: DVector::zeros(model.nv),
                     moments: vec![0.0; n_rotors],
                 },
@@ -156,6 +157,7 @@ impl<'a> PvaLoop<'a> {
                 CounterDragModel::Constant(moments) => return moments.as_slice(),
                 CounterDragModel::DragMoments {
                     data,
+                    scratch,
                     v_hover,
                     moments,
                 } => {
@@ -164,7 +166,7 @@ impl<'a> PvaLoop<'a> {
                         Some(posed) => forward_velocities(&p.vehicle.model, data, posed, v_hover),
                         None => forward_kinematics(&p.vehicle.model, data, q, v_hover),
                     }
-                    p.aero.drag_moments(data, v_hover, moments);
+                    p.aero.drag_moments(data, v_hover, scratch, moments);
                     moments.iter_mut().for_each(|m| *m = -*m);
                     return moments.as_slice();
                 }
@@ -213,6 +215,7 @@ enum CounterDragModel<'a> {
     /// moments alone, where the model allows it ([`Aerodynamics::drag_moments`]).
     DragMoments {
         data: Box<Data>,
+        scratch: Box<AeroOutput>,
         v_hover: DVector<f64>,
         moments: Vec<f64>,
     },

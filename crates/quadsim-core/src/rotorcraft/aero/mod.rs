@@ -452,7 +452,7 @@ pub struct AeroOutput {
     /// loads then reuse.
     points: Vec<inflow::PointAir>,
     elements: Vec<ElementAir>,
-    /// One element's incidences at a time (scratch, so that no element fills or copies its own).
+    /// Every point's incidence (scratch of [`Aerodynamics::all_incidences`]).
     incidence: Incidences,
 }
 
@@ -577,7 +577,11 @@ impl Aerodynamics {
             total_points: 0,
             points: vec![inflow::PointAir::default(); np],
             elements: vec![ElementAir::default(); np / self.rule.len().max(1)],
-            incidence: Incidences::default(),
+            incidence: Incidences {
+                u_t: vec![0.0; np],
+                u_p: vec![0.0; np],
+                alpha: vec![0.0; np],
+            },
         }
     }
 
@@ -687,8 +691,14 @@ impl Aerodynamics {
         // the loads: moved out and back, no copy.
         let point_inflow = std::mem::take(&mut out.point_inflow);
         let points = std::mem::take(&mut out.points);
-        let elements = std::mem::take(&mut out.elements);
+        let mut elements = std::mem::take(&mut out.elements);
         let solved = matches!(p.inflow, InflowModel::Uniform | InflowModel::Bemt);
+        if self.simple_elements.is_empty() {
+            // Every element's loads are point sums: every point's incidence first.
+            let solved_points = solved.then_some(&points[..]);
+            let scratch = (&mut elements[..], &mut out.incidence);
+            self.all_incidences(data, v, (&point_inflow, solved_points), scratch);
+        }
         for (slot, blade) in self.layout.blades.iter().enumerate() {
             let ground = match p.ground {
                 None => 1.0,
@@ -703,8 +713,15 @@ impl Aerodynamics {
                 // The element's index in the per-element buffers (elements run as points do).
                 let index = slot * blade.elements.len() + k;
                 let vi = &point_inflow[first..first + n];
-                let air = solved.then(|| (elements[index], &points[first..first + n]));
-                self.element(data, v, (slot, index, first), el, (vi, air), ground, out);
+                self.element(
+                    data,
+                    v,
+                    (slot, index, first),
+                    el,
+                    (vi, &elements),
+                    ground,
+                    out,
+                );
             }
         }
         out.point_inflow = point_inflow;
@@ -759,10 +776,11 @@ impl Aerodynamics {
 
     /// The loads of one element `el` of blade `slot` (`index` in the per-element buffers, its
     /// first section point `first` in the per-point buffers), its section points in induced
-    /// velocities `vi` (m/s down the rotor axis, one per Gauss point; with the element's and
-    /// the points' air from the inflow solve when it made them) and with lift multiplied by
+    /// velocities `vi` (m/s down the rotor axis, one per Gauss point), with lift multiplied by
     /// `lift_factor` (ground effect): its point forces summed into one wrench on the carrier
-    /// body, its drag moment on the hub, and its share of `out`.
+    /// body, its drag moment on the hub, and its share of `out`. Where the loads are point sums,
+    /// `elements` holds every element's air and `out` every point's incidence
+    /// ([`Aerodynamics::all_incidences`]).
     #[allow(clippy::too_many_arguments)]
     fn element(
         &self,
@@ -770,7 +788,7 @@ impl Aerodynamics {
         v: &DVector<f64>,
         (slot, index, first): (usize, usize, usize),
         el: &BladeElement,
-        (vi, solved): (&[f64], Option<(ElementAir, &[inflow::PointAir])>),
+        (vi, elements): (&[f64], &[ElementAir]),
         lift_factor: f64,
         out: &mut AeroOutput,
     ) {
@@ -792,9 +810,9 @@ impl Aerodynamics {
             self.finish_element(data, out, slot, &sums, hub.lift_moment * lift_scale);
             return;
         }
-        let air = match solved {
-            Some((air, _)) => air,
-            None => self.element_air(data, v, slot, el),
+        let air = match simple {
+            Some(_) => self.element_air(data, v, slot, el),
+            None => elements[index],
         };
         let frame = ElementFrame {
             e: &el.body_from_element,
@@ -815,9 +833,9 @@ impl Aerodynamics {
                 first,
                 &air,
                 &frame,
-                (vi, solved.map(|(_, p)| p)),
+                vi,
                 lift_factor,
-                (point_thrust, &mut out.incidence),
+                (point_thrust, &out.incidence),
             ),
         };
         // The element is straight and rigid: a point s along it is p(s) = p₀ + x̂ s, so the
@@ -870,8 +888,9 @@ impl Aerodynamics {
         out.blade_lift_alpha[slot] += sums.lift_alpha;
     }
 
-    /// The sums of one element's section points, point by point: the general case (any model,
-    /// any inflow). Writes each point's thrust into `point_thrust`.
+    /// The sums of one element's section points, whose first is `first`, point by point at
+    /// their incidences in `incidence`: the general case (any model, any inflow). Writes each
+    /// point's thrust into `point_thrust`.
     #[allow(clippy::too_many_arguments)]
     fn point_sums(
         &self,
@@ -879,9 +898,9 @@ impl Aerodynamics {
         first: usize,
         air: &ElementAir,
         frame: &ElementFrame,
-        (vi, solved): (&[f64], Option<&[inflow::PointAir]>),
+        vi: &[f64],
         lift_factor: f64,
-        (point_thrust, incidence): (&mut [f64], &mut Incidences),
+        (point_thrust, incidence): (&mut [f64], &Incidences),
     ) -> ElementSums {
         let p = &self.params;
         let &ElementAir {
@@ -890,13 +909,9 @@ impl Aerodynamics {
             omega,
             ..
         } = air;
-        // Two passes over the points. The first takes each point's air and incidence, the
-        // arctangents side by side in vector lanes (`incidences`); the second takes the loads.
-        // Each point's arithmetic is what it was in one pass.
-        self.incidences(first, air, (vi, solved), incidence);
         let mut sums = ElementSums::default();
         for (i, (&point, &vi)) in self.rule.iter().zip(vi).enumerate() {
-            let (u_t, u_p, alpha) = incidence.point(i);
+            let (u_t, u_p, alpha) = incidence.point(first + i);
             let Section {
                 s: s_pt,
                 r,
@@ -948,22 +963,26 @@ impl Aerodynamics {
         sums
     }
 
-    /// Each section point's (U_T, U_P, α) on an element whose first section point is `first`
-    /// (in the per-point buffers), with the element's air `air`, in induced velocities `vi`
-    /// (and the inflow solve's point air when it made them), into the first points of `inc`.
+    /// Every section point's (U_T, U_P, α) into `inc` and every element's air into
+    /// `elements`, for the point-by-point sums, at the state whose kinematics are in `data`,
+    /// in the points' induced velocities `vi`; where the inflow solve has just made the
+    /// elements' and points' air (`solved`), the angles from its point air.
     ///
-    /// The points' velocities first, then their arctangents in one loop of their own
-    /// ([`atan2_each`]), which runs in vector lanes: the arctangent is the largest single cost
-    /// of an evaluation of the complete models, and each one a chain of dependent operations.
-    /// The velocity loops are branch-free over the points (the model and inflow chosen before
-    /// them) so that they run in vector lanes too and store what the arctangents load in the
-    /// same widths (a scalar store read back by a vector load stalls the processor).
-    fn incidences(
+    /// All the vehicle's points at once, and in three loops: the points' velocities element by
+    /// element, then every point's arctangent in one loop of its own ([`atan2_each`]), then
+    /// the pitch. The arctangent is the largest single cost of an evaluation of the complete
+    /// models and each one a chain of dependent operations: one element's few points (2 by
+    /// default) left the chains waiting on each other, where the whole vehicle's (48 for the
+    /// paper's elastic blades) run side by side in the vector lanes. The velocity loops are
+    /// branch-free over the points (the model and inflow chosen before them), so that they
+    /// store what the arctangents load in the same widths. Each point's arithmetic is what it
+    /// was point by point.
+    fn all_incidences(
         &self,
-        first: usize,
-        air: &ElementAir,
+        data: &Data,
+        v: &DVector<f64>,
         (vi, solved): (&[f64], Option<&[inflow::PointAir]>),
-        inc: &mut Incidences,
+        (elements, inc): (&mut [ElementAir], &mut Incidences),
     ) {
         if let Some(air) = solved {
             // The angle from the solve's point air, which has its full atan2 already.
@@ -972,45 +991,43 @@ impl Aerodynamics {
             }
             return;
         }
-        let &ElementAir {
-            a,
-            b,
-            axis_e,
-            sigma,
-            omega,
-            ..
-        } = air;
         let n = self.rule.len();
         let st = &self.stations;
-        let points = first..first + n;
-        let (span, radius, pitch) = (
-            &st.span[points.clone()],
-            &st.radius[points.clone()],
-            &st.pitch[points],
-        );
-        let (u_t, u_p) = (&mut inc.u_t[..n], &mut inc.u_p[..n]);
-        if self.params.model == AeroModelKind::Simple {
-            // The simple model sees the rotor's own speed and the induced velocity only.
-            let speed = omega.abs();
-            for i in 0..n {
-                u_t[i] = speed * radius[i];
-                u_p[i] = -vi[i] * axis_e.z;
-            }
-        } else if self.params.inflow == InflowModel::None {
-            // The relative air in element axes, w(s) = a − b s.
-            for i in 0..n {
-                u_t[i] = -sigma * (a.y - b.y * span[i]);
-                u_p[i] = a.z - b.z * span[i];
-            }
-        } else {
-            // The induced velocity is air moving down the rotor axis: −n v_i more.
-            for i in 0..n {
-                u_t[i] = -sigma * (a.y - b.y * span[i] - axis_e.y * vi[i]);
-                u_p[i] = a.z - b.z * span[i] - axis_e.z * vi[i];
+        for (slot, blade) in self.layout.blades.iter().enumerate() {
+            for (k, el) in blade.elements.iter().enumerate() {
+                let index = slot * blade.elements.len() + k;
+                let air = self.element_air(data, v, slot, el);
+                elements[index] = air;
+                let first = self.point_offset[slot] + k * n;
+                let points = first..first + n;
+                let (span, radius) = (&st.span[points.clone()], &st.radius[points.clone()]);
+                let (u_t, u_p) = (&mut inc.u_t[points.clone()], &mut inc.u_p[points.clone()]);
+                let (a, b, axis_e, sigma) = (air.a, air.b, air.axis_e, air.sigma);
+                let vi = &vi[points];
+                if self.params.model == AeroModelKind::Simple {
+                    // The simple model sees the rotor's own speed and the induced velocity.
+                    let speed = air.omega.abs();
+                    for i in 0..n {
+                        u_t[i] = speed * radius[i];
+                        u_p[i] = -vi[i] * axis_e.z;
+                    }
+                } else if self.params.inflow == InflowModel::None {
+                    // The relative air in element axes, w(s) = a − b s.
+                    for i in 0..n {
+                        u_t[i] = -sigma * (a.y - b.y * span[i]);
+                        u_p[i] = a.z - b.z * span[i];
+                    }
+                } else {
+                    // The induced velocity is air moving down the rotor axis: −n v_i more.
+                    for i in 0..n {
+                        u_t[i] = -sigma * (a.y - b.y * span[i] - axis_e.y * vi[i]);
+                        u_p[i] = a.z - b.z * span[i] - axis_e.z * vi[i];
+                    }
+                }
             }
         }
-        atan2_each(&inc.u_p[..n], &inc.u_t[..n], &mut inc.alpha[..n]);
-        for (alpha, pitch) in inc.alpha[..n].iter_mut().zip(pitch) {
+        atan2_each(&inc.u_p, &inc.u_t, &mut inc.alpha);
+        for (alpha, pitch) in inc.alpha.iter_mut().zip(&st.pitch) {
             *alpha += pitch;
         }
     }
@@ -1061,22 +1078,28 @@ impl Aerodynamics {
     ///
     /// Why: the model-matched counter-drag (34)-(35) evaluates the aerodynamics at σΩ0 at
     /// every control update and reads only these moments.
-    pub fn drag_moments(&self, data: &Data, v: &DVector<f64>, moments: &mut [f64]) {
+    pub fn drag_moments(
+        &self,
+        data: &Data,
+        v: &DVector<f64>,
+        scratch: &mut AeroOutput,
+        moments: &mut [f64],
+    ) {
         debug_assert!(self.has_drag_moments_alone());
         moments.fill(0.0);
-        let no_inflow = [0.0; MAX_GAUSS_POINTS];
-        let vi = &no_inflow[..self.rule.len()];
-        let mut incidence = Incidences::default();
+        // No induced inflow here (the complete models' velocities do not read it).
+        let vi = &scratch.point_inflow;
+        let elements = &mut scratch.elements;
+        self.all_incidences(data, v, (vi, None), (elements, &mut scratch.incidence));
         let n = self.rule.len();
         for (slot, blade) in self.layout.blades.iter().enumerate() {
             for (k, el) in blade.elements.iter().enumerate() {
-                let air = self.element_air(data, v, slot, el);
                 let first = self.point_offset[slot] + k * n;
-                self.incidences(first, &air, (vi, None), &mut incidence);
+                let omega = scratch.elements[slot * blade.elements.len() + k].omega;
                 let mut drag_moment = 0.0;
                 for (i, &point) in self.rule.iter().enumerate() {
-                    let section = self.section(el, point, incidence.point(i), 1.0);
-                    drag_moment += rotor_moment_drag(air.omega, section.dd, section.r);
+                    let section = self.section(el, point, scratch.incidence.point(first + i), 1.0);
+                    drag_moment += rotor_moment_drag(omega, section.dd, section.r);
                 }
                 moments[blade.rotor] += drag_moment;
             }
@@ -1111,14 +1134,13 @@ struct Stations {
     pitch: Vec<f64>,
 }
 
-/// An element's section points' U_T, U_P (m/s) and α (rad), point by point (the first
-/// [`Aerodynamics::rule`]'s length of each), side by side so that their arctangents run in
-/// vector lanes.
+/// Every section point's U_T, U_P (m/s) and α (rad), in the per-point buffers' order, side by
+/// side so that their arctangents run in vector lanes.
 #[derive(Clone, Debug, Default)]
 struct Incidences {
-    u_t: [f64; MAX_GAUSS_POINTS],
-    u_p: [f64; MAX_GAUSS_POINTS],
-    alpha: [f64; MAX_GAUSS_POINTS],
+    u_t: Vec<f64>,
+    u_p: Vec<f64>,
+    alpha: Vec<f64>,
 }
 
 impl Incidences {
@@ -1509,7 +1531,8 @@ mod tests {
             let mut out = aero.output_buffers();
             aero.apply_loads(&mut data, &v, &[], &mut out);
             let mut moments = vec![f64::NAN; built.layout.rotors.len()];
-            aero.drag_moments(&data, &v, &mut moments);
+            let mut scratch = aero.output_buffers();
+            aero.drag_moments(&data, &v, &mut scratch, &mut moments);
             assert_eq!(moments, out.rotor_drag_moment, "{model:?}");
             assert!(moments.iter().all(|m| m.abs() > 1e-3), "{moments:?}");
             for other in each_other_choice(&params, AeroModelKind::Simple) {
