@@ -799,14 +799,30 @@ impl Aerodynamics {
         let simple = self.simple_elements.get(index);
         if let Some((simple, hub)) = simple.and_then(|s| s.hub.as_ref().map(|h| (s, h))) {
             // An element on its hub (a rigid blade, an elastic blade's root): the whole wrench
-            // is a constant times Ω² (lift) and Ω|Ω| (drag), in the hub's axes.
+            // is a constant times Ω² (lift) and Ω|Ω| (drag), in the hub's axes, and so is every
+            // output. The sums are `SimpleElement::scaled`'s, by the same operations, without
+            // the force sums that a hub element does not read.
             let omega = v[rotor.idx_v];
-            let (lift_scale, drag_scale) = (omega * omega * lift_factor, omega * omega.abs());
-            let mut sums = simple.scaled(omega, &hub.axis_e, lift_factor, point_thrust);
-            data.f_ext[el.body] += hub.lift * lift_scale + hub.drag * drag_scale;
-            if self.params.drag_model == DragModel::InPlane {
-                sums.drag_moment = hub.drag_moment * drag_scale;
+            let omega2 = omega * omega;
+            let (lift_scale, drag_scale) = (omega2 * lift_factor, omega * omega.abs());
+            for (t, c) in point_thrust.iter_mut().zip(&simple.point_lift) {
+                *t = hub.axis2 * (lift_scale * c);
             }
+            data.f_ext[el.body] += hub.lift * lift_scale + hub.drag * drag_scale;
+            let lift = lift_scale * simple.lift;
+            let sums = ElementSums {
+                lift,
+                drag: omega2 * simple.drag,
+                lift_r: lift_scale * simple.lift_r,
+                lift_alpha: lift_scale * simple.lift_alpha,
+                thrust: hub.axis2 * lift,
+                drag_moment: match self.params.drag_model {
+                    DragModel::RotorMoment => -drag_scale * simple.drag_r,
+                    DragModel::InPlane => hub.drag_moment * drag_scale,
+                },
+                stalled_points: simple.stalled_points,
+                ..ElementSums::default()
+            };
             self.finish_element(data, out, slot, &sums, hub.lift_moment * lift_scale);
             return;
         }
@@ -864,6 +880,7 @@ impl Aerodynamics {
 
     /// The paper's drag moment (7) on the hub, and one element's sums, with its lift's moment
     /// about the rotor axis, into `out`.
+    #[inline(always)]
     fn finish_element(
         &self,
         data: &mut Data,
@@ -1241,8 +1258,9 @@ struct SimpleElement {
 /// A simple-model element on its hub: everything in the hub's axes is constant but for Ω.
 #[derive(Clone, Debug)]
 struct HubElement {
-    /// The rotor axis in element axes.
-    axis_e: Vector3<f64>,
+    /// The squared length of the rotor axis in element axes (1 up to rounding): the lift's
+    /// projection on the axis is this times the lift.
+    axis2: f64,
     /// The lift's wrench about the hub per unit Ω² (times the ground-effect factor) and the
     /// in-plane drag's per unit Ω|Ω| (zero with the rotor-moment drag).
     lift: Force,
@@ -1290,7 +1308,7 @@ impl SimpleElement {
             let moment = |f: &Vector3<f64>, fs: &Vector3<f64>| e.pos.cross(f) + x_hat.cross(fs);
             let (lift_m, drag_m) = (moment(&lift_f, &lift_fs), moment(&drag_f, &drag_fs));
             sums.hub = Some(HubElement {
-                axis_e,
+                axis2: axis_e.dot(&axis_e),
                 lift: Force::new(lift_m, lift_f),
                 drag: Force::new(drag_m, drag_f),
                 lift_moment: lift_m.z,
