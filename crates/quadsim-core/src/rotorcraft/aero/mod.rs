@@ -927,7 +927,7 @@ impl Aerodynamics {
             ..
         } = air;
         let mut sums = ElementSums::default();
-        for (i, (&point, &vi)) in self.rule.iter().zip(vi).enumerate() {
+        for (i, (&(_, w), &vi)) in self.rule.iter().zip(vi).enumerate() {
             let (u_t, u_p, alpha) = incidence.point(first + i);
             let Section {
                 s: s_pt,
@@ -939,7 +939,7 @@ impl Aerodynamics {
                 dl,
                 dd,
                 stalled,
-            } = self.section(el, point, (u_t, u_p, alpha), lift_factor);
+            } = self.section(el, (first + i, w), (u_t, u_p, alpha), lift_factor);
             sums.stalled_points += stalled as usize;
             // The simple model without inflow needs no V (lift along the axis, drag in-plane): a
             // square root per point saved on its hot path.
@@ -1049,24 +1049,24 @@ impl Aerodynamics {
         }
     }
 
-    /// The section quantities of Gauss point `(x, w)` of element `el` at incidence
-    /// `(U_T, U_P, α)`, with lift multiplied by `lift_factor`: (1)-(4) at one point.
+    /// The section quantities of section point `point` (in the per-point buffers; Gauss
+    /// weight `w`) of element `el` at incidence `(U_T, U_P, α)`, with lift multiplied by
+    /// `lift_factor`: (1)-(4) at one point. Its place along the blade is its station's.
     #[inline]
     fn section(
         &self,
         el: &BladeElement,
-        (x, w): (f64, f64),
+        (point, w): (usize, f64),
         (u_t, u_p, alpha): (f64, f64, f64),
         lift_factor: f64,
     ) -> Section {
-        let s = x * el.length;
         let v2 = u_t * u_t + u_p * u_p;
         let (cl, cd, stalled) = self.coefficients(alpha);
         // Dynamic pressure per V² over the point's share of the span: dL = q_w V² C_L.
         let q_w = 0.5 * self.params.air_density * self.chord * w * el.length;
         Section {
-            s,
-            r: el.r_root + s,
+            s: self.stations.span[point],
+            r: self.stations.radius[point],
             v2,
             cl,
             cd,
@@ -1114,8 +1114,9 @@ impl Aerodynamics {
                 let first = self.point_offset[slot] + k * n;
                 let omega = scratch.elements[slot * blade.elements.len() + k].omega;
                 let mut drag_moment = 0.0;
-                for (i, &point) in self.rule.iter().enumerate() {
-                    let section = self.section(el, point, scratch.incidence.point(first + i), 1.0);
+                for (i, &(_, w)) in self.rule.iter().enumerate() {
+                    let section =
+                        self.section(el, (first + i, w), scratch.incidence.point(first + i), 1.0);
                     drag_moment += rotor_moment_drag(omega, section.dd, section.r);
                 }
                 moments[blade.rotor] += drag_moment;
