@@ -7,8 +7,8 @@ use nalgebra::DVector;
 
 use quadsim_core::multibody::system::System;
 use quadsim_core::rotorcraft::aero::{
-    gauss_legendre_unit, prandtl_factor, AeroModelKind, AeroOutput, AeroParams, Aerodynamics,
-    InflowModel, PrandtlLoss,
+    gauss_legendre_unit, graded, prandtl_factor, AeroModelKind, AeroOutput, AeroParams,
+    Aerodynamics, EndGrading, InflowModel, PrandtlLoss,
 };
 use quadsim_core::rotorcraft::trim::hover_trim;
 use quadsim_core::rotorcraft::vehicle::{BladeTwist, VehicleParams};
@@ -148,7 +148,14 @@ fn prandtl_losses_lower_the_thrust_by_what_the_loss_factor_predicts() {
     for loss in [PrandtlLoss::None, PrandtlLoss::Tip, PrandtlLoss::TipAndRoot] {
         // All three at the lossless trim's state, so only the losses differ.
         let (out, omega) = at_trim(&vehicle, &none, &bemt(AeroModelKind::Simple, loss));
-        let expected: f64 = rule
+        // The rigid blade is one element from the root cut-out to the tip: its points are
+        // graded at the ends where the loss factor vanishes.
+        let grading = match loss {
+            PrandtlLoss::None => EndGrading::None,
+            PrandtlLoss::Tip => EndGrading::Outer,
+            PrandtlLoss::TipAndRoot => EndGrading::Both,
+        };
+        let expected: f64 = graded(&rule, grading)
             .iter()
             .map(|&(x, w)| annulus_inflow(&vehicle, &none, omega, e + x * l, loss).1 * w * l)
             .sum();
@@ -223,4 +230,38 @@ fn a_twist_that_turns_a_section_past_ninety_degrees_is_refused_by_name() {
         (fine.pitch_at(0.15, tip, e, tip) - fine.pitch_at(0.15, e, e, tip) + 0.2).abs() < 1e-15
     );
     assert!((BladeTwist::Ideal.pitch_at(0.15, 0.75 * tip, e, tip) - 0.15).abs() < 1e-15);
+}
+
+#[test]
+fn the_default_quadrature_puts_bemts_hover_speed_at_its_converged_value() {
+    // Prandtl's loss factor vanishes like √(distance) at the tip and the root cut-out, and so
+    // does the annulus thrust: the points there are graded, so that the default count
+    // converges (docs/performance.md, "The quadrature"). Measured against 16 graded points:
+    // 1.4e-5 on the rigid blade (one element, graded at both ends), 2.4e-8 on the elastic one
+    // (three elements), where the ungraded 4-point rule of the earlier default erred by 6.5e-3
+    // and 1.9e-3. The bound 1e-4 keeps the thrust within 2e-4 of its converged value.
+    let complete = |points: Option<usize>| AeroParams {
+        gauss_points: points,
+        ..bemt(AeroModelKind::Complete, PrandtlLoss::TipAndRoot)
+    };
+    assert_eq!(complete(None).quadrature_points(), 8);
+    for vehicle in [VehicleParams::paper_rigid(), VehicleParams::paper()] {
+        let built = vehicle.build().unwrap();
+        let speed = |p: &AeroParams| hover_trim(&built, &vehicle, p).unwrap().rotor_speed;
+        let (default, converged) = (speed(&complete(None)), speed(&complete(Some(16))));
+        let coarse = speed(&complete(Some(4)));
+        let rel = |x: f64| (x - converged).abs() / converged;
+        eprintln!(
+            "{:?}: Ω0 default {default:.6}, 4 points {coarse:.6}, 16 points {converged:.6} rad/s",
+            vehicle.blade_structure
+        );
+        assert!(
+            rel(default) < 1e-4,
+            "{:?}: {:e}",
+            vehicle.blade_structure,
+            rel(default)
+        );
+        // And the count matters: 4 points are coarser (graded, 1.3e-3 and 5e-5).
+        assert!(rel(coarse) > rel(default));
+    }
 }

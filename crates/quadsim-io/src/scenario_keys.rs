@@ -98,7 +98,7 @@ pub const KEYS: &[KeyInfo] = &[
     k("aero.induced_drag.factor", "-", ">= 0", "k given directly"),
     k("aero.stall_angle", "rad", "in (0, pi/2)", "angle of attack past which C_L is held and the point counted as stalled"),
     k("aero.drag_model", "", "\"rotor_moment\" (paper (7)) | \"in_plane\"", "blade drag as a moment about the rotor axis, or as in-plane forces (with the H-force)"),
-    k("aero.gauss_points", "-", "integer 1..=16", "Gauss-Legendre points per blade element (default 2 without induced inflow, 4 with)"),
+    k("aero.gauss_points", "-", "integer 1..=16", "Gauss-Legendre points per blade element (default 2 without induced inflow, 8 with BEMT, graded at the loss ends, 4 with the other inflows)"),
     k("aero.structure_drag", "N s/m", ">= 0", "structure translational drag coefficient c_TD"),
     k("aero.inflow", "", "\"none\" (paper) | \"uniform\" | \"bemt\" | \"pitt_peters\"", "induced inflow through each rotor disc: none, as in the paper; quasi-steady momentum theory (Glauert), solved at every evaluation; blade-element momentum per annulus with Prandtl's losses; or Pitt-Peters dynamic inflow, three states per rotor integrated with the vehicle"),
     k("aero.prandtl_loss", "", "\"tip_and_root\" (default) | \"tip\" | \"none\"; only with inflow = \"bemt\"", "Prandtl's loss factors of the BEMT annuli"),

@@ -104,6 +104,8 @@ pub fn info(scenario: Option<&Path>) -> Result<()> {
         match (a.gauss_points, a.inflow) {
             (Some(_), _) => "aero.gauss_points",
             (None, InflowModel::None) => "the default without induced inflow",
+            (None, InflowModel::Bemt) =>
+                "the default with BEMT, graded at the tip and root where Prandtl's loss vanishes",
             (None, _) => "the default with induced inflow",
         }
     );

@@ -295,16 +295,16 @@ impl Aerodynamics {
                 let (sigma, n_e) = (air.sigma, air.axis_e);
                 let first = self.point_offset[slot] + k * n;
                 let pts = points[first..first + n].iter_mut();
-                for ((pt, &(x, w)), &g) in pts.zip(&self.rule).zip(&start[first..first + n]) {
-                    let s_pt = x * el.length;
-                    let rad = el.r_root + s_pt;
+                for (p, (pt, &g)) in (first..).zip(pts.zip(&start[first..first + n])) {
+                    let st = &self.stations;
+                    let (s_pt, rad, w) = (st.span[p], st.radius[p], st.weight[p]);
                     let (u_tg, u_pg, du_t, az) = if simple {
                         (air.omega.abs() * rad, -n_e.z * g, 0.0, 1.0)
                     } else {
                         let wg = air.a - air.b * s_pt - n_e * g;
                         (-sigma * wg.y, wg.z, sigma * n_e.y, n_e.z)
                     };
-                    let pitch = self.pitch_at(rad);
+                    let pitch = st.pitch[p];
                     *pt = PointAir {
                         g,
                         u_tg,
@@ -503,8 +503,8 @@ impl Aerodynamics {
                     let root = s_rot.transpose() * (body_w.transform_point(&e.pos) - hub);
                     let dir = s_rot.transpose() * (body_w.rot * e.rot.column(0));
                     let first = self.point_offset[slot] + k * n;
-                    for (i, &(x, _)) in self.rule.iter().enumerate() {
-                        let p = root + dir * (x * el.length);
+                    for i in 0..n {
+                        let p = root + dir * self.stations.span[first + i];
                         let pt = &mut out.points[first + i];
                         pt.x = p.x;
                         pt.y = p.y;

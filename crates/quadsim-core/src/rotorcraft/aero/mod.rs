@@ -68,7 +68,7 @@ mod quadrature;
 pub use ground::{ground_effect_factor, GroundPlane};
 pub use inflow::{prandtl_factor, InflowModel, PittPeters, PrandtlLoss};
 pub use polar::{viterna, PostStall};
-pub use quadrature::gauss_legendre_unit;
+pub use quadrature::{gauss_legendre_unit, graded, EndGrading};
 
 use nalgebra::{DVector, Vector3};
 use serde::{Deserialize, Serialize};
@@ -212,7 +212,7 @@ impl Default for AeroParams {
 
 impl AeroParams {
     /// The Gauss-Legendre points per element: [`AeroParams::gauss_points`] when given, else
-    /// 2 without induced inflow and 4 with it.
+    /// 2 without induced inflow, 8 with BEMT and 4 with the other inflows.
     ///
     /// Why these defaults (docs/performance.md, "The quadrature"): without induced inflow a
     /// section's loads along an element are a cubic in the span but for terms in (U_P/U_T)²,
@@ -221,12 +221,17 @@ impl AeroParams {
     /// 8e-11 N m, where 1 point errs by centimetres, and it halves an evaluation's section
     /// points. An induced inflow bends the integrand (v_i/Ωr grows toward the root): 2 points
     /// then differ by up to 1e-5 N m in the torques, 4 points by 2e-8 N m (uniform and
-    /// Pitt-Peters). BEMT's annuli are its section points, so its resolution is this number
-    /// too, and it converges slowly (1.8e-3 of the oscillation metric at 4 points).
+    /// Pitt-Peters). BEMT's annuli are its section points, and Prandtl's loss factor makes its
+    /// loads vanish like a square root at the tip and the root cut-out: its points there are
+    /// graded ([`graded`]), and 8 of them put the hover speed within 1.4e-5 of its converged
+    /// value on the rigid blade (one element, both ends graded) and 2.4e-8 on the paper's
+    /// elastic one, where 4 ungraded points erred by 6.5e-3 and 1.9e-3 (4 graded: 1.3e-3 and
+    /// 5e-5; 6 graded: 2.0e-4 and 1.0e-6).
     pub fn quadrature_points(&self) -> usize {
         match (self.gauss_points, self.inflow) {
             (Some(n), _) => n,
             (None, InflowModel::None) => 2,
+            (None, InflowModel::Bemt) => 8,
             (None, _) => 4,
         }
     }
@@ -523,12 +528,13 @@ impl Aerodynamics {
             simple_elements: Vec::new(),
         };
         for el in layout.blades.iter().flat_map(|b| &b.elements) {
-            for &(x, _) in &aero.rule {
+            for (x, w) in graded(&aero.rule, aero.end_grading(el)) {
                 let s = x * el.length;
                 let r = el.r_root + s;
                 aero.stations.span.push(s);
                 aero.stations.radius.push(r);
                 aero.stations.pitch.push(aero.pitch_at(r));
+                aero.stations.weight.push(w);
             }
         }
         if params.model == AeroModelKind::Simple && params.inflow == InflowModel::None {
@@ -543,6 +549,27 @@ impl Aerodynamics {
                 .collect();
         }
         Ok(aero)
+    }
+
+    /// Which ends of element `el` BEMT's Prandtl loss factor vanishes at, like √(distance):
+    /// the blade's tip for the tip loss, its root cut-out for the root loss. Its section
+    /// points there are graded ([`graded`]); every other element's, and every element of the
+    /// other inflow models (whose loads are smooth along the span), keep the Gauss-Legendre
+    /// rule.
+    fn end_grading(&self, el: &BladeElement) -> EndGrading {
+        if self.params.inflow != InflowModel::Bemt {
+            return EndGrading::None;
+        }
+        let loss = self.params.prandtl_loss.unwrap_or_default();
+        let near = |a: f64, b: f64| (a - b).abs() <= 1e-9 * self.tip_radius;
+        let outer = loss != PrandtlLoss::None && near(el.r_root + el.length, self.tip_radius);
+        let inner = loss == PrandtlLoss::TipAndRoot && near(el.r_root, self.root_radius);
+        match (inner, outer) {
+            (false, false) => EndGrading::None,
+            (false, true) => EndGrading::Outer,
+            (true, false) => EndGrading::Inner,
+            (true, true) => EndGrading::Both,
+        }
     }
 
     /// The parameters.
@@ -927,7 +954,7 @@ impl Aerodynamics {
             ..
         } = air;
         let mut sums = ElementSums::default();
-        for (i, (&(_, w), &vi)) in self.rule.iter().zip(vi).enumerate() {
+        for (i, &vi) in vi.iter().enumerate() {
             let (u_t, u_p, alpha) = incidence.point(first + i);
             let Section {
                 s: s_pt,
@@ -939,7 +966,7 @@ impl Aerodynamics {
                 dl,
                 dd,
                 stalled,
-            } = self.section(el, (first + i, w), (u_t, u_p, alpha), lift_factor);
+            } = self.section(el, first + i, (u_t, u_p, alpha), lift_factor);
             sums.stalled_points += stalled as usize;
             // The simple model without inflow needs no V (lift along the axis, drag in-plane): a
             // square root per point saved on its hot path.
@@ -1049,20 +1076,21 @@ impl Aerodynamics {
         }
     }
 
-    /// The section quantities of section point `point` (in the per-point buffers; Gauss
-    /// weight `w`) of element `el` at incidence `(U_T, U_P, α)`, with lift multiplied by
-    /// `lift_factor`: (1)-(4) at one point. Its place along the blade is its station's.
+    /// The section quantities of section point `point` (in the per-point buffers) of element
+    /// `el` at incidence `(U_T, U_P, α)`, with lift multiplied by `lift_factor`: (1)-(4) at one
+    /// point. Its place along the blade and its quadrature weight are its station's.
     #[inline]
     fn section(
         &self,
         el: &BladeElement,
-        (point, w): (usize, f64),
+        point: usize,
         (u_t, u_p, alpha): (f64, f64, f64),
         lift_factor: f64,
     ) -> Section {
         let v2 = u_t * u_t + u_p * u_p;
         let (cl, cd, stalled) = self.coefficients(alpha);
         // Dynamic pressure per V² over the point's share of the span: dL = q_w V² C_L.
+        let w = self.stations.weight[point];
         let q_w = 0.5 * self.params.air_density * self.chord * w * el.length;
         Section {
             s: self.stations.span[point],
@@ -1114,9 +1142,8 @@ impl Aerodynamics {
                 let first = self.point_offset[slot] + k * n;
                 let omega = scratch.elements[slot * blade.elements.len() + k].omega;
                 let mut drag_moment = 0.0;
-                for (i, &(_, w)) in self.rule.iter().enumerate() {
-                    let section =
-                        self.section(el, (first + i, w), scratch.incidence.point(first + i), 1.0);
+                for point in first..first + n {
+                    let section = self.section(el, point, scratch.incidence.point(point), 1.0);
                     drag_moment += rotor_moment_drag(omega, section.dd, section.r);
                 }
                 moments[blade.rotor] += drag_moment;
@@ -1150,6 +1177,10 @@ struct Stations {
     radius: Vec<f64>,
     /// Section pitch θ(r) (rad): α_s, or the twisted blade's.
     pitch: Vec<f64>,
+    /// Quadrature weight on the element's [0, 1]: the Gauss-Legendre weight, or its graded
+    /// one at a loss end ([`Aerodynamics::end_grading`]). The point's share of the span is
+    /// `weight · l`.
+    weight: Vec<f64>,
 }
 
 /// Every section point's U_T, U_P (m/s) and α (rad), in the per-point buffers' order, side by
