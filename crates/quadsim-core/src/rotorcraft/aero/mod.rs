@@ -954,7 +954,8 @@ impl Aerodynamics {
             ..
         } = air;
         let mut sums = ElementSums::default();
-        for (i, &vi) in vi.iter().enumerate() {
+        let weights = &self.stations.weight[first..first + vi.len()];
+        for (i, (&w, &vi)) in weights.iter().zip(vi).enumerate() {
             let (u_t, u_p, alpha) = incidence.point(first + i);
             let Section {
                 s: s_pt,
@@ -966,7 +967,7 @@ impl Aerodynamics {
                 dl,
                 dd,
                 stalled,
-            } = self.section(el, first + i, (u_t, u_p, alpha), lift_factor);
+            } = self.section(el, (first + i, w), (u_t, u_p, alpha), lift_factor);
             sums.stalled_points += stalled as usize;
             // The simple model without inflow needs no V (lift along the axis, drag in-plane): a
             // square root per point saved on its hot path.
@@ -1076,21 +1077,21 @@ impl Aerodynamics {
         }
     }
 
-    /// The section quantities of section point `point` (in the per-point buffers) of element
-    /// `el` at incidence `(U_T, U_P, α)`, with lift multiplied by `lift_factor`: (1)-(4) at one
-    /// point. Its place along the blade and its quadrature weight are its station's.
+    /// The section quantities of section point `point` (in the per-point buffers; quadrature
+    /// weight `w`, its station's) of element `el` at incidence `(U_T, U_P, α)`, with lift
+    /// multiplied by `lift_factor`: (1)-(4) at one point. Its place along the blade is its
+    /// station's.
     #[inline]
     fn section(
         &self,
         el: &BladeElement,
-        point: usize,
+        (point, w): (usize, f64),
         (u_t, u_p, alpha): (f64, f64, f64),
         lift_factor: f64,
     ) -> Section {
         let v2 = u_t * u_t + u_p * u_p;
         let (cl, cd, stalled) = self.coefficients(alpha);
         // Dynamic pressure per V² over the point's share of the span: dL = q_w V² C_L.
-        let w = self.stations.weight[point];
         let q_w = 0.5 * self.params.air_density * self.chord * w * el.length;
         Section {
             s: self.stations.span[point],
@@ -1142,8 +1143,9 @@ impl Aerodynamics {
                 let first = self.point_offset[slot] + k * n;
                 let omega = scratch.elements[slot * blade.elements.len() + k].omega;
                 let mut drag_moment = 0.0;
-                for point in first..first + n {
-                    let section = self.section(el, point, scratch.incidence.point(point), 1.0);
+                let weights = &self.stations.weight[first..first + n];
+                for (point, &w) in (first..).zip(weights) {
+                    let section = self.section(el, (point, w), scratch.incidence.point(point), 1.0);
                     drag_moment += rotor_moment_drag(omega, section.dd, section.r);
                 }
                 moments[blade.rotor] += drag_moment;
