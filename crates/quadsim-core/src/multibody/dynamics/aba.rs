@@ -91,8 +91,8 @@ pub fn factor_articulated_placed(
 ) -> bool {
     data.root_from_body.copy_from_slice(&placed.root_from_body);
     data.s_root.copy_from_slice(&placed.s_root);
-    for (i, b) in model.bodies.iter().enumerate() {
-        data.ia[i] = b.inertia.transformed(&data.root_from_body[i]).to_sym6();
+    for i in 0..model.bodies.len() {
+        data.ia[i] = root_axes_inertia(model, data, i).to_sym6();
     }
     articulate_with(model, data, armature)
 }
@@ -183,6 +183,10 @@ fn articulate(model: &Model, data: &mut Data, reuse: Reuse) {
 fn place_body(model: &Model, data: &mut Data, i: usize) -> RigidInertia {
     let b = &model.bodies[i];
     let x = match b.parent {
+        // A root's child: the root's axes are its own, so its pose there is its pose in its
+        // parent (composing with the identity would give the same numbers, but for the sign of
+        // an exact zero, at the cost of a 3×3 product per child).
+        Some(p) if model.bodies[p].parent.is_none() => data.parent_from_body[i],
         Some(p) => data.root_from_body[p].compose(&data.parent_from_body[i]),
         None => Pose::IDENTITY,
     };
@@ -190,9 +194,20 @@ fn place_body(model: &Model, data: &mut Data, i: usize) -> RigidInertia {
     if let JointType::Revolute { axis } = b.joint {
         data.s_root[i] = x.act_axis(&axis);
     }
-    let inertia = b.inertia.transformed(&x);
+    let inertia = root_axes_inertia(model, data, i);
     data.ia[i] = inertia.to_sym6();
     inertia
+}
+
+/// Body `i`'s rigid inertia in its root's axes, from its pose there in
+/// [`Data::root_from_body`]: a root's own is already in them.
+#[inline(always)]
+fn root_axes_inertia(model: &Model, data: &Data, i: usize) -> RigidInertia {
+    let b = &model.bodies[i];
+    match b.parent {
+        Some(_) => b.inertia.transformed(&data.root_from_body[i]),
+        None => b.inertia,
+    }
 }
 
 /// Body `i`'s joint against its articulated inertia (its children done): a revolute joint's
