@@ -44,4 +44,17 @@ pub mod rotorcraft;
 pub mod scenario;
 
 pub use error::{Error, Result};
+
+/// The version of quadsim's numerics: raised when a change moves what a scenario's run gives by
+/// more than rounding without the scenario itself changing (an algorithm, a discretisation, a
+/// default that a scenario leaves unset and so does not name), and not otherwise.
+///
+/// Why: a sweep finds its finished runs by an id that hashes the scenario, and a resumed sweep
+/// skips them ([`NUMERICS_VERSION`] is hashed with it); without this, runs finished before
+/// such a change would be reported beside runs after it as one sweep.
+///
+/// History: 1, BEMT's section points graded at the loss ends and its default 8 points per
+/// element (2026-12-18). Before it the ids followed the numerics through the scenarios'
+/// serialised defaults alone.
+pub const NUMERICS_VERSION: u32 = 1;
 pub use multibody::{Data, Model};

@@ -19,10 +19,12 @@
 //! Latin-hypercube sampling draw `count` runs, ranges continuously (log-uniformly for `log`),
 //! value lists by index.
 //!
-//! **Run ids** are the 16 hex digits of the FNV-1a hash of the base scenario and the run's
-//! assignments (`key=value` joined by `;`, in axis order), so they do not depend on run order,
-//! thread count or sampling mode, a resumed sweep finds its finished runs by id, and rows of a
-//! sweep with another base are never taken for this one's.
+//! **Run ids** are the 16 hex digits of the FNV-1a hash of the numerics' version
+//! ([`quadsim_core::NUMERICS_VERSION`]), the base scenario and the run's assignments
+//! (`key=value` joined by `;`, in axis order), so they do not depend on run order, thread count
+//! or sampling mode, a resumed sweep finds its finished runs by id, and rows of a sweep with
+//! another base, or of a quadsim whose numerics give other results, are never taken for this
+//! one's.
 //!
 //! Every scenario key can be an axis: the base is completed with the defaults first.
 //!
@@ -332,11 +334,16 @@ impl Sweep {
                 (plan::sampled_columns(&file.axis, mode, n, file.seed), n)
             }
         };
-        // Ids hash the base and the assignments, so a resumed sweep never mistakes rows of
-        // another base; repeated assignments run once.
+        // Ids hash the numerics' version, the base and the assignments, so a resumed sweep
+        // never mistakes rows of another base or of other numerics; repeated assignments run
+        // once.
+        let base_text = toml::to_string(&base).map_err(|e| err(origin, e.to_string()))?;
         let base_hash = format!(
             "{:016x}",
-            fnv1a(&toml::to_string(&base).map_err(|e| err(origin, e.to_string()))?)
+            fnv1a(&format!(
+                "numerics {};{base_text}",
+                quadsim_core::NUMERICS_VERSION
+            ))
         );
         let canon = |texts: &[String]| -> Vec<String> {
             keys.iter()
@@ -569,9 +576,10 @@ range = { from = 0.001, to = 0.01, count = 3, scale = "log" }
         // a run simulates changes: then a resumed sweep must rerun it. It was 5a99116caa050795
         // until the default integrator became ROS2 at dt = 5e-4 s, 4675e3bf7cf887cc until the
         // default sweep took dt = 1e-3 s, and e93c6ee85720160c until the quadrature's default
-        // became 2 points without induced inflow.
+        // became 2 points without induced inflow, and 13eac8dc388c45ee until the ids hashed
+        // the numerics' version (`quadsim_core::NUMERICS_VERSION`, 1).
         let s = crate::app::sweep_or_default(None).unwrap();
-        assert_eq!(s.run(0).id, "13eac8dc388c45ee");
+        assert_eq!(s.run(0).id, "97f0db65803e5400");
         assert_eq!(s.len(), 108);
     }
 
@@ -632,10 +640,13 @@ range = { from = 0.001, to = 0.01, count = 3, scale = "log" }
         let first = |mode: &str| -> Vec<String> {
             parse(&text(mode)).runs().take(2).map(|r| r.id).collect()
         };
-        assert_eq!(first("random"), ["32c838560b985ed2", "89fa5f48ba46171d"]);
+        // Before the ids hashed the numerics' version these were 32c838560b985ed2,
+        // 89fa5f48ba46171d, 85a6ba14d86e67fd and d657f5820f92f089, for the same draws: the
+        // ids below are those draws' under version 1.
+        assert_eq!(first("random"), ["5260389e53f99852", "78de23ffce5a349d"]);
         assert_eq!(
             first("latin_hypercube"),
-            ["85a6ba14d86e67fd", "d657f5820f92f089"]
+            ["748a7ecbec82857d", "d77cb8992dc11109"]
         );
     }
 
