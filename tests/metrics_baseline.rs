@@ -9,6 +9,16 @@
 //! Why 1e-9: the runs are deterministic and every metric is a pure function of the scenario; a
 //! refactor that reorders floating-point sums moves metrics by a few ulps amplified over an 8 s
 //! closed loop (seen: below 1e-12), while a real change of behaviour moves them by far more.
+//!
+//! **Relative to what.** A metric that is a vector (a per-axis error, a per-rotor torque) is
+//! compared component by component against 1e-9 of the vector's largest component, as a
+//! norm-wise relative error, and every number against at least [`ABSOLUTE_FLOOR`]. Why: some
+//! components are zero in the physics and rounding in the numbers, and rounding has no
+//! relative size: an X manoeuvre's lateral error (1e-9 m beside the 4e-2 m along X), a rigid
+//! blade's tip deflection (1e-17 m). Component by component, a change that only reorders sums
+//! moved those by 1e-5 relative and more (stop 24's sines, twice), and the baseline had to be
+//! regenerated for rounding alone; against their vector's size, or a femtometre, they are the
+//! same, and a change of behaviour still moves every metric by far more.
 
 use std::path::{Path, PathBuf};
 
@@ -18,6 +28,11 @@ use rayon::prelude::*;
 use serde_json::{Map, Value};
 
 const RELATIVE_TOLERANCE: f64 = 1e-9;
+
+/// The smallest difference that counts, in the metrics' SI units (m, rad, N m, s): a
+/// femtometre, below anything the physics resolves and above the rounding of quantities that
+/// are zero in it.
+const ABSOLUTE_FLOOR: f64 = 1e-15;
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -80,21 +95,29 @@ fn sweep_metrics() -> Map<String, Value> {
 
 /// Every difference between `expected` and `actual` beyond the tolerance, with its JSON path.
 fn differences(path: &str, expected: &Value, actual: &Value, out: &mut Vec<String>) {
+    compare(path, expected, actual, 0.0, out);
+}
+
+/// [`differences`], a number being measured against `scale` (its vector's largest
+/// component, or zero) as well as against itself.
+fn compare(path: &str, expected: &Value, actual: &Value, scale: f64, out: &mut Vec<String>) {
     match (expected, actual) {
         (Value::Number(a), Value::Number(b)) => {
             let (a, b) = (
                 a.as_f64().unwrap_or(f64::NAN),
                 b.as_f64().unwrap_or(f64::NAN),
             );
-            let scale = a.abs().max(b.abs());
-            if (a - b).abs() > RELATIVE_TOLERANCE * scale {
+            let size = a.abs().max(b.abs()).max(scale);
+            // False for NaN on either side: a difference.
+            let within = (a - b).abs() <= (RELATIVE_TOLERANCE * size).max(ABSOLUTE_FLOOR);
+            if !within {
                 out.push(format!("{path}: baseline {a:e}, now {b:e}"));
             }
         }
         (Value::Object(a), Value::Object(b)) => {
             for (k, va) in a {
                 match b.get(k) {
-                    Some(vb) => differences(&format!("{path}.{k}"), va, vb, out),
+                    Some(vb) => compare(&format!("{path}.{k}"), va, vb, 0.0, out),
                     None => out.push(format!("{path}.{k}: missing now")),
                 }
             }
@@ -103,8 +126,15 @@ fn differences(path: &str, expected: &Value, actual: &Value, out: &mut Vec<Strin
             }
         }
         (Value::Array(a), Value::Array(b)) if a.len() == b.len() => {
+            // A vector of numbers: its largest component, on either side, is every
+            // component's scale.
+            let scale = a
+                .iter()
+                .chain(b)
+                .filter_map(Value::as_f64)
+                .fold(0.0, |m: f64, x| m.max(x.abs()));
             for (i, (va, vb)) in a.iter().zip(b).enumerate() {
-                differences(&format!("{path}[{i}]"), va, vb, out);
+                compare(&format!("{path}[{i}]"), va, vb, scale, out);
             }
         }
         (a, b) if a == b => {}
@@ -150,5 +180,48 @@ fn default_sweep_matches_the_baseline() {
     check_against(
         &root().join("tests/baseline/default_sweep.json"),
         sweep_metrics(),
+    );
+}
+
+#[test]
+fn the_comparison_ignores_rounding_of_zero_components_and_catches_real_changes() {
+    let json = |s: &str| -> Value { serde_json::from_str(s).unwrap() };
+    let diffs = |a: &str, b: &str| {
+        let mut out = Vec::new();
+        differences("", &json(a), &json(b), &mut out);
+        out.len()
+    };
+    // An X manoeuvre's lateral error in rounding, and a rigid blade's tip deflection.
+    let base =
+        r#"{"max_error": [0.04, 2.5e-9, 9.0e-5], "max_tip_deflection": 1.5e-17, "torque": 0.0562}"#;
+    assert_eq!(
+        diffs(
+            base,
+            r#"{"max_error": [0.04, 2.50002e-9, 9.0e-5], "max_tip_deflection": 6e-18, "torque": 0.0562}"#
+        ),
+        0
+    );
+    // A change of behaviour: the along-track error by 1e-7, the torque by 1e-8 of itself.
+    assert_eq!(
+        diffs(
+            base,
+            r#"{"max_error": [0.040000004, 2.5e-9, 9.0e-5], "max_tip_deflection": 1.5e-17, "torque": 0.0562}"#
+        ),
+        1
+    );
+    assert_eq!(
+        diffs(
+            base,
+            r#"{"max_error": [0.04, 2.5e-9, 9.0e-5], "max_tip_deflection": 1.5e-17, "torque": 0.0562000006}"#
+        ),
+        1
+    );
+    // A lateral error that grows beyond 1e-9 of the vector, and a deflection beyond 1e-15 m.
+    assert_eq!(
+        diffs(
+            base,
+            r#"{"max_error": [0.04, 1e-10, 9.0e-5], "max_tip_deflection": 2e-15, "torque": 0.0562}"#
+        ),
+        2
     );
 }
