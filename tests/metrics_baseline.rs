@@ -185,43 +185,27 @@ fn default_sweep_matches_the_baseline() {
 
 #[test]
 fn the_comparison_ignores_rounding_of_zero_components_and_catches_real_changes() {
-    let json = |s: &str| -> Value { serde_json::from_str(s).unwrap() };
-    let diffs = |a: &str, b: &str| {
+    // A run's metrics: the along-track and lateral errors of an X manoeuvre (the lateral one
+    // rounding), a rigid blade's tip deflection (rounding) and a torque.
+    let metrics = |along: f64, lateral: f64, tip: f64, torque: f64| {
+        serde_json::json!({
+            "max_error": [along, lateral, 9.0e-5],
+            "max_tip_deflection": tip,
+            "torque": torque,
+        })
+    };
+    let base = metrics(0.04, 2.5e-9, 1.5e-17, 0.0562);
+    let count = |now: Value| {
         let mut out = Vec::new();
-        differences("", &json(a), &json(b), &mut out);
+        differences("", &base, &now, &mut out);
         out.len()
     };
-    // An X manoeuvre's lateral error in rounding, and a rigid blade's tip deflection.
-    let base =
-        r#"{"max_error": [0.04, 2.5e-9, 9.0e-5], "max_tip_deflection": 1.5e-17, "torque": 0.0562}"#;
-    assert_eq!(
-        diffs(
-            base,
-            r#"{"max_error": [0.04, 2.50002e-9, 9.0e-5], "max_tip_deflection": 6e-18, "torque": 0.0562}"#
-        ),
-        0
-    );
+    // Rounding that moves the zero components by 1e-5 and 60 % of themselves: the same.
+    assert_eq!(count(metrics(0.04, 2.50002e-9, 6e-18, 0.0562)), 0);
     // A change of behaviour: the along-track error by 1e-7, the torque by 1e-8 of itself.
-    assert_eq!(
-        diffs(
-            base,
-            r#"{"max_error": [0.040000004, 2.5e-9, 9.0e-5], "max_tip_deflection": 1.5e-17, "torque": 0.0562}"#
-        ),
-        1
-    );
-    assert_eq!(
-        diffs(
-            base,
-            r#"{"max_error": [0.04, 2.5e-9, 9.0e-5], "max_tip_deflection": 1.5e-17, "torque": 0.0562000006}"#
-        ),
-        1
-    );
-    // A lateral error that grows beyond 1e-9 of the vector, and a deflection beyond 1e-15 m.
-    assert_eq!(
-        diffs(
-            base,
-            r#"{"max_error": [0.04, 1e-10, 9.0e-5], "max_tip_deflection": 2e-15, "torque": 0.0562}"#
-        ),
-        2
-    );
+    assert_eq!(count(metrics(0.040000004, 2.5e-9, 1.5e-17, 0.0562)), 1);
+    assert_eq!(count(metrics(0.04, 2.5e-9, 1.5e-17, 0.0562000006)), 1);
+    // A lateral error that moves by more than 1e-9 of the vector, and a deflection that grows
+    // beyond 1e-15 m.
+    assert_eq!(count(metrics(0.04, 1e-10, 2e-15, 0.0562)), 2);
 }
