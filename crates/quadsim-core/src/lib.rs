@@ -44,6 +44,7 @@ pub mod rotorcraft;
 pub mod scenario;
 
 pub use error::{Error, Result};
+pub use multibody::{Data, Model};
 
 /// The version of quadsim's numerics: raised when a change moves what a scenario's run gives by
 /// more than rounding without the scenario itself changing (an algorithm, a discretisation, a
@@ -57,4 +58,3 @@ pub use error::{Error, Result};
 /// element (2026-12-18). Before it the ids followed the numerics through the scenarios'
 /// serialised defaults alone.
 pub const NUMERICS_VERSION: u32 = 1;
-pub use multibody::{Data, Model};

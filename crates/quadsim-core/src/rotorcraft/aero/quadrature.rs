@@ -60,8 +60,8 @@ pub enum EndGrading {
 /// Why: Gauss-Legendre converges like n^(−3) on an integrand with a square-root end, where it
 /// converges exponentially on a smooth one; after the change of variable `√(1 − x)` becomes
 /// `1 − u` (and `√x` becomes `u`), smooth in u, and the same n points converge fast again (BEMT's
-/// hover speed at 4 points: 0.6 % from its converged value on the ungraded rule, about 1e-5
-/// graded; docs/performance.md, "The quadrature"). A polynomial of degree d in x becomes one
+/// hover speed on the paper's elastic blade at 4 points: 1.9e-3 from its converged value on
+/// the plain rule, 4.9e-5 graded; docs/performance.md, "The quadrature"). A polynomial of degree d in x becomes one
 /// of degree 2d + 1 (3d + 2 for both ends) in u, so the graded rule is exact to lower degree:
 /// it is for the loss ends alone.
 pub fn graded(rule: &[(f64, f64)], grading: EndGrading) -> Vec<(f64, f64)> {
