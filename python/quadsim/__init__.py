@@ -18,6 +18,7 @@ from quadsim._core import (
     Scenario,
     ScenarioError,
     Simulator,
+    NUMERICS_VERSION,
     __version__,
     blade_analysis,
     run,
@@ -25,4 +26,4 @@ from quadsim._core import (
     write_linear_model,
 )
 
-__all__ = ["BatchSimulator", "DimensionError", "InvalidValueError", "LogError", "Model", "ModelError", "Pva", "QuadsimError", "Scenario", "ScenarioError", "Simulator", "__version__", "blade_analysis", "run", "simulate", "Result", "Metrics", "sweep", "sweep_file", "SweepRow", "write_linear_model", "load_csv", "plot_run"]
+__all__ = ["BatchSimulator", "DimensionError", "InvalidValueError", "LogError", "Model", "ModelError", "Pva", "QuadsimError", "Scenario", "ScenarioError", "Simulator", "NUMERICS_VERSION", "__version__", "blade_analysis", "run", "simulate", "Result", "Metrics", "sweep", "sweep_file", "SweepRow", "write_linear_model", "load_csv", "plot_run"]

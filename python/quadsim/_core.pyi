@@ -7,9 +7,12 @@ import numpy as np
 import numpy.typing as npt
 from typing_extensions import Self
 
-__all__ = ["BatchSimulator", "DimensionError", "InvalidValueError", "LogError", "Model", "ModelError", "Pva", "QuadsimError", "Scenario", "ScenarioError", "Simulator", "__version__", "blade_analysis", "run", "simulate", "sweep_file", "sweep_ids", "sweep_run_ids", "sweep_text", "SweepOutput", "write_linear_model"]
+__all__ = ["BatchSimulator", "DimensionError", "InvalidValueError", "LogError", "Model", "ModelError", "Pva", "QuadsimError", "Scenario", "ScenarioError", "Simulator", "NUMERICS_VERSION", "__version__", "blade_analysis", "run", "simulate", "sweep_file", "sweep_ids", "sweep_run_ids", "sweep_text", "SweepOutput", "write_linear_model"]
 
 __version__: str
+# The version of the numerics (quadsim_core::NUMERICS_VERSION): raised when a change moves
+# results beyond rounding without the scenario changing; sweep ids hash it, run files record it.
+NUMERICS_VERSION: int
 
 class QuadsimError(ValueError): ...
 class ScenarioError(QuadsimError): ...

@@ -49,6 +49,9 @@ def test_mcap_log_has_foxglove_schemas_ordered_times_and_matches_the_csv(tmp_pat
         assert b"[vehicle]" in attachments[0].data
         meta = {m.name: m.metadata for m in reader.iter_metadata()}
         assert meta["parameters"]["aero.model"] == "complete"
+        # What produced the log: the package and its numerics' version.
+        assert meta["parameters"]["quadsim.version"] == quadsim.__version__
+        assert int(meta["parameters"]["quadsim.numerics"]) == quadsim.NUMERICS_VERSION >= 1
         assert json.loads(meta["metrics"]["simulated_time"]) == 1.0
     with open(tmp_path / "short.csv") as f:
         rows = list(csv.DictReader(f))

@@ -237,6 +237,10 @@ fn durations_are_simulated_exactly_or_refused() {
     assert_eq!(code, Some(0), "{err}");
     let json = std::fs::read_to_string(out.join("run.metrics.json")).unwrap();
     assert!(json.contains("\"simulated_time\": 0.0016"), "{json}");
+    // The file says what produced it: the package's version and its numerics'.
+    let parsed: serde_json::Value = serde_json::from_str(&json).unwrap();
+    assert_eq!(parsed["quadsim"]["version"], env!("CARGO_PKG_VERSION"));
+    assert!(parsed["quadsim"]["numerics"].as_u64() >= Some(1), "{json}");
     assert!(
         err.contains("warning") && err.contains("after the run ends"),
         "a reference longer than the run is warned about: {err}"

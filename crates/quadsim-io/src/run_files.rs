@@ -11,9 +11,16 @@ use crate::app::setting_text;
 use crate::recorders::{CsvRecorder, McapRecorder, Tee};
 use crate::IoError;
 
-/// Key parameters of a run, for the MCAP metadata.
+/// Key parameters of a run, for the MCAP metadata: the scenario's, and the quadsim and
+/// numerics versions that ran it ([`quadsim_core::NUMERICS_VERSION`]), so that a log says what
+/// produced it.
 pub fn parameters(s: &Scenario) -> BTreeMap<String, String> {
     let mut p = BTreeMap::new();
+    p.insert("quadsim.version".into(), env!("CARGO_PKG_VERSION").into());
+    p.insert(
+        "quadsim.numerics".into(),
+        quadsim_core::NUMERICS_VERSION.to_string(),
+    );
     p.insert("aero.model".into(), setting_text(&s.aero.model));
     p.insert(
         "vehicle.blade_structure".into(),
@@ -113,8 +120,12 @@ pub fn run_to_dir(
         c.finish()?;
     }
     let metrics_path = &finals[finals.len() - 1];
-    let json =
-        serde_json::json!({ "scenario": source, "wall_time_s": wall_time, "metrics": metrics });
+    let json = serde_json::json!({
+        "scenario": source,
+        "quadsim": { "version": env!("CARGO_PKG_VERSION"), "numerics": quadsim_core::NUMERICS_VERSION },
+        "wall_time_s": wall_time,
+        "metrics": metrics,
+    });
     std::fs::write(
         partial(metrics_path),
         serde_json::to_string_pretty(&json).expect("metrics serialise") + "\n",

@@ -643,5 +643,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("DimensionError", m.py().get_type::<DimensionError>())?;
     m.add("LogError", m.py().get_type::<LogError>())?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    // The numerics' version that sweep ids hash and run files record.
+    m.add("NUMERICS_VERSION", quadsim_core::NUMERICS_VERSION)?;
     Ok(())
 }
