@@ -274,6 +274,28 @@ fn a_diverged_run_exits_3_and_names_the_stable_step() {
 }
 
 #[test]
+fn a_ros2_divergence_from_a_fast_lightly_damped_flap_mode_names_a_step_that_runs() {
+    // The eq. (6) dampers leave the flap modes lightly damped, and a low pitch spins the rotors
+    // at 587 rad/s: the rotor's centrifugal stiffening, which ROS2 does not treat implicitly,
+    // puts the fastest flap mode at 2.9e3 rad/s, 2.9 rad per 1 ms step, and the run diverges
+    // at about 0.09 s. The hint must name the step (not the controller, as a late divergence
+    // would have been read before) and give one that runs.
+    let dir = temp("ros2-centrifugal");
+    let case = "[vehicle]\nflap_damper_rule = \"eq6\"\nblade_pitch = 0.085\n[aero]\nmodel = \"elastic_complete\"\n[output]\nmcap = false\ncsv = false\n[simulation]\nduration = 0.5\n";
+    let f = write(&dir, "s.toml", case);
+    let out = dir.join("out").display().to_string();
+    let (code, _, err) = quadsim_code(&["run", &f, "--out", &out]);
+    assert_eq!(code, Some(3), "{err}");
+    assert!(
+        err.contains("centrifugal") && err.contains("try simulation.dt = 5.000e-4 s"),
+        "{err}"
+    );
+    let f = write(&dir, "s.toml", &format!("{case}dt = 5e-4\n"));
+    let (code, _, err) = quadsim_code(&["run", &f, "--out", &out]);
+    assert_eq!(code, Some(0), "the suggested step runs: {err}");
+}
+
+#[test]
 fn a_one_metre_x_run_in_a_two_metre_per_second_crosswind_completes() {
     let dir = temp("wind");
     let f = write(

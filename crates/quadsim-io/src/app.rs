@@ -156,32 +156,60 @@ pub fn scenario_warnings(s: &Scenario) -> Vec<String> {
     out
 }
 
-/// Why a run diverged, as far as can be told, for the user: a divergence in the first control
-/// periods is most often a step too large for the model's fastest mode (for RK4 the bound is
-/// estimated from the hover linearisation's fastest eigenvalue: RK4 is stable for |λ| dt up to
-/// about 2.78 on the negative real axis); a later one most often the controller.
+/// Why a run diverged, as far as can be told, for the user, from the hover linearisation's
+/// modes (their |λ| against the step):
+///
+/// - RK4 is stable for |λ| dt up to about 2.78 on the negative real axis: a mode beyond that
+///   names the step, whenever the run diverged.
+/// - ROS2 is implicit in the hinges' springs and dampers, not in the rest of the flap
+///   dynamics, the rotor's centrifugal stiffening above all: a lightly damped flap mode with
+///   |Im λ| dt above about 2.7 diverged at the step on the paper's vehicle (with
+///   `vehicle.flap_damper_rule = "eq6"` and Ω0 from 540 rad/s up, as any induced inflow
+///   gives: |Im λ| = 2733 /s at Ω0 = 541 rad/s diverged after 1.8 s at dt = 1e-3 s, 2550 /s at
+///   494 rad/s did not), so it names the step then too, however late the divergence came.
+/// - Otherwise a divergence in the first control periods is still most often the step, and a
+///   later one most often the controller.
 pub fn divergence_hint(s: &Scenario, time: f64) -> String {
     use quadsim_core::scenario::IntegratorKind;
+    let dt = s.simulation.dt;
+    let modes = linearize_scenario(s, OperatingPoint::Hover)
+        .ok()
+        .and_then(|l| l.modes().ok())
+        .unwrap_or_default();
+    let step_hint = match s.simulation.integrator {
+        IntegratorKind::Rk4 => modes
+            .iter()
+            .map(|m| m.natural_frequency)
+            .reduce(f64::max)
+            .map(|w| {
+                let bound = 2.78 / w;
+                (
+                    dt > bound,
+                    format!("the fastest mode at hover has |lambda| = {w:.4e} /s, so RK4 is stable for dt below about {bound:.3e} s{}; or use simulation.integrator = \"ros2\", which is implicit in the hinges", if dt > bound { " (this dt is above it)" } else { "" }),
+                )
+            }),
+        IntegratorKind::Ros2 => modes
+            .iter()
+            .filter(|m| m.damping_ratio < 0.5)
+            .map(|m| (m.eigenvalue.im.abs(), m.label.clone()))
+            .reduce(|a, b| if b.0 > a.0 { b } else { a })
+            .map(|(w, label)| {
+                let bound = 2.7 / w;
+                // A whole number of steps per control period, a tenth inside the bound.
+                let period = 1.0 / s.controller.rate_hz;
+                let suggested = period / (period / (0.9 * bound)).ceil().max(1.0);
+                (
+                    dt > bound,
+                    format!("the fastest lightly damped mode at hover ({label}) oscillates at {w:.4e} rad/s, and ROS2, implicit in the hinges' springs and dampers but not in the rotor's centrifugal stiffening of the blades, has diverged above about 2.7 rad per step on such modes: try simulation.dt = {suggested:.3e} s{}", if dt > bound { " (this dt is above it)" } else { "" }),
+                )
+            }),
+        IntegratorKind::Dopri5 => None,
+    };
     let early = time <= 20.0 / s.controller.rate_hz;
-    if !early {
-        return format!("it ran for {time} s first, so the step is probably not the cause: most likely the controller cannot hold this reference (check controller.gains, controller.max_torque and the reference's speed), or the model is unstable at this state");
+    match step_hint {
+        Some((true, hint)) => format!("most likely simulation.dt = {dt} s is too large for the model's fastest mode: {hint}"),
+        _ if !early => format!("it ran for {time} s first and the step is within the hover modes' bound, so the step is probably not the cause: most likely the controller cannot hold this reference (check controller.gains, controller.max_torque and the reference's speed), or the model is unstable at this state"),
+        Some((false, hint)) => format!("it diverged within the first {} control periods: most likely simulation.dt = {dt} s is too large for the model's fastest mode (stiff flap hinges); {hint}", (time * s.controller.rate_hz).round()),
+        None => format!("it diverged within the first {} control periods: most likely simulation.dt = {dt} s is too large for the model's fastest mode (stiff flap hinges); try a smaller simulation.dt", (time * s.controller.rate_hz).round()),
     }
-    let mut hint = format!("it diverged within the first {} control periods: most likely simulation.dt = {} s is too large for the model's fastest mode (stiff flap hinges)", (time * s.controller.rate_hz).round(), s.simulation.dt);
-    if s.simulation.integrator == IntegratorKind::Rk4 {
-        let fastest = linearize_scenario(s, OperatingPoint::Hover)
-            .ok()
-            .and_then(|l| l.modes().ok())
-            .and_then(|m| m.iter().map(|m| m.natural_frequency).reduce(f64::max));
-        if let Some(w) = fastest {
-            let bound = 2.78 / w;
-            hint += &format!(
-                "; the fastest mode at hover has |lambda| = {w:.4e} /s, so RK4 is stable for dt below about {bound:.3e} s{}",
-                if s.simulation.dt > bound { " (this dt is above it)" } else { "" }
-            );
-        }
-        hint += "; or use simulation.integrator = \"ros2\", which is implicit in the hinges";
-    } else {
-        hint += "; try a smaller simulation.dt";
-    }
-    hint
 }

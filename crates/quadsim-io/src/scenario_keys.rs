@@ -77,7 +77,7 @@ pub const KEYS: &[KeyInfo] = &[
     k("vehicle.material.damping_ratio", "-", ">= 0", "a user material's damping ratio xi, for eq. (6)"),
     k("vehicle.flap_spring_rule", "", "\"eq5\" | \"tip_deflection\" | \"first_frequency\"", "how the hinge spring follows from the material when hinge_stiffness is unset"),
     opt("vehicle.hinge_stiffness", "N m/rad", "> 0", "hinge spring b_n; unset: flap_spring_rule's value"),
-    k("vehicle.flap_damper_rule", "", "\"paper\" (c_n = 0.0009) | \"eq6\"", "how the hinge damper is chosen when hinge_damping is unset"),
+    k("vehicle.flap_damper_rule", "", "\"paper\" (c_n = 0.0009) | \"eq6\"", "how the hinge damper is chosen when hinge_damping is unset (with \"eq6\" the flap modes are lightly damped: above about 540 rad/s of hover rotor speed, which any induced inflow gives, ROS2 needs simulation.dt = 5e-4)"),
     opt("vehicle.hinge_damping", "N m s/rad", ">= 0", "hinge damper c_n; unset: flap_damper_rule's value"),
     k("vehicle.gravity", "m/s^2", ">= 0 (> 0 with aerodynamics or the PVA controller)", "gravitational acceleration g, along -Z"),
     k("vehicle.motor", "", "{ type = \"ideal\" } | { type = \"dc\", torque_constant = ..., ... }", "the motors: the command is the torque (paper), or a brushed-DC motor behind an ESC lag"),
