@@ -208,7 +208,7 @@ pub fn divergence_hint(s: &Scenario, time: f64) -> String {
     let early = time <= 20.0 / s.controller.rate_hz;
     match step_hint {
         Some((true, hint)) => format!("most likely simulation.dt = {dt} s is too large for the model's fastest mode: {hint}"),
-        _ if !early => format!("it ran for {time} s first and the step is within the hover modes' bound, so the step is probably not the cause: most likely the controller cannot hold this reference (check controller.gains, controller.max_torque and the reference's speed), or the model is unstable at this state"),
+        _ if !early => format!("it ran for {time} s first{}, so the step is probably not the cause: most likely the controller cannot hold this reference (check controller.gains, controller.max_torque and the reference's speed), or the model is unstable at this state", if step_hint.is_some() { " with a step inside the hover modes' bound" } else { "" }),
         Some((false, hint)) => format!("it diverged within the first {} control periods: most likely simulation.dt = {dt} s is too large for the model's fastest mode (stiff flap hinges); {hint}", (time * s.controller.rate_hz).round()),
         None => format!("it diverged within the first {} control periods: most likely simulation.dt = {dt} s is too large for the model's fastest mode (stiff flap hinges); try a smaller simulation.dt", (time * s.controller.rate_hz).round()),
     }
