@@ -151,3 +151,35 @@ fn bad_aero_values_name_their_key() {
     }
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn info_names_the_quadrature_and_where_its_count_comes_from() {
+    let dir = temp("quadrature-info");
+    let line = |text: &str| {
+        let f = dir.join("s.toml");
+        std::fs::write(&f, text).unwrap();
+        let (ok, out, err) = quadsim(&["model", "info", &f.display().to_string()]);
+        assert!(ok, "{err}");
+        out.lines()
+            .find(|l| l.starts_with("blade elements:"))
+            .unwrap_or_default()
+            .to_string()
+    };
+    let bemt = "[aero]\nmodel = \"complete\"\ninflow = \"bemt\"\n";
+    let graded = line(bemt);
+    assert!(
+        graded.contains("8 Gauss-Legendre points") && graded.contains("graded"),
+        "{graded}"
+    );
+    // Without a loss factor nothing vanishes at the ends, and nothing is graded.
+    let plain = line(&format!("{bemt}prandtl_loss = \"none\"\n"));
+    assert!(
+        plain.contains("8 Gauss-Legendre points") && !plain.contains("graded"),
+        "{plain}"
+    );
+    let named = line(&format!("{bemt}gauss_points = 4\n"));
+    assert!(
+        named.contains("4 Gauss-Legendre points each (aero.gauss_points)"),
+        "{named}"
+    );
+}

@@ -10,6 +10,7 @@ use quadsim_core::multibody::dynamics::forward_kinematics;
 use quadsim_core::multibody::model::{JointKind, Model};
 use quadsim_core::rotorcraft::aero::{
     hover_drag_moment, hover_speed, pressure_centre_radius, representative_radius, InflowModel,
+    PrandtlLoss,
 };
 use quadsim_core::Data;
 
@@ -104,8 +105,10 @@ pub fn info(scenario: Option<&Path>) -> Result<()> {
         match (a.gauss_points, a.inflow) {
             (Some(_), _) => "aero.gauss_points",
             (None, InflowModel::None) => "the default without induced inflow",
-            (None, InflowModel::Bemt) =>
-                "the default with BEMT, graded at the tip and root where Prandtl's loss vanishes",
+            (None, InflowModel::Bemt) if a.prandtl_loss != Some(PrandtlLoss::None) => {
+                "the default with BEMT, graded at the ends where Prandtl's loss vanishes"
+            }
+            (None, InflowModel::Bemt) => "the default with BEMT",
             (None, _) => "the default with induced inflow",
         }
     );
