@@ -545,7 +545,10 @@ impl Aerodynamics {
                     let hub = layout.rotors[b.rotor].body;
                     b.elements.iter().map(move |el| (el, hub))
                 })
-                .map(|(el, hub)| SimpleElement::new(&aero, el, hub))
+                .enumerate()
+                .map(|(index, (el, hub))| {
+                    SimpleElement::new(&aero, el, index * aero.rule.len(), hub)
+                })
                 .collect();
         }
         Ok(aero)
@@ -1305,13 +1308,14 @@ struct HubElement {
 }
 
 impl SimpleElement {
-    fn new(aero: &Aerodynamics, el: &BladeElement, rotor_body: usize) -> Self {
+    /// The sums of element `el`, whose first section point is `first` (its stations'), on
+    /// the rotor body `rotor_body`.
+    fn new(aero: &Aerodynamics, el: &BladeElement, first: usize, rotor_body: usize) -> Self {
         let half_rho_c = 0.5 * aero.params.air_density * aero.chord;
         let mut sums = SimpleElement::default();
-        for &(x, w) in &aero.rule {
-            let s = x * el.length;
-            let r = el.r_root + s;
-            let alpha = aero.pitch_at(r);
+        let st = &aero.stations;
+        for p in first..first + aero.rule.len() {
+            let (s, r, w, alpha) = (st.span[p], st.radius[p], st.weight[p], st.pitch[p]);
             let (cl, cd, stalled) = aero.coefficients(alpha);
             let q = half_rho_c * w * el.length * r * r;
             sums.lift += q * cl;
