@@ -171,6 +171,7 @@ pub const KEYS: &[KeyInfo] = &[
     k("initial.velocity", "m/s", "three finite values", "state: structure velocity, world axes"),
     k("initial.body_rates", "rad/s", "three finite values", "state: structure angular velocity, body axes"),
     k("initial.rotor_speeds", "rad/s", "one finite value per rotor", "state: rotor speeds signed about +Z"),
+    k("initial.rotor_angles", "rad", "one finite value per rotor", "state: rotor spin angles (trim: 0), which set the phases of the rotors' 2/rev loads"),
     k("initial.flap_angles", "rad", "one finite value per hinge", "state: flap angles, hinges in layout order"),
     k("initial.flap_rates", "rad/s", "one finite value per hinge", "state: flap rates"),
     k("initial.q", "-", "nq finite values, unit quaternion", "state: the full configuration [x y z qw qx qy qz, joints]"),
@@ -299,7 +300,7 @@ mod tests {
             "[reference]\npath = { type = \"step\", from = [0.0, 0.0, 0.0], to = [1.0, 0.0, 0.0] }\n",
             "[vehicle]\nblade_twist = { type = \"linear\", tip_minus_root = -0.1 }\n[aero]\ninflow = \"bemt\"\nprandtl_loss = \"tip\"\n",
             "[vehicle]\nblade_twist = { type = \"ideal\" }\n[aero]\ninflow = \"pitt_peters\"\ngauss_points = 6\n",
-            "[initial]\ntype = \"state\"\ntime = 0.5\nposition = [0.0, 0.0, 1.0]\nattitude = [0.1, 0.0, 0.0]\nvelocity = [0.0, 0.0, 0.0]\nbody_rates = [0.0, 0.0, 0.0]\nrotor_speeds = [1.0, -1.0, 1.0, -1.0]\nflap_angles = []\nflap_rates = []\nq = []\nv = []\ntorques = [0.0, 0.0, 0.0, 0.0]\n",
+            "[initial]\ntype = \"state\"\ntime = 0.5\nposition = [0.0, 0.0, 1.0]\nattitude = [0.1, 0.0, 0.0]\nvelocity = [0.0, 0.0, 0.0]\nbody_rates = [0.0, 0.0, 0.0]\nrotor_speeds = [1.0, -1.0, 1.0, -1.0]\nrotor_angles = [0.0, 0.5, 1.0, 1.5]\nflap_angles = []\nflap_rates = []\nq = []\nv = []\ntorques = [0.0, 0.0, 0.0, 0.0]\n",
         ];
         texts
             .iter()

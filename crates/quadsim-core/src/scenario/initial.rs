@@ -46,6 +46,15 @@ pub struct StateOverrides {
     /// Rotor speeds, signed about +Z (rad/s), one per rotor.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub rotor_speeds: Option<Vec<f64>>,
+    /// Rotor spin angles (rad, about the spin axis from the blade-1 direction at the arm's
+    /// azimuth; the trim starts every rotor at 0), one per rotor.
+    ///
+    /// Why: a two-bladed rotor's hub loads carry 2/rev harmonics whose phase is its azimuth, so
+    /// the rotors' relative azimuths set how their vibration adds up in the structure, and in a
+    /// long manoeuvre any small error in Ω moves them. Varying them measures how much a
+    /// vibration metric owes to those phases rather than to the model.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rotor_angles: Option<Vec<f64>>,
     /// Flap angles (rad, tip up), one per hinge in layout order (rotor, blade, hinge).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub flap_angles: Option<Vec<f64>>,
@@ -144,6 +153,13 @@ impl StateOverrides {
             finite("rotor_speeds", w)?;
             for (r, x) in layout.rotors.iter().zip(w) {
                 v[r.idx_v] = *x;
+            }
+        }
+        if let Some(a) = &self.rotor_angles {
+            length("rotor_angles", a.len(), layout.rotors.len(), "rotor")?;
+            finite("rotor_angles", a)?;
+            for (r, x) in layout.rotors.iter().zip(a) {
+                q[r.idx_q] = *x;
             }
         }
         let hinges: Vec<_> = layout.hinges().collect();
