@@ -38,7 +38,7 @@ fn with_inflow(rigid: bool, inflow: InflowModel) -> Scenario {
 /// `s` integrated by `integrator` at `dt`.
 fn with_step(mut s: Scenario, integrator: IntegratorKind, dt: f64) -> Scenario {
     s.simulation.integrator = integrator;
-    s.simulation.dt = dt;
+    s.simulation.dt = Some(dt);
     s
 }
 

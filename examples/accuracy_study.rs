@@ -31,7 +31,7 @@ use rayon::prelude::*;
 fn with(s: &Scenario, kind: IntegratorKind, dt: f64, rtol: f64) -> Scenario {
     let mut s = s.clone();
     s.simulation.integrator = kind;
-    s.simulation.dt = dt;
+    s.simulation.dt = Some(dt);
     if kind == IntegratorKind::Dopri5 {
         s.simulation.rtol = rtol;
         s.simulation.atol = rtol;

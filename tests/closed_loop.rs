@@ -305,10 +305,10 @@ fn dopri5_and_rk4_fly_the_same_closed_loop() {
     let mut rk4 = rigid_simple();
     rk4.simulation.duration = 4.0;
     rk4.simulation.integrator = quadsim_core::scenario::IntegratorKind::Rk4;
-    rk4.simulation.dt = 5e-4;
+    rk4.simulation.dt = Some(5e-4);
     let mut dp = rk4.clone();
     dp.simulation.integrator = quadsim_core::scenario::IntegratorKind::Dopri5;
-    dp.simulation.dt = 1e-3;
+    dp.simulation.dt = Some(1e-3);
     dp.simulation.rtol = 1e-9;
     dp.simulation.atol = 1e-9;
     let (a, la) = run(&rk4);

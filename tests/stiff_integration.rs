@@ -234,7 +234,7 @@ fn the_default_integrator_meets_the_accuracy_bounds_on_the_papers_case() {
     );
     let mut reference = s.clone();
     reference.simulation.integrator = IntegratorKind::Rk4;
-    reference.simulation.dt = 1e-5;
+    reference.simulation.dt = Some(1e-5);
     let (a, b) = std::thread::scope(|scope| {
         let r = scope.spawn(|| simulate(&reference));
         (simulate(&s), r.join().unwrap())
@@ -286,4 +286,106 @@ fn the_default_quadrature_flies_the_papers_case_as_sixteen_points_do() {
     // 10 s, rounding; 1e-9 is a millionth of the default integrator's own error here
     // (1.3e-5 m, 8e-6 rad) and would still see a rule that integrates the loads' cubic wrongly.
     assert!(pos <= 1e-9 && flap <= 1e-9 && torque <= 1e-9);
+}
+
+/// The paper's 1 m X (elastic complete) with `extra` TOML, for `duration` s, with `dt` given
+/// (or unset).
+fn x_case(extra: &str, dt: Option<f64>, duration: f64) -> Scenario {
+    let mut s = quadsim_io::scenario_file::parse(extra, "<test>").expect("a valid case");
+    s.simulation.dt = dt;
+    s.simulation.duration = duration;
+    s
+}
+
+#[test]
+fn one_steps_amplification_on_the_blade_predicts_which_runs_diverge() {
+    // ROS2 at 1e-3 s with the eq. (6) dampers, the rotors spun up by a lower blade pitch
+    // (measured before this analysis existed: pitch 0.12, 494 rad/s, completes; pitch 0.085,
+    // 587 rad/s, diverges at 0.09 s). The spectral radius of one step on the clamped blade's
+    // linearised flap dynamics at the hover speed says which, and the vehicle's own run agrees.
+    use quadsim_core::rotorcraft::blade::flap_dynamics;
+    use quadsim_core::scenario::{NoRecorder, Prepared, Status};
+    for (pitch, unstable) in [(0.12, false), (0.085, true)] {
+        let s = x_case(
+            &format!("[vehicle]\nflap_damper_rule = \"eq6\"\nblade_pitch = {pitch}\n"),
+            Some(1e-3),
+            0.5,
+        );
+        let p = Prepared::new(&s).unwrap();
+        let rho = flap_dynamics(&s.vehicle, p.hover_speed())
+            .unwrap()
+            .ros2_spectral_radius(1e-3);
+        eprintln!(
+            "pitch {pitch}: hover {:.1} rad/s, radius {rho:.4}",
+            p.hover_speed()
+        );
+        assert_eq!(rho > 1.0, unstable, "pitch {pitch}: radius {rho}");
+        let m = p.run(&mut NoRecorder, &mut |_| {});
+        assert_eq!(
+            matches!(m.status, Status::Diverged { .. }),
+            unstable,
+            "pitch {pitch}: {:?}",
+            m.status
+        );
+    }
+}
+
+#[test]
+fn an_unset_step_is_the_control_period_where_that_is_stable_and_a_stable_fraction_elsewhere() {
+    use quadsim_core::scenario::{NoRecorder, Prepared, Status, StepRule};
+    let step = |s: &Scenario| Prepared::new(s).unwrap().step().clone();
+    // The paper's vehicle with ROS2, and rigid blades (no flap dynamics): one control period,
+    // so every scenario that leaves dt unset and ran before runs as it did (the metrics
+    // baseline holds them to 1e-9).
+    for extra in [
+        "",
+        "[vehicle]\nblade_structure = { type = \"rigid\" }\n[aero]\nmodel = \"simple\"\n",
+    ] {
+        let st = step(&x_case(extra, None, 1.0));
+        assert_eq!(
+            (st.dt, &st.rule),
+            (1e-3, &StepRule::ControlPeriod),
+            "{extra}"
+        );
+    }
+    // DOPRI5 takes the period as its largest step and adapts below it.
+    let st = step(&x_case(
+        "[simulation]\nintegrator = \"dopri5\"\n",
+        None,
+        1.0,
+    ));
+    assert_eq!(st.rule, StepRule::ControlPeriod);
+    // RK4 on the paper's blade: one step's amplification is 1e4 at 1 ms (its overdamped second
+    // flap mode, −2.5e4 /s) and below 1 from 9 steps per period on, 1.1e-4 s: the 1e-4 s the
+    // accuracy study's reference runs at, found by the analysis.
+    let st = step(&x_case("[simulation]\nintegrator = \"rk4\"\n", None, 1.0));
+    let StepRule::Stability {
+        steps_per_period,
+        radius,
+        radius_at_period,
+        ..
+    } = st.rule
+    else {
+        panic!("{st:?}")
+    };
+    assert_eq!(steps_per_period, 9);
+    assert!(
+        radius <= 1.0 && radius_at_period > 1e3,
+        "{radius} {radius_at_period}"
+    );
+    // ROS2 with the eq. (6) dampers and Pitt-Peters inflow (hover 594 rad/s): 1 ms diverges
+    // within 0.13 s (docs/performance.md); unset, the step is half of it and the run completes.
+    let inflow = "[vehicle]\nflap_damper_rule = \"eq6\"\n[aero]\ninflow = \"pitt_peters\"\n";
+    let s = x_case(inflow, None, 0.5);
+    let p = Prepared::new(&s).unwrap();
+    assert_eq!(p.step().dt, 5e-4, "{:?}", p.step());
+    assert_eq!(
+        p.run(&mut NoRecorder, &mut |_| {}).status,
+        Status::Completed
+    );
+    let p = Prepared::new(&x_case(inflow, Some(1e-3), 0.5)).unwrap();
+    assert!(matches!(
+        p.run(&mut NoRecorder, &mut |_| {}).status,
+        Status::Diverged { .. }
+    ));
 }

@@ -258,41 +258,62 @@ fn linearize_keeps_a_dotted_output_name() {
 
 #[test]
 fn a_diverged_run_exits_3_and_names_the_stable_step() {
+    // RK4 on the paper's elastic blade needs about 1e-4 s (its second flap mode is overdamped,
+    // with a real eigenvalue near −2.5e4 /s): at 1e-3 s one step's amplification on the flap
+    // dynamics is far above 1, and the hint names the largest stable whole fraction of the
+    // control period, the step taken when simulation.dt is unset (9 steps, 1.111e-4 s).
     let dir = temp("diverged");
-    let f = write(
+    let case =
+        "[simulation]\nintegrator = \"rk4\"\nduration = 0.5\n[output]\nmcap = false\ncsv = false\n";
+    let f_given = write(
         &dir,
-        "s.toml",
-        "[simulation]\nintegrator = \"rk4\"\ndt = 1e-3\nduration = 0.5\n",
+        "given.toml",
+        &case.replace("duration", "dt = 1e-3\nduration"),
     );
-    let (code, _, err) =
-        quadsim_code(&["run", &f, "--out", &dir.join("out").display().to_string()]);
+    let out = dir.join("out").display().to_string();
+    let (code, _, err) = quadsim_code(&["run", &f_given, "--out", &out]);
     assert_eq!(code, Some(3), "{err}");
     assert!(
-        err.contains("diverged at t =") && err.contains("RK4 is stable for dt below about"),
+        err.contains("diverged at t =")
+            && err.contains("spectral radius")
+            && err.contains("try simulation.dt = 1.111e-4 s"),
         "{err}"
+    );
+    // Unset, the step is that one, and the run completes.
+    let unset = write(&dir, "unset.toml", case);
+    let (code, text, err) = quadsim_code(&["run", &unset, "--out", &out]);
+    assert_eq!(code, Some(0), "{err}");
+    assert!(
+        text.contains("RK4 at dt = 1.1111e-4 s, 9 steps per control period"),
+        "{text}"
     );
 }
 
 #[test]
-fn a_ros2_divergence_from_a_fast_lightly_damped_flap_mode_names_a_step_that_runs() {
+fn a_ros2_run_on_fast_lightly_damped_blades_takes_a_stable_step_and_names_an_unstable_one() {
     // The eq. (6) dampers leave the flap modes lightly damped, and a low pitch spins the rotors
     // at 587 rad/s: the rotor's centrifugal stiffening, which ROS2 does not treat implicitly,
-    // puts the fastest flap mode at 2.9e3 rad/s, 2.9 rad per 1 ms step, and the run diverges
-    // at about 0.09 s. The hint must name the step (not the controller, as a late divergence
-    // would have been read before) and give one that runs.
+    // makes one 1 ms step unstable on the second flap mode (spectral radius 1.4 at hover), and
+    // a run at 1e-3 s diverges at about 0.09 s. With simulation.dt unset the run takes two
+    // steps per control period and completes; with 1e-3 s given, the hint names the step (not
+    // the controller) and the one that runs.
     let dir = temp("ros2-centrifugal");
     let case = "[vehicle]\nflap_damper_rule = \"eq6\"\nblade_pitch = 0.085\n[aero]\nmodel = \"elastic_complete\"\n[output]\nmcap = false\ncsv = false\n[simulation]\nduration = 0.5\n";
-    let f = write(&dir, "s.toml", case);
     let out = dir.join("out").display().to_string();
+    let f = write(&dir, "s.toml", case);
+    let (code, text, err) = quadsim_code(&["run", &f, "--out", &out]);
+    assert_eq!(code, Some(0), "the chosen step runs: {err}");
+    assert!(
+        text.contains("ROS2 at dt = 5.0000e-4 s, 2 steps per control period"),
+        "{text}"
+    );
+    let f = write(&dir, "given.toml", &format!("{case}dt = 1e-3\n"));
     let (code, _, err) = quadsim_code(&["run", &f, "--out", &out]);
     assert_eq!(code, Some(3), "{err}");
     assert!(
         err.contains("centrifugal") && err.contains("try simulation.dt = 5.000e-4 s"),
         "{err}"
     );
-    let f = write(&dir, "s.toml", &format!("{case}dt = 5e-4\n"));
-    let (code, _, err) = quadsim_code(&["run", &f, "--out", &out]);
-    assert_eq!(code, Some(0), "the suggested step runs: {err}");
 }
 
 #[test]

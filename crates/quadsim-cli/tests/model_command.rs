@@ -139,8 +139,8 @@ fn bad_aero_values_name_their_key() {
         ("[controller]\nacceleration_feedback = { type = \"adaptive\", tolerance = 0.1, max_weight = 2.0 }\n", "controller.acceleration_feedback.max_weight = 2"),
         ("[simulation]\nduration = -1.0\n", "line 2: simulation.duration = -1"),
         ("[simulation]\ndt = 0.01\n", "simulation.dt = 0.01 is not allowed; it must not exceed the control period"),
-        // A faster control rate alone meets the default step, and is told where the step came from.
-        ("[controller]\nrate_hz = 2000.0\n", "simulation.dt = 0.001 is not allowed; it must not exceed the control period 1/controller.rate_hz = 0.0005 s (the default step"),
+        // A step longer than a faster control rate's period (unset, the step is that period).
+        ("[controller]\nrate_hz = 2000.0\n[simulation]\ndt = 1e-3\n", "simulation.dt = 0.001 is not allowed; it must not exceed the control period 1/controller.rate_hz = 0.0005 s (leave it unset"),
         ("[reference.path]\ntype = \"helix\"\ncenter = [0.0, 0.0, 0.0]\nradius = 3.0\nclimb = 50.0\nturns = 2.0\nduration = 0.0\n", "line 7: reference.path.duration = 0"),
         ("[output]\nname = \"a/b\"\n", "line 2: output.name = \"a/b\" is not allowed"),
     ] {

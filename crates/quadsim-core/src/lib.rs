@@ -55,6 +55,9 @@ pub use multibody::{Data, Model};
 /// such a change would be reported beside runs after it as one sweep.
 ///
 /// History: 1, BEMT's section points graded at the loss ends and its default 8 points per
-/// element (2026-12-18). Before it the ids followed the numerics through the scenarios'
-/// serialised defaults alone.
-pub const NUMERICS_VERSION: u32 = 1;
+/// element (2026-12-18). 2, the step chosen when `simulation.dt` is unset: the control period
+/// where it is stable on the blades' flap dynamics, as before, and otherwise the largest stable
+/// fraction of it, where the old fixed 1e-3 s diverged or, between 1.0 and 1.1 Ω0 of the
+/// stability limit, was stable at hover only (2026-12-21). Before 1 the ids followed the
+/// numerics through the scenarios' serialised defaults alone.
+pub const NUMERICS_VERSION: u32 = 2;

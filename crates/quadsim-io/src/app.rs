@@ -3,8 +3,12 @@
 
 use std::path::{Path, PathBuf};
 
+use quadsim_core::integrate::stability::SecondOrder;
+use quadsim_core::rotorcraft::blade::flap_dynamics;
+use quadsim_core::rotorcraft::vehicle::BladeStructure;
 use quadsim_core::scenario::linear::{linearize_scenario, LinearizedVehicle, OperatingPoint};
-use quadsim_core::scenario::Scenario;
+use quadsim_core::scenario::step::{choose, MANOEUVRE_SPEED};
+use quadsim_core::scenario::{IntegratorKind, Prepared, Scenario, SimulationParams};
 
 use crate::linear_export::{linear_json, linear_mat};
 use crate::sweep::Sweep;
@@ -156,60 +160,75 @@ pub fn scenario_warnings(s: &Scenario) -> Vec<String> {
     out
 }
 
-/// Why a run diverged, as far as can be told, for the user, from the hover linearisation's
-/// modes (their |λ| against the step):
+/// Why a run diverged, as far as can be told, for the user:
 ///
-/// - RK4 is stable for |λ| dt up to about 2.78 on the negative real axis: a mode beyond that
-///   names the step, whenever the run diverged.
-/// - ROS2 is implicit in the hinges' springs and dampers, not in the rest of the flap
-///   dynamics, the rotor's centrifugal stiffening above all: a lightly damped flap mode with
-///   |Im λ| dt above about 2.7 diverged at the step on the paper's vehicle (with
-///   `vehicle.flap_damper_rule = "eq6"` and Ω0 from 540 rad/s up, as any induced inflow
-///   gives: |Im λ| = 2733 /s at Ω0 = 541 rad/s diverged after 1.8 s at dt = 1e-3 s, 2550 /s at
-///   494 rad/s did not), so it names the step then too, however late the divergence came.
-/// - Otherwise a divergence in the first control periods is still most often the step, and a
-///   later one most often the controller.
-pub fn divergence_hint(s: &Scenario, time: f64) -> String {
-    use quadsim_core::scenario::IntegratorKind;
-    let dt = s.simulation.dt;
-    let modes = linearize_scenario(s, OperatingPoint::Hover)
-        .ok()
-        .and_then(|l| l.modes().ok())
-        .unwrap_or_default();
-    let step_hint = match s.simulation.integrator {
-        IntegratorKind::Rk4 => modes
-            .iter()
-            .map(|m| m.natural_frequency)
-            .reduce(f64::max)
-            .map(|w| {
-                let bound = 2.78 / w;
-                (
-                    dt > bound,
-                    format!("the fastest mode at hover has |lambda| = {w:.4e} /s, so RK4 is stable for dt below about {bound:.3e} s{}; or use simulation.integrator = \"ros2\", which is implicit in the hinges", if dt > bound { " (this dt is above it)" } else { "" }),
-                )
-            }),
-        IntegratorKind::Ros2 => modes
-            .iter()
-            .filter(|m| m.damping_ratio < 0.5)
-            .map(|m| (m.eigenvalue.im.abs(), m.label.clone()))
-            .reduce(|a, b| if b.0 > a.0 { b } else { a })
-            .map(|(w, label)| {
-                let bound = 2.7 / w;
-                // A whole number of steps per control period, a tenth inside the bound.
-                let period = 1.0 / s.controller.rate_hz;
-                let suggested = period / (period / (0.9 * bound)).ceil().max(1.0);
-                (
-                    dt > bound,
-                    format!("the fastest lightly damped mode at hover ({label}) oscillates at {w:.4e} rad/s, and ROS2, implicit in the hinges' springs and dampers but not in the rotor's centrifugal stiffening of the blades, has diverged above about 2.7 rad per step on such modes: try simulation.dt = {suggested:.3e} s{}", if dt > bound { " (this dt is above it)" } else { "" }),
-                )
-            }),
+/// - With RK4 or ROS2 and elastic blades, the step is judged by the method's amplification on
+///   the blades' linearised flap dynamics at the hover speed and at
+///   [`MANOEUVRE_SPEED`] × it ([`quadsim_core::scenario::step`]): a spectral radius above 1
+///   names the step, whenever the run diverged, with the step that is chosen when
+///   `simulation.dt` is unset. This is ROS2's case with light hinge dampers on a fast rotor:
+///   implicit in the hinges' springs and dampers, it is explicit in the rotor's centrifugal
+///   stiffening of the blades.
+/// - Otherwise a divergence in the first control periods is still most often the step (a stiff
+///   part the flap analysis does not hold: the structure, the inflow states), and a later one
+///   most often the controller.
+pub fn divergence_hint(prepared: &Prepared, time: f64) -> String {
+    let s = &prepared.scenario;
+    let dt = prepared.step().dt;
+    let method = match s.simulation.integrator {
+        IntegratorKind::Rk4 => Some((
+            "RK4",
+            SecondOrder::rk4_spectral_radius as fn(&SecondOrder, f64) -> f64,
+        )),
+        IntegratorKind::Ros2 => Some((
+            "ROS2",
+            SecondOrder::ros2_spectral_radius as fn(&SecondOrder, f64) -> f64,
+        )),
         IntegratorKind::Dopri5 => None,
+    };
+    let elastic = !matches!(s.vehicle.blade_structure, BladeStructure::Rigid);
+    let step_hint = match method {
+        Some((name, radius)) if elastic => {
+            let hover = prepared.hover_speed().abs();
+            let worst = [hover, MANOEUVRE_SPEED * hover]
+                .into_iter()
+                .filter_map(|w| {
+                    flap_dynamics(&s.vehicle, w)
+                        .ok()
+                        .map(|sys| (w, radius(&sys, dt)))
+                })
+                .reduce(|a, b| if b.1 > a.1 { b } else { a });
+            let unset = Scenario {
+                simulation: SimulationParams {
+                    dt: None,
+                    ..s.simulation.clone()
+                },
+                ..s.clone()
+            };
+            let suggested = choose(&unset, hover).map(|c| c.dt);
+            worst.map(|(w, rho)| {
+                let why = if name == "ROS2" {
+                    ", implicit in the hinges' springs and dampers but not in the rotor's centrifugal stiffening of the blades,"
+                } else {
+                    ""
+                };
+                let advice = match suggested {
+                    Ok(h) if rho > 1.0 => format!(": try simulation.dt = {h:.3e} s, the largest whole fraction of the control period that is stable there (the step taken when simulation.dt is unset)"),
+                    _ => String::new(),
+                };
+                (
+                    rho > 1.0,
+                    format!("one {name} step of {dt:e} s{why} has a spectral radius of {rho:.3} on the blades' flap dynamics at {w:.1} rad/s ({}){advice}", if rho > 1.0 { "above 1: unstable" } else { "stable" }),
+                )
+            })
+        }
+        _ => None,
     };
     let early = time <= 20.0 / s.controller.rate_hz;
     match step_hint {
-        Some((true, hint)) => format!("most likely simulation.dt = {dt} s is too large for the model's fastest mode: {hint}"),
-        _ if !early => format!("it ran for {time} s first{}, so the step is probably not the cause: most likely the controller cannot hold this reference (check controller.gains, controller.max_torque and the reference's speed), or the model is unstable at this state", if step_hint.is_some() { " with a step inside the hover modes' bound" } else { "" }),
-        Some((false, hint)) => format!("it diverged within the first {} control periods: most likely simulation.dt = {dt} s is too large for the model's fastest mode (stiff flap hinges); {hint}", (time * s.controller.rate_hz).round()),
-        None => format!("it diverged within the first {} control periods: most likely simulation.dt = {dt} s is too large for the model's fastest mode (stiff flap hinges); try a smaller simulation.dt", (time * s.controller.rate_hz).round()),
+        Some((true, hint)) => format!("most likely simulation.dt = {dt} s is too large for the blades' flap dynamics: {hint}"),
+        _ if !early => format!("it ran for {time} s first{}, so the step is probably not the cause: most likely the controller cannot hold this reference (check controller.gains, controller.max_torque and the reference's speed), or the model is unstable at this state", if step_hint.is_some() { ", and the step is stable on the blades' flap dynamics" } else { "" }),
+        Some((false, hint)) => format!("it diverged within the first {} control periods, although {hint}: most likely simulation.dt = {dt} s is too large for another stiff part of the model; try a smaller simulation.dt", (time * s.controller.rate_hz).round()),
+        None => format!("it diverged within the first {} control periods: most likely simulation.dt = {dt} s is too large for the model's fastest mode; try a smaller simulation.dt", (time * s.controller.rate_hz).round()),
     }
 }

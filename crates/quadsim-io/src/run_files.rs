@@ -4,17 +4,18 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use quadsim_core::scenario::Scenario;
 use quadsim_core::scenario::{Metrics, Prepared, Recorder};
 
 use crate::app::setting_text;
 use crate::recorders::{CsvRecorder, McapRecorder, Tee};
 use crate::IoError;
 
-/// Key parameters of a run, for the MCAP metadata: the scenario's, and the quadsim and
-/// numerics versions that ran it ([`quadsim_core::NUMERICS_VERSION`]), so that a log says what
-/// produced it.
-pub fn parameters(s: &Scenario) -> BTreeMap<String, String> {
+/// Key parameters of a run, for the MCAP metadata: the scenario's, the step it took (its
+/// `simulation.dt`, or the one chosen when that is unset), and the quadsim and numerics
+/// versions that ran it ([`quadsim_core::NUMERICS_VERSION`]), so that a log says what produced
+/// it.
+pub fn parameters(prepared: &Prepared) -> BTreeMap<String, String> {
+    let s = &prepared.scenario;
     let mut p = BTreeMap::new();
     p.insert("quadsim.version".into(), env!("CARGO_PKG_VERSION").into());
     p.insert(
@@ -35,7 +36,11 @@ pub fn parameters(s: &Scenario) -> BTreeMap<String, String> {
     for (k, v) in s.controller.gains.entries() {
         p.insert(format!("controller.gains.{k}"), v.to_string());
     }
-    p.insert("simulation.dt".into(), s.simulation.dt.to_string());
+    p.insert("simulation.dt".into(), prepared.step().dt.to_string());
+    p.insert(
+        "simulation.dt_rule".into(),
+        prepared.step().describe(s.simulation.integrator),
+    );
     p.insert(
         "simulation.duration".into(),
         s.simulation.duration.to_string(),
@@ -114,7 +119,7 @@ pub fn run_to_dir(
     let metrics = prepared.run(&mut Tee(sinks), progress);
     let wall_time = started.elapsed().as_secs_f64();
     if let Some(m) = mcap {
-        m.finish(parameters(scenario), &metrics)?;
+        m.finish(parameters(prepared), &metrics)?;
     }
     if let Some(c) = csv {
         c.finish()?;

@@ -152,7 +152,7 @@ pub const KEYS: &[KeyInfo] = &[
     k("reference.yaw.start", "s", ">= 0", "quintic: start"),
     k("reference.yaw.duration", "s", "> 0", "quintic: duration"),
     k("simulation.integrator", "", "\"ros2\" | \"rk4\" | \"dopri5\"", "integrator: ROS2 (implicit in the flap hinges; default), RK4, adaptive Dormand-Prince 5(4)"),
-    k("simulation.dt", "s", "> 0, at most 1/controller.rate_hz", "step (RK4, ROS2) or largest step (DOPRI5)"),
+    k("simulation.dt", "s", "> 0, at most 1/controller.rate_hz; unset: chosen", "step (RK4, ROS2) or largest step (DOPRI5); unset: the control period, or the largest whole fraction of it stable on the blades' flap dynamics at 1.1 x hover speed"),
     k("simulation.rtol", "-", "> 0", "DOPRI5 relative tolerance"),
     k("simulation.atol", "-", "> 0", "DOPRI5 absolute tolerance"),
     k("simulation.duration", "s", "from 1/controller.rate_hz to 1e7 control periods", "simulated time, exactly"),
@@ -294,7 +294,7 @@ mod tests {
     fn variants() -> Vec<Scenario> {
         let texts = [
             "",
-            "[vehicle]\nblade_structure = { type = \"rigid\" }\nhinge_stiffness = 0.1\nhinge_damping = 0.001\nmaterial = { name = \"x\", youngs_modulus = 2e9, density = 1000.0, damping_ratio = 0.02 }\n[aero]\ninduced_drag = { factor = 0.2 }\n[controller]\nkind = \"none\"\nconstant_torques = [0.0, 0.0, 0.0, 0.0]\nacceleration_feedback = { type = \"low_pass\", cutoff_hz = 20.0 }\n[simulation]\noscillation_cutoff_hz = 30.0\n[reference]\npath = { type = \"waypoints\", points = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0]], timing = { limits = { max_speed = 1.0, max_acceleration = 1.0 } }, dwell = 1.0 }\nyaw = { type = \"quintic\", from = 0.0, to = 1.0, duration = 2.0 }\n",
+            "[vehicle]\nblade_structure = { type = \"rigid\" }\nhinge_stiffness = 0.1\nhinge_damping = 0.001\nmaterial = { name = \"x\", youngs_modulus = 2e9, density = 1000.0, damping_ratio = 0.02 }\n[aero]\ninduced_drag = { factor = 0.2 }\n[controller]\nkind = \"none\"\nconstant_torques = [0.0, 0.0, 0.0, 0.0]\nacceleration_feedback = { type = \"low_pass\", cutoff_hz = 20.0 }\n[simulation]\noscillation_cutoff_hz = 30.0\ndt = 5e-4\n[reference]\npath = { type = \"waypoints\", points = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0]], timing = { limits = { max_speed = 1.0, max_acceleration = 1.0 } }, dwell = 1.0 }\nyaw = { type = \"quintic\", from = 0.0, to = 1.0, duration = 2.0 }\n",
             "[controller]\nacceleration_feedback = { type = \"adaptive\", tolerance = 0.05, max_weight = 0.9, source = \"recorded\" }\n[reference]\npath = { type = \"helix\", center = [0.0, 0.0, 0.0], radius = 1.0, climb = 1.0, turns = 1.0, duration = 10.0 }\n",
             "[vehicle]\nmotor = { type = \"dc\", torque_constant = 0.02, resistance = 0.3, supply_voltage = 11.1, current_limit = 10.0, friction = 0.002, esc_time_constant = 0.02 }\n[aero]\ninflow = \"uniform\"\ncalibrate = \"pitch_for_omega0\"\npost_stall = \"viterna\"\nground = { height = 0.0 }\n[reference]\npath = { type = \"hold\", position = [0.0, 0.0, 1.0] }\n",
             "[reference]\npath = { type = \"step\", from = [0.0, 0.0, 0.0], to = [1.0, 0.0, 0.0] }\n",

@@ -4,7 +4,6 @@ use std::path::Path;
 use std::process::ExitCode;
 
 use anyhow::{Context, Result};
-use quadsim_core::scenario::Scenario;
 use quadsim_core::scenario::{Metrics, Prepared, Status};
 use quadsim_io::app::{divergence_hint, scenario_warnings, setting_text};
 use quadsim_io::run_files::run_to_dir;
@@ -40,10 +39,9 @@ pub fn run(path: Option<&Path>, out: &Path) -> Result<ExitCode> {
     progress.finish();
     super::emit(&summary(
         &source,
-        &scenario,
+        &prepared,
         &written.metrics,
         written.wall_time,
-        prepared.hover_speed(),
     ));
     for f in &written.files {
         super::outln!("wrote {}", f.display());
@@ -51,7 +49,7 @@ pub fn run(path: Option<&Path>, out: &Path) -> Result<ExitCode> {
     if let Status::Diverged { time, .. } = written.metrics.status {
         eprintln!(
             "error: the run diverged at t = {time} s; {}",
-            divergence_hint(&scenario, time)
+            divergence_hint(&prepared, time)
         );
         return Ok(ExitCode::from(EXIT_DIVERGED));
     }
@@ -59,7 +57,9 @@ pub fn run(path: Option<&Path>, out: &Path) -> Result<ExitCode> {
 }
 
 /// The one-screen summary.
-pub fn summary(source: &str, s: &Scenario, m: &Metrics, wall: f64, hover_speed: f64) -> String {
+pub fn summary(source: &str, prepared: &Prepared, m: &Metrics, wall: f64) -> String {
+    let s = &prepared.scenario;
+    let hover_speed = prepared.hover_speed();
     let status = match &m.status {
         Status::Completed => "completed".to_string(),
         Status::Diverged { time, reason } => format!("DIVERGED at t = {time:.3} s: {reason}"),
@@ -71,7 +71,7 @@ pub fn summary(source: &str, s: &Scenario, m: &Metrics, wall: f64, hover_speed: 
             .join(" ")
     };
     format!(
-        "quadsim run: {source}\n  model: {} aerodynamics, {} blades of {}, controller {} (acceleration feedback {})\n  status: {status}, {:.4} s simulated in {wall:.2} s wall ({} steps)\n  tracking error x y z: rms [{}] m, max [{}] m, final [{}] m; settling {}\n  torques: max |CM| [{}] N m (CM_max {}), saturated [{}] s\n  torque oscillation above {:.1} Hz (half the hover rotor frequency, Omega0 = {hover_speed:.1} rad/s): rms [{}] N m\n  blades: max tip deflection {:.3e} m, max flap angle {:.4} rad, stall fraction {:.4}\n",
+        "quadsim run: {source}\n  model: {} aerodynamics, {} blades of {}, controller {} (acceleration feedback {})\n  step: {}\n  status: {status}, {:.4} s simulated in {wall:.2} s wall ({} steps)\n  tracking error x y z: rms [{}] m, max [{}] m, final [{}] m; settling {}\n  torques: max |CM| [{}] N m (CM_max {}), saturated [{}] s\n  torque oscillation above {:.1} Hz (half the hover rotor frequency, Omega0 = {hover_speed:.1} rad/s): rms [{}] N m\n  blades: max tip deflection {:.3e} m, max flap angle {:.4} rad, stall fraction {:.4}\n",
         setting_text(&s.aero.model),
         match s.vehicle.blade_structure {
             quadsim_core::rotorcraft::vehicle::BladeStructure::Rigid => "rigid",
@@ -80,6 +80,7 @@ pub fn summary(source: &str, s: &Scenario, m: &Metrics, wall: f64, hover_speed: 
         s.vehicle.material.name,
         setting_text(&s.controller.kind),
         setting_text(&s.controller.acceleration_feedback),
+        prepared.step().describe(s.simulation.integrator),
         m.simulated_time,
         m.steps,
         f(&m.rms_error),

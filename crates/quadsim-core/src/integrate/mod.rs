@@ -20,6 +20,7 @@ use nalgebra::{DVector, Quaternion, UnitQuaternion, Vector3};
 
 pub mod passive;
 pub mod rosenbrock;
+pub mod stability;
 
 use crate::math::spatial::{dexp_inv, quat_exp};
 use crate::multibody::data::Data;

@@ -69,14 +69,14 @@ use crate::multibody::dynamics::{
 use crate::multibody::model::Model;
 
 /// ROS2's γ = 1 − 1/√2 (L-stable, the smaller error constant of the two roots).
-const GAMMA: f64 = 1.0 - std::f64::consts::FRAC_1_SQRT_2;
+pub(super) const GAMMA: f64 = 1.0 - std::f64::consts::FRAC_1_SQRT_2;
 
 /// The second stage's node c₂ (½: the accuracy study's choice, see the module docs).
-const C2: f64 = 0.5;
+pub(super) const C2: f64 = 0.5;
 
 /// The weights b₂ = 1/(2c₂) and b₁ = 2 − b₂ (order 2 for any J with the stage's −2c₂ k₁).
-const B2: f64 = 1.0 / (2.0 * C2);
-const B1: f64 = 2.0 - B2;
+pub(super) const B2: f64 = 1.0 / (2.0 * C2);
+pub(super) const B1: f64 = 2.0 - B2;
 
 /// ROS2's scratch, allocated once per run.
 pub(super) struct Ros2 {

@@ -15,6 +15,7 @@ pub mod prepared;
 pub mod recorder;
 pub mod run;
 pub mod simulation;
+pub mod step;
 
 pub use controller::PvaLoop;
 pub use initial::{InitialState, StateOverrides};
@@ -23,6 +24,7 @@ pub use prepared::Prepared;
 pub use recorder::{NoRecorder, Recorder, Sample};
 pub use run::Simulation;
 pub use simulation::{IntegratorKind, SimulationParams};
+pub use step::{Step, StepRule};
 
 use serde::{Deserialize, Serialize};
 

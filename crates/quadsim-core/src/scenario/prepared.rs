@@ -27,6 +27,7 @@ use crate::scenario::metrics::Metrics;
 use crate::scenario::recorder::Recorder;
 use crate::scenario::run::{Run, Simulation};
 use crate::scenario::Scenario;
+use crate::scenario::Step;
 
 /// Everything a run needs, built once from a scenario and shareable between runs.
 pub struct Prepared {
@@ -50,6 +51,8 @@ pub struct Prepared {
     pub(super) t0: f64,
     pub(super) hover_speed: f64,
     pub(super) cdm0: f64,
+    /// The integrator's step.
+    pub(super) step: Step,
 }
 
 impl Prepared {
@@ -169,8 +172,10 @@ impl Prepared {
         } else {
             None
         };
+        let step = super::step::choose(scenario, hover.0)?;
         Ok(Self {
             z0,
+            step,
             hover_speed: hover.0,
             cdm0: hover.1,
             scenario: scenario.clone(),
@@ -193,6 +198,11 @@ impl Prepared {
     /// The hover speed Ω0 (rad/s).
     pub fn hover_speed(&self) -> f64 {
         self.hover_speed
+    }
+
+    /// The integrator's step: `simulation.dt`, or the one chosen when it is unset.
+    pub fn step(&self) -> &Step {
+        &self.step
     }
 
     /// Runs the scenario, sending samples to `recorder` at the log rate and calling

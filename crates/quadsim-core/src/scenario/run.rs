@@ -176,7 +176,11 @@ impl<'a> Run<'a> {
         Self {
             p,
             system,
-            stepper: Integrator::with_aux(model, s.simulation.integrator_config(), p.z0.len()),
+            stepper: Integrator::with_aux(
+                model,
+                s.simulation.integrator_config(p.step.dt),
+                p.z0.len(),
+            ),
             control: PvaLoop::new(p),
             truth: measurement,
             torques,

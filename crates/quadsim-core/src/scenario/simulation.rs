@@ -30,11 +30,14 @@ pub struct SimulationParams {
     /// `docs/performance.md` (position ≤ 1 mm, flap angle ≤ 1e-3 rad, torque-oscillation metric
     /// within 2 % of an RK4 dt = 1e-5 s reference) on the 1 m X and helix cases.
     pub integrator: IntegratorKind,
-    /// Step (RK4, ROS2) or largest step (DOPRI5) (s). Default 1e-3 s, one ROS2 step per control
-    /// period at the default 1 kHz: the helix's oscillation metric is then 0.8 % off and its
-    /// position 7e-5 m, the 1 m X case's 0.9 % and 2e-5 m. At most the control period (steps
-    /// land on the control instants): a control rate above 1 kHz needs its own dt.
-    pub dt: f64,
+    /// Step (RK4, ROS2) or largest step (DOPRI5) (s), at most the control period (steps land on
+    /// the control instants). Unset: chosen by [`super::step`] from the control period and the
+    /// blades' flap dynamics, one control period wherever that is stable (the paper's vehicle
+    /// with ROS2: 1e-3 s at 1 kHz, where the helix's oscillation metric is 0.8 % off and its
+    /// position 7e-5 m, the 1 m X case's 0.9 % and 2e-5 m), and otherwise the largest whole
+    /// fraction of it that is.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub dt: Option<f64>,
     /// DOPRI5 relative tolerance.
     pub rtol: f64,
     /// DOPRI5 absolute tolerance.
@@ -58,7 +61,7 @@ impl Default for SimulationParams {
     fn default() -> Self {
         Self {
             integrator: IntegratorKind::Ros2,
-            dt: 1e-3,
+            dt: None,
             rtol: 1e-7,
             atol: 1e-9,
             duration: 8.0,
@@ -74,22 +77,18 @@ impl SimulationParams {
     /// Checks the values, naming keys under `prefix`.
     pub fn validate(&self, prefix: &str, control_rate_hz: f64) -> Result<()> {
         let key = |k: &str| format!("{prefix}.{k}");
-        check_min(key("dt"), self.dt, 0.0, true)?;
-        if self.dt > 1.0 / control_rate_hz + 1e-15 {
-            // A control rate above 1 kHz alone meets the default step: say where it came from.
-            let default = if self.dt == Self::default().dt {
-                " (the default step, one control period at 1 kHz: set it with the rate)"
-            } else {
-                ""
-            };
-            return Err(Error::OutOfRange {
-                key: key("dt"),
-                value: self.dt,
-                allowed: format!(
-                    "it must not exceed the control period 1/controller.rate_hz = {} s{default}",
-                    1.0 / control_rate_hz
-                ),
-            });
+        if let Some(dt) = self.dt {
+            check_min(key("dt"), dt, 0.0, true)?;
+            if dt > 1.0 / control_rate_hz + 1e-15 {
+                return Err(Error::OutOfRange {
+                    key: key("dt"),
+                    value: dt,
+                    allowed: format!(
+                        "it must not exceed the control period 1/controller.rate_hz = {} s (leave it unset to take the control period, or a stable fraction of it)",
+                        1.0 / control_rate_hz
+                    ),
+                });
+            }
         }
         check_min(key("rtol"), self.rtol, 0.0, true)?;
         check_min(key("atol"), self.atol, 0.0, true)?;
@@ -126,15 +125,16 @@ impl SimulationParams {
 }
 
 impl SimulationParams {
-    /// The integrator these settings ask for.
-    pub fn integrator_config(&self) -> IntegratorConfig {
+    /// The integrator these settings ask for, at the step `dt` (s): [`Self::dt`], or the one
+    /// [`super::step`] chose when it is unset.
+    pub fn integrator_config(&self, dt: f64) -> IntegratorConfig {
         match self.integrator {
-            IntegratorKind::Rk4 => IntegratorConfig::Rk4 { dt: self.dt },
-            IntegratorKind::Ros2 => IntegratorConfig::Ros2 { dt: self.dt },
+            IntegratorKind::Rk4 => IntegratorConfig::Rk4 { dt },
+            IntegratorKind::Ros2 => IntegratorConfig::Ros2 { dt },
             IntegratorKind::Dopri5 => IntegratorConfig::Dopri5 {
                 rtol: self.rtol,
                 atol: self.atol,
-                dt_max: self.dt,
+                dt_max: dt,
                 dt_min: 1e-12,
             },
         }

@@ -577,9 +577,10 @@ range = { from = 0.001, to = 0.01, count = 3, scale = "log" }
         // until the default integrator became ROS2 at dt = 5e-4 s, 4675e3bf7cf887cc until the
         // default sweep took dt = 1e-3 s, and e93c6ee85720160c until the quadrature's default
         // became 2 points without induced inflow, and 13eac8dc388c45ee until the ids hashed
-        // the numerics' version (`quadsim_core::NUMERICS_VERSION`, 1).
+        // the numerics' version (`quadsim_core::NUMERICS_VERSION`, 1), and 97f0db65803e5400
+        // until version 2 (the step chosen when `simulation.dt` is unset).
         let s = crate::app::sweep_or_default(None).unwrap();
-        assert_eq!(s.run(0).id, "97f0db65803e5400");
+        assert_eq!(s.run(0).id, "8a791d701a154194");
         assert_eq!(s.len(), 108);
     }
 
@@ -641,12 +642,13 @@ range = { from = 0.001, to = 0.01, count = 3, scale = "log" }
             parse(&text(mode)).runs().take(2).map(|r| r.id).collect()
         };
         // Before the ids hashed the numerics' version these were 32c838560b985ed2,
-        // 89fa5f48ba46171d, 85a6ba14d86e67fd and d657f5820f92f089, for the same draws: the
-        // ids below are those draws' under version 1.
-        assert_eq!(first("random"), ["5260389e53f99852", "78de23ffce5a349d"]);
+        // 89fa5f48ba46171d, 85a6ba14d86e67fd and d657f5820f92f089, for the same draws; under
+        // version 1, 5260389e53f99852, 78de23ffce5a349d, 748a7ecbec82857d and
+        // d77cb8992dc11109: the ids below are those draws' under version 2.
+        assert_eq!(first("random"), ["868b9f616fa96c4b", "99afb4379e8e403c"]);
         assert_eq!(
             first("latin_hypercube"),
-            ["748a7ecbec82857d", "d77cb8992dc11109"]
+            ["e7c4dd7ec4939cdc", "229785be6c7a788e"]
         );
     }
 

@@ -185,7 +185,7 @@ fn run_one(
         })?;
         let mut rec = McapRecorder::create(&partial, &text)?;
         let m = prepared.run(&mut rec, &mut |_| {});
-        rec.finish(crate::run_files::parameters(&scenario), &m)?;
+        rec.finish(crate::run_files::parameters(&prepared), &m)?;
         std::fs::rename(&partial, &final_path).map_err(|error| IoError::File {
             path: final_path.display().to_string(),
             error,

@@ -102,15 +102,10 @@ impl ClampedBlade {
             .z
     }
 
-    /// The flap modes of the clamped blade at hub speed `omega` (rad/s), lowest first.
-    ///
-    /// The clamped flap dynamics are linearised about β = 0 by central differences into
-    /// `M β̈ + C β̇ + K β = 0` (M = H_ff, K = −M ∂q̈/∂β with the centrifugal stiffening, C = −M ∂q̈/∂β̇).
-    /// Frequencies are those of the undamped problem (M, K); each mode's damping ratio is the modal
-    /// one, `ζ_r = φᵣᵀ C φᵣ / (2 ω_r φᵣᵀ M φᵣ)`: exact here, since identical hinges make C
-    /// proportional to the spring matrix, and meaningful beyond ζ = 1, where the damped eigenvalues
-    /// turn real and no longer show a frequency.
-    pub(crate) fn modes(&mut self, omega: f64) -> Vec<(FlapMode, DVector<f64>)> {
+    /// The clamped flap dynamics at hub speed `omega` (rad/s), linearised about β = 0 by central
+    /// differences into `M β̈ + C β̇ + K β = 0` (M = H_ff, K = −M ∂q̈/∂β with the centrifugal
+    /// stiffening, C = −M ∂q̈/∂β̇): (M, K, C).
+    pub(crate) fn linearised(&mut self, omega: f64) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
         let blade = self;
         let n = blade.flaps.len();
         let zero = vec![0.0; n];
@@ -139,6 +134,18 @@ impl ClampedBlade {
         let k = -(&m * jq);
         let k = 0.5 * (&k + k.transpose());
         let c = -(&m * jv);
+        (m, k, c)
+    }
+
+    /// The flap modes of the clamped blade at hub speed `omega` (rad/s), lowest first.
+    ///
+    /// Frequencies are those of the undamped problem (M, K) of [`Self::linearised`]; each mode's
+    /// damping ratio is the modal one, `ζ_r = φᵣᵀ C φᵣ / (2 ω_r φᵣᵀ M φᵣ)`: exact here, since
+    /// identical hinges make C proportional to the spring matrix, and meaningful beyond ζ = 1,
+    /// where the damped eigenvalues turn real and no longer show a frequency.
+    pub(crate) fn modes(&mut self, omega: f64) -> Vec<(FlapMode, DVector<f64>)> {
+        let (m, k, c) = self.linearised(omega);
+        let n = m.nrows();
         let l = m
             .cholesky()
             .expect("blade mass matrix is positive definite")

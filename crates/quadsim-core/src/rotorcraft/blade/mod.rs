@@ -22,9 +22,10 @@
 pub mod bodies;
 mod clamped;
 
-use nalgebra::Vector3;
+use nalgebra::{DMatrix, Vector3};
 
 use crate::error::Result;
+use crate::integrate::stability::SecondOrder;
 use crate::math::spatial::Force;
 use crate::multibody::model::SpringDamper;
 use crate::rotorcraft::materials::{cantilever_frequency, flap_damper, BETA1_L, BETA2_L};
@@ -117,6 +118,24 @@ pub fn flap_modes(vehicle: &VehicleParams, omega: f64) -> Result<Vec<FlapMode>> 
         .into_iter()
         .map(|(m, _)| m)
         .collect())
+}
+
+/// The clamped blade's flap dynamics at hub speed `omega` (rad/s), linearised about β = 0, with
+/// the parts split as ROS2 splits them ([`crate::integrate::stability`]): the hinge springs and
+/// dampers (ROS2's J) and the rest of the stiffness, the rotor's centrifugal stiffening (its
+/// explicit part). The velocity terms of the flap equations beyond the dampers (Coriolis) vanish
+/// at β = 0, so the dampers are all of C.
+pub fn flap_dynamics(vehicle: &VehicleParams, omega: f64) -> Result<SecondOrder> {
+    let hinge = vehicle.hinge_spring_damper();
+    let (mass, k, _) = ClampedBlade::new(vehicle, hinge)?.linearised(omega);
+    let n = mass.nrows();
+    let k_implicit = DMatrix::identity(n, n) * hinge.stiffness;
+    Ok(SecondOrder {
+        damping: DMatrix::identity(n, n) * hinge.damping,
+        k_explicit: k - &k_implicit,
+        k_implicit,
+        mass,
+    })
 }
 
 /// One flap mode of the clamped blade with its shape: the flap deflection at the end of the
