@@ -3,12 +3,11 @@
 
 use std::path::{Path, PathBuf};
 
-use quadsim_core::integrate::stability::SecondOrder;
 use quadsim_core::rotorcraft::blade::flap_dynamics;
 use quadsim_core::rotorcraft::vehicle::BladeStructure;
 use quadsim_core::scenario::linear::{linearize_scenario, LinearizedVehicle, OperatingPoint};
-use quadsim_core::scenario::step::{choose, MANOEUVRE_SPEED};
-use quadsim_core::scenario::{IntegratorKind, Prepared, Scenario, SimulationParams};
+use quadsim_core::scenario::step::{choose, method_name, one_step_radius, MANOEUVRE_SPEED};
+use quadsim_core::scenario::{Prepared, Scenario, SimulationParams};
 
 use crate::linear_export::{linear_json, linear_mat};
 use crate::sweep::Sweep;
@@ -175,17 +174,8 @@ pub fn scenario_warnings(s: &Scenario) -> Vec<String> {
 pub fn divergence_hint(prepared: &Prepared, time: f64) -> String {
     let s = &prepared.scenario;
     let dt = prepared.step().dt;
-    let method = match s.simulation.integrator {
-        IntegratorKind::Rk4 => Some((
-            "RK4",
-            SecondOrder::rk4_spectral_radius as fn(&SecondOrder, f64) -> f64,
-        )),
-        IntegratorKind::Ros2 => Some((
-            "ROS2",
-            SecondOrder::ros2_spectral_radius as fn(&SecondOrder, f64) -> f64,
-        )),
-        IntegratorKind::Dopri5 => None,
-    };
+    let kind = s.simulation.integrator;
+    let method = one_step_radius(kind).map(|radius| (method_name(kind), radius));
     let elastic = !matches!(s.vehicle.blade_structure, BladeStructure::Rigid);
     let step_hint = match method {
         Some((name, radius)) if elastic => {

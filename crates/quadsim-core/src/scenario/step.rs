@@ -19,6 +19,7 @@
 //! and the rectangle).
 
 use crate::error::{Error, Result};
+use crate::integrate::stability::SecondOrder;
 use crate::rotorcraft::blade::flap_dynamics;
 use crate::rotorcraft::vehicle::BladeStructure;
 use crate::scenario::{IntegratorKind, Scenario};
@@ -62,14 +63,29 @@ pub enum StepRule {
     },
 }
 
+/// The integrator's name, as the summaries and hints print it.
+pub fn method_name(integrator: IntegratorKind) -> &'static str {
+    match integrator {
+        IntegratorKind::Rk4 => "RK4",
+        IntegratorKind::Ros2 => "ROS2",
+        IntegratorKind::Dopri5 => "DOPRI5",
+    }
+}
+
+/// The spectral radius of one fixed step of `integrator` on a linear system, as a function of
+/// the step; `None` for DOPRI5, whose step adapts.
+pub fn one_step_radius(integrator: IntegratorKind) -> Option<fn(&SecondOrder, f64) -> f64> {
+    match integrator {
+        IntegratorKind::Dopri5 => None,
+        IntegratorKind::Rk4 => Some(SecondOrder::rk4_spectral_radius),
+        IntegratorKind::Ros2 => Some(SecondOrder::ros2_spectral_radius),
+    }
+}
+
 impl Step {
     /// One line for a run's summary.
     pub fn describe(&self, integrator: IntegratorKind) -> String {
-        let method = match integrator {
-            IntegratorKind::Rk4 => "RK4",
-            IntegratorKind::Ros2 => "ROS2",
-            IntegratorKind::Dopri5 => "DOPRI5",
-        };
+        let method = method_name(integrator);
         match &self.rule {
             StepRule::Given => format!("{method} at dt = {:e} s (simulation.dt)", self.dt),
             StepRule::ControlPeriod => {
@@ -101,12 +117,9 @@ pub fn choose(s: &Scenario, hover_speed: f64) -> Result<Step> {
         dt: period,
         rule: StepRule::ControlPeriod,
     });
-    let radius: fn(&crate::integrate::stability::SecondOrder, f64) -> f64 =
-        match s.simulation.integrator {
-            IntegratorKind::Dopri5 => return whole_period,
-            IntegratorKind::Rk4 => |sys, h| sys.rk4_spectral_radius(h),
-            IntegratorKind::Ros2 => |sys, h| sys.ros2_spectral_radius(h),
-        };
+    let Some(radius) = one_step_radius(s.simulation.integrator) else {
+        return whole_period;
+    };
     if let BladeStructure::Rigid = s.vehicle.blade_structure {
         return whole_period;
     }
