@@ -61,13 +61,18 @@ class Metrics:
 class Result:
     """What ``quadsim.simulate`` returns: ``time``, ``position``, ... as NumPy arrays at the log
     rate (``arrays`` holds them all, with the names and shapes of the docs), ``metrics`` (a
-    ``Metrics``), ``wall_time_s``, ``files`` (written with ``out=``), and the ``scenario``."""
+    ``Metrics``), ``wall_time_s``, ``dt_s`` and ``step`` (the integrator's step and how it was
+    chosen), ``files`` (written with ``out=``), and the ``scenario``."""
 
     def __init__(self, raw: dict[str, Any], scenario: "_core.Scenario") -> None:
         self.arrays: dict[str, np.ndarray] = raw["arrays"]
         self.metrics_dict: dict[str, Any] = raw["metrics"]
         self.metrics = Metrics.from_dict(raw["metrics"])
         self.wall_time_s: float = raw["wall_time_s"]
+        # The integrator's step (s) and how it was chosen (simulation.dt, or the stable one
+        # taken when it is unset).
+        self.dt_s: float = raw["dt_s"]
+        self.step: str = raw["step"]
         self.files: list[str] = raw["files"]
         self.scenario = scenario
 

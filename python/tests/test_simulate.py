@@ -254,3 +254,20 @@ def test_dc_motor_currents_are_logged_and_their_largest_is_the_metric():
     # Hover at the paper's torque: I = (tau + c_f) / K_t, about 2.9 A (docs/physics.md §3).
     assert 2.5 < abs(a["motor_current"][0, 0]) < 3.5
     assert "motor_current" not in quadsim.simulate(QUICK).arrays
+
+
+def test_the_result_names_the_step_and_an_unset_step_is_a_stable_one(tmp_path):
+    # The paper's vehicle takes one control period; light (eq. 6) dampers on rotors spun up by
+    # induced inflow make that unstable, and with simulation.dt unset the run takes half of it
+    # (docs/performance.md, "The step when simulation.dt is unset"); a given step is kept.
+    short = {"simulation": {"duration": 0.05}}
+    r = quadsim.simulate(quadsim.Scenario.from_dict(short))
+    assert r.dt_s == 1e-3 and "one control period" in r.step
+    fast = {"vehicle": {"flap_damper_rule": "eq6"}, "aero": {"inflow": "pitt_peters"}, **short}
+    r = quadsim.simulate(quadsim.Scenario.from_dict(fast), out=tmp_path)
+    assert r.dt_s == 5e-4 and "2 steps per control period" in r.step
+    assert r.metrics.steps == 100
+    written = json.loads(next(tmp_path.glob("*.metrics.json")).read_text())
+    assert written["step"] == {"dt_s": 5e-4, "rule": r.step}
+    given = quadsim.Scenario.from_dict({**fast, "simulation": {"duration": 0.05, "dt": 2.5e-4}})
+    assert quadsim.simulate(given).step.endswith("(simulation.dt)")

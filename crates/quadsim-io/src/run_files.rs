@@ -128,6 +128,10 @@ pub fn run_to_dir(
     let json = serde_json::json!({
         "scenario": source,
         "quadsim": { "version": env!("CARGO_PKG_VERSION"), "numerics": quadsim_core::NUMERICS_VERSION },
+        "step": {
+            "dt_s": prepared.step().dt,
+            "rule": prepared.step().describe(prepared.scenario.simulation.integrator),
+        },
         "wall_time_s": wall_time,
         "metrics": metrics,
     });

@@ -38,7 +38,8 @@ fn arrays(py: Python<'_>, rec: ArrayRecorder) -> PyResult<Bound<'_, PyDict>> {
 
 /// Runs a scenario (a `Scenario`, a path, TOML text, or None for the default) and returns a dict:
 /// `arrays` (NumPy arrays at the log rate, see the docs for names, shapes and units),
-/// `metrics` (dict), `wall_time_s`, and `files` when `out` is given (then NAME.mcap, NAME.csv and
+/// `metrics` (dict), `wall_time_s`, `dt_s` and `step` (the integrator's step and how it was
+/// chosen: `simulation.dt`, or the stable one taken when that is unset), and `files` when `out` is given (then NAME.mcap, NAME.csv and
 /// NAME.metrics.json are written there, the same files as `quadsim run`). The GIL is released
 /// while it runs.
 #[pyfunction]
@@ -74,6 +75,12 @@ pub fn simulate(
     result.set_item("arrays", arrays(py, rec)?)?;
     result.set_item("metrics", metrics_dict(py, &metrics)?)?;
     result.set_item("wall_time_s", wall)?;
+    let step = prepared.step();
+    result.set_item("dt_s", step.dt)?;
+    result.set_item(
+        "step",
+        step.describe(prepared.scenario.simulation.integrator),
+    )?;
     result.set_item(
         "files",
         files
