@@ -17,7 +17,8 @@
 //! Prints a Markdown table and writes the same rows as CSV. Per run: the largest position error
 //! and flap-angle error against the reference at the control instants, the RMS of the
 //! control-torque difference, the relative error of the torque-oscillation metric (largest over
-//! rotors), the observed order of the flap-angle error from the previous (twice larger) step of
+//! rotors), the largest rotor-azimuth error (the phase drift that metric depends on,
+//! docs/physics.md §6), the observed order of the flap-angle error from the previous (twice larger) step of
 //! the same method, the wall time and the real-time factor. Runs go in parallel, so wall times
 //! are indicative only; `cargo bench` measures speed.
 
@@ -98,10 +99,10 @@ fn main() {
     .map(|(n, k, dt, r)| (n.to_string(), k, dt, r))
     .collect();
     let mut csv = String::from(
-        "case,integrator,dt_s,max_position_error_m,max_flap_error_rad,torque_rms_error_Nm,oscillation_rel_error,observed_order_flap,wall_s,real_time_factor\n",
+        "case,integrator,dt_s,max_position_error_m,max_flap_error_rad,torque_rms_error_Nm,oscillation_rel_error,max_azimuth_error_rad,observed_order_flap,wall_s,real_time_factor\n",
     );
-    println!("| case | integrator | dt (s) | max position error (m) | max flap error (rad) | torque RMS error (N m) | oscillation error | observed order (flap) | wall (s) | × real time |");
-    println!("|---|---|---|---|---|---|---|---|---|---|");
+    println!("| case | integrator | dt (s) | max position error (m) | max flap error (rad) | torque RMS error (N m) | oscillation error | max azimuth error (rad) | observed order (flap) | wall (s) | × real time |");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|");
     for (name, base) in &cases {
         let mut jobs: Vec<Scenario> = vec![with(base, IntegratorKind::Rk4, 1e-5, 0.0)];
         jobs.extend(variants.iter().map(|(_, k, dt, r)| with(base, *k, *dt, *r)));
@@ -113,11 +114,11 @@ fn main() {
             // A run that stopped early has no errors to compare: say where and why it stopped.
             if let Status::Diverged { time, reason } = &o.metrics.status {
                 println!(
-                    "| {name} | {label} (diverged at {time} s: {reason}) | {dt:.3e} | | | | | | {:.2} | |",
+                    "| {name} | {label} (diverged at {time} s: {reason}) | {dt:.3e} | | | | | | | {:.2} | |",
                     o.wall
                 );
                 csv.push_str(&format!(
-                    "\"{name}\",{label} (diverged),{dt},,,,,,{},\n",
+                    "\"{name}\",{label} (diverged),{dt},,,,,,,{},\n",
                     o.wall
                 ));
                 previous = None;
@@ -135,6 +136,7 @@ fn main() {
                 max_diff(&o.series.flap, &reference.series.flap),
                 rms_diff(&o.series.torque, &reference.series.torque),
                 osc,
+                max_diff(&o.series.azimuth, &reference.series.azimuth),
                 o.wall,
                 o.metrics.simulated_time / o.wall,
             );
@@ -147,16 +149,16 @@ fn main() {
             };
             previous = Some((label, *dt, row.1));
             println!(
-                "| {name} | {label} | {dt:.3e} | {:.2e} | {:.2e} | {:.2e} | {:.2}% | {order} | {:.2} | {:.1} |",
-                row.0, row.1, row.2, 100.0 * row.3, row.4, row.5
+                "| {name} | {label} | {dt:.3e} | {:.2e} | {:.2e} | {:.2e} | {:.2}% | {:.1e} | {order} | {:.2} | {:.1} |",
+                row.0, row.1, row.2, 100.0 * row.3, row.4, row.5, row.6
             );
             csv.push_str(&format!(
-                "\"{name}\",{label},{dt},{},{},{},{},{order},{},{}\n",
-                row.0, row.1, row.2, row.3, row.4, row.5
+                "\"{name}\",{label},{dt},{},{},{},{},{},{order},{},{}\n",
+                row.0, row.1, row.2, row.3, row.4, row.5, row.6
             ));
         }
         println!(
-            "| {name} | reference: RK4 | 1.000e-5 | | | | | | {:.2} | {:.2} |",
+            "| {name} | reference: RK4 | 1.000e-5 | | | | | | | {:.2} | {:.2} |",
             reference.wall,
             reference.metrics.simulated_time / reference.wall
         );

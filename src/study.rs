@@ -9,13 +9,16 @@ use quadsim_core::scenario::{Metrics, Prepared, Recorder, Sample, Scenario};
 use quadsim_io::scenario_file;
 
 /// The time series a study compares, at every logged instant: the structure's position, the
-/// flap angles and the control torques.
+/// flap angles, the rotors' azimuths and the control torques.
 #[derive(Default)]
 pub struct Series {
     /// The structure's position (world, m).
     pub pos: Vec<[f64; 3]>,
     /// Every flap hinge's angle (rad), in the layout's hinge order.
     pub flap: Vec<Vec<f64>>,
+    /// Every rotor's spin angle (rad, unwrapped), in the layout's rotor order: the phase of its
+    /// 2/rev loads, on which the torque-oscillation metric depends (docs/physics.md §6).
+    pub azimuth: Vec<Vec<f64>>,
     /// The control torques held from each instant (N m), one per rotor.
     pub torque: Vec<Vec<f64>>,
 }
@@ -26,6 +29,8 @@ impl Recorder for Series {
         self.pos.push([p.x, p.y, p.z]);
         self.flap
             .push(s.layout.hinges().map(|h| s.q[h.idx_q]).collect());
+        self.azimuth
+            .push(s.layout.rotors.iter().map(|r| s.q[r.idx_q]).collect());
         self.torque.push(s.torques.total.clone());
     }
 }
