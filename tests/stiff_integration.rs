@@ -388,4 +388,14 @@ fn an_unset_step_is_the_control_period_where_that_is_stable_and_a_stable_fractio
         p.run(&mut NoRecorder, &mut |_| {}).status,
         Status::Diverged { .. }
     ));
+    // A start state spinning the rotors faster than the hover (here with no aerodynamics, whose
+    // hover speed is the paper's 420 rad/s) is judged at its own speed.
+    let spun = "[vehicle]\nflap_damper_rule = \"eq6\"\n[aero]\nmodel = \"none\"\n[controller]\nkind = \"none\"\n[initial]\ntype = \"state\"\nrotor_speeds = [640.0, -640.0, 640.0, -640.0]\n";
+    let p = Prepared::new(&x_case(spun, None, 0.1)).unwrap();
+    assert_eq!(
+        (p.fastest_rotor_speed(), p.step().dt),
+        (640.0, 5e-4),
+        "{:?}",
+        p.step()
+    );
 }

@@ -162,8 +162,8 @@ pub fn scenario_warnings(s: &Scenario) -> Vec<String> {
 /// Why a run diverged, as far as can be told, for the user:
 ///
 /// - With RK4 or ROS2 and elastic blades, the step is judged by the method's amplification on
-///   the blades' linearised flap dynamics at the hover speed and at
-///   [`MANOEUVRE_SPEED`] × it ([`quadsim_core::scenario::step`]): a spectral radius above 1
+///   the blades' linearised flap dynamics at the hover speed (or a start state's faster
+///   rotors) and at [`MANOEUVRE_SPEED`] × it ([`quadsim_core::scenario::step`]): a spectral radius above 1
 ///   names the step, whenever the run diverged, with the step that is chosen when
 ///   `simulation.dt` is unset. This is ROS2's case with light hinge dampers on a fast rotor:
 ///   implicit in the hinges' springs and dampers, it is explicit in the rotor's centrifugal
@@ -179,7 +179,7 @@ pub fn divergence_hint(prepared: &Prepared, time: f64) -> String {
     let elastic = !matches!(s.vehicle.blade_structure, BladeStructure::Rigid);
     let step_hint = match method {
         Some((name, radius)) if elastic => {
-            let hover = prepared.hover_speed().abs();
+            let hover = prepared.fastest_rotor_speed();
             let worst = [hover, MANOEUVRE_SPEED * hover]
                 .into_iter()
                 .filter_map(|w| {

@@ -53,6 +53,8 @@ pub struct Prepared {
     pub(super) cdm0: f64,
     /// The integrator's step.
     pub(super) step: Step,
+    /// The hover speed, or a start state's faster rotors (rad/s): what the step is chosen for.
+    pub(super) fastest_rotor_speed: f64,
 }
 
 impl Prepared {
@@ -172,10 +174,19 @@ impl Prepared {
         } else {
             None
         };
-        let step = super::step::choose(scenario, hover.0)?;
+        // The step must hold at the fastest the rotors are expected to spin: the hover speed,
+        // or a start state's faster rotors.
+        let fastest = vehicle
+            .layout
+            .rotors
+            .iter()
+            .map(|r| v0[r.idx_v].abs())
+            .fold(hover.0.abs(), f64::max);
+        let step = super::step::choose(scenario, fastest)?;
         Ok(Self {
             z0,
             step,
+            fastest_rotor_speed: fastest,
             hover_speed: hover.0,
             cdm0: hover.1,
             scenario: scenario.clone(),
@@ -203,6 +214,12 @@ impl Prepared {
     /// The integrator's step: `simulation.dt`, or the one chosen when it is unset.
     pub fn step(&self) -> &Step {
         &self.step
+    }
+
+    /// The rotor speed a chosen step is judged at, before the manoeuvre margin (rad/s): the
+    /// hover speed, or a start state's faster rotors.
+    pub fn fastest_rotor_speed(&self) -> f64 {
+        self.fastest_rotor_speed
     }
 
     /// Runs the scenario, sending samples to `recorder` at the log rate and calling

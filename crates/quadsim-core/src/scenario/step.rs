@@ -58,7 +58,8 @@ pub enum StepRule {
         radius: f64,
         /// The spectral radius at one control period (above 1: unstable).
         radius_at_period: f64,
-        /// The rotor speed the flap dynamics were taken at (rad/s).
+        /// The rotor speed the flap dynamics were taken at (rad/s): [`MANOEUVRE_SPEED`] × the
+        /// hover speed (or a start state's faster rotors).
         rotor_speed: f64,
     },
 }
@@ -97,15 +98,17 @@ impl Step {
                 rotor_speed,
                 ..
             } => format!(
-                "{method} at dt = {:.4e} s, {steps_per_period} steps per control period: one period is unstable on the blades' flap dynamics at {rotor_speed:.1} rad/s ({MANOEUVRE_SPEED} x hover; one step's spectral radius {radius_at_period:.3}); set simulation.dt to choose another",
+                "{method} at dt = {:.4e} s, {steps_per_period} steps per control period: one period is unstable on the blades' flap dynamics at {rotor_speed:.1} rad/s ({MANOEUVRE_SPEED} x the hover or start speed; one step's spectral radius {radius_at_period:.3}); set simulation.dt to choose another",
                 self.dt
             ),
         }
     }
 }
 
-/// The step of a run of `s`, whose hover speed is `hover_speed` (rad/s).
-pub fn choose(s: &Scenario, hover_speed: f64) -> Result<Step> {
+/// The step of a run of `s` whose rotors are expected to spin at up to `rotor_speed` (rad/s:
+/// the hover speed, or a start state's faster rotors), before the manoeuvre's margin
+/// [`MANOEUVRE_SPEED`].
+pub fn choose(s: &Scenario, rotor_speed: f64) -> Result<Step> {
     let period = 1.0 / s.controller.rate_hz;
     if let Some(dt) = s.simulation.dt {
         return Ok(Step {
@@ -123,7 +126,7 @@ pub fn choose(s: &Scenario, hover_speed: f64) -> Result<Step> {
     if let BladeStructure::Rigid = s.vehicle.blade_structure {
         return whole_period;
     }
-    let rotor_speed = MANOEUVRE_SPEED * hover_speed.abs();
+    let rotor_speed = MANOEUVRE_SPEED * rotor_speed.abs();
     let sys = flap_dynamics(&s.vehicle, rotor_speed)?;
     let radius_at_period = radius(&sys, period);
     for n in 1..=MAX_STEPS_PER_PERIOD {
