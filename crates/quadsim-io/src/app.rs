@@ -7,7 +7,7 @@ use quadsim_core::rotorcraft::blade::flap_dynamics;
 use quadsim_core::rotorcraft::vehicle::BladeStructure;
 use quadsim_core::scenario::linear::{linearize_scenario, LinearizedVehicle, OperatingPoint};
 use quadsim_core::scenario::step::{choose, method_name, one_step_radius, MANOEUVRE_SPEED};
-use quadsim_core::scenario::{Prepared, Scenario, SimulationParams};
+use quadsim_core::scenario::{IntegratorKind, Prepared, Scenario, SimulationParams};
 
 use crate::linear_export::{linear_json, linear_mat};
 use crate::sweep::Sweep;
@@ -197,7 +197,7 @@ pub fn divergence_hint(prepared: &Prepared, time: f64) -> String {
             };
             let suggested = choose(&unset, hover).map(|c| c.dt);
             worst.map(|(w, rho)| {
-                let why = if name == "ROS2" {
+                let why = if kind == IntegratorKind::Ros2 {
                     ", implicit in the hinges' springs and dampers but not in the rotor's centrifugal stiffening of the blades,"
                 } else {
                     ""

@@ -129,29 +129,21 @@ pub fn choose(s: &Scenario, rotor_speed: f64) -> Result<Step> {
     let rotor_speed = MANOEUVRE_SPEED * rotor_speed.abs();
     let sys = flap_dynamics(&s.vehicle, rotor_speed)?;
     let radius_at_period = radius(&sys, period);
-    for n in 1..=MAX_STEPS_PER_PERIOD {
+    if radius_at_period <= 1.0 {
+        return whole_period;
+    }
+    for n in 2..=MAX_STEPS_PER_PERIOD {
         let dt = period / n as f64;
-        let rho = if n == 1 {
-            radius_at_period
-        } else {
-            radius(&sys, dt)
-        };
+        let rho = radius(&sys, dt);
         if rho <= 1.0 {
-            return Ok(if n == 1 {
-                Step {
-                    dt,
-                    rule: StepRule::ControlPeriod,
-                }
-            } else {
-                Step {
-                    dt,
-                    rule: StepRule::Stability {
-                        steps_per_period: n,
-                        radius: rho,
-                        radius_at_period,
-                        rotor_speed,
-                    },
-                }
+            return Ok(Step {
+                dt,
+                rule: StepRule::Stability {
+                    steps_per_period: n,
+                    radius: rho,
+                    radius_at_period,
+                    rotor_speed,
+                },
             });
         }
     }
