@@ -7,8 +7,8 @@ use nalgebra::DVector;
 
 use quadsim_core::multibody::system::System;
 use quadsim_core::rotorcraft::aero::{
-    hover_speed, viterna, AeroModelKind, AeroOutput, AeroParams, Aerodynamics, InflowModel,
-    PostStall,
+    hover_speed, AeroModelKind, AeroOutput, AeroParams, Aerodynamics, InflowModel, PostStall,
+    Viterna,
 };
 use quadsim_core::rotorcraft::trim::hover_trim;
 use quadsim_core::rotorcraft::vehicle::{BladeStructure, VehicleParams};
@@ -180,7 +180,8 @@ const CD_MAX: f64 = 1.11 + 0.018 * 3.5;
 fn the_viterna_polar_is_continuous_around_the_circle_and_matches_its_closed_form() {
     let (cla, cd0, k, stall) = POLAR;
     for cl0 in [0.0, 0.25] {
-        let f = |a: f64| viterna(a, cl0, cla, cd0, k, stall, CD_MAX);
+        let polar = Viterna::new(cl0, cla, cd0, k, stall, CD_MAX);
+        let f = |a: f64| polar.coefficients(a);
         // Continuity: over 0.001° steps no coefficient jumps by more than its largest slope
         // (|dC/dα| < 10 /rad here) allows.
         let n = 360_000;

@@ -23,7 +23,7 @@
 //! drop in lift would make the right-hand side discontinuous for the integrators, and because
 //! the paper's cases should never reach it (a stall count above zero is a warning sign).
 //! `aero.post_stall = "viterna"` replaces the clipping by the Viterna-Corrigan polar to ±180°
-//! ([`viterna`]), in which C_D rises past stall and reverse flow is continuous.
+//! ([`Viterna`]), in which C_D rises past stall and reverse flow is continuous.
 //!
 //! **Loads per point**, (1)-(2) per unit span: `dL = ½ρ c C_L V² dr`, `dD = ½ρ c C_D V² dr`, with
 //! `V² = U_T² + U_P²`. Lift is perpendicular to the relative air in the section plane:
@@ -67,7 +67,7 @@ mod quadrature;
 
 pub use ground::{ground_effect_factor, GroundPlane};
 pub use inflow::{prandtl_factor, InflowModel, PittPeters, PrandtlLoss};
-pub use polar::{viterna, PostStall};
+pub use polar::{PostStall, Viterna};
 pub use quadrature::{gauss_legendre_unit, graded, EndGrading};
 
 use nalgebra::{DVector, Vector3};
@@ -397,8 +397,8 @@ pub struct Aerodynamics {
     root_radius: f64,
     /// R = e + l_b, the radius of the momentum disc.
     tip_radius: f64,
-    /// C_D,max = 1.11 + 0.018 AR of the Viterna post-stall polar, AR = l_b / c (at most 50).
-    max_drag: f64,
+    /// The Viterna post-stall polar, with C_D,max = 1.11 + 0.018 AR, AR = l_b / c (at most 50).
+    viterna: Viterna,
     /// Index of each blade's first section point in the per-point buffers of [`AeroOutput`]
     /// (points run element by element, root first, Gauss point by Gauss point).
     point_offset: Vec<usize>,
@@ -411,6 +411,9 @@ pub struct Aerodynamics {
     /// The simple model without inflow as constants, one per element (blade by blade, root to
     /// tip, as [`AeroOutput`]'s element order); empty for every other model and inflow.
     simple_elements: Vec<SimpleElement>,
+    /// Those of the simple elements that their hubs carry, summed rotor by rotor (one per
+    /// rotor; empty where `simple_elements` is).
+    rotor_hubs: Vec<RotorHub>,
 }
 
 /// Per-step aerodynamic results, preallocated (for logs and metrics).
@@ -518,7 +521,14 @@ impl Aerodynamics {
             rule,
             root_radius: e,
             tip_radius: tip,
-            max_drag: 1.11 + 0.018 * (vehicle.blade_length / vehicle.blade_chord).min(50.0),
+            viterna: Viterna::new(
+                params.lift_coefficient_zero,
+                params.lift_slope,
+                params.profile_drag,
+                params.induced_drag_factor(vehicle),
+                params.stall_angle,
+                1.11 + 0.018 * (vehicle.blade_length / vehicle.blade_chord).min(50.0),
+            ),
             point_offset: (0..layout.blades.len())
                 .map(|k| k * points_per_blade)
                 .collect(),
@@ -526,6 +536,7 @@ impl Aerodynamics {
             stations: Stations::default(),
             rotor_blades,
             simple_elements: Vec::new(),
+            rotor_hubs: Vec::new(),
         };
         for el in layout.blades.iter().flat_map(|b| &b.elements) {
             for (x, w) in graded(&aero.rule, aero.end_grading(el)) {
@@ -550,6 +561,7 @@ impl Aerodynamics {
                     SimpleElement::new(&aero, el, index * aero.rule.len(), hub)
                 })
                 .collect();
+            aero.rotor_hubs = RotorHub::sum(&aero);
         }
         Ok(aero)
     }
@@ -637,12 +649,17 @@ impl Aerodynamics {
         if self.simple_elements.is_empty() || self.params.drag_model != DragModel::RotorMoment {
             return None;
         }
-        let mut moments = vec![0.0; self.layout.rotors.len()];
+        // The hubs' sums first, then the other elements blade by blade, as `apply_loads`.
+        let mut moments: Vec<f64> = (self.rotor_hubs.iter().zip(speeds))
+            .map(|(hub, omega)| 0.0 + hub.drag_moment * (omega * omega.abs()))
+            .collect();
         let mut elements = self.simple_elements.iter();
         for blade in &self.layout.blades {
             let omega = speeds[blade.rotor];
             for (_, simple) in blade.elements.iter().zip(elements.by_ref()) {
-                moments[blade.rotor] += -(omega * omega.abs()) * simple.drag_r;
+                if simple.hub.is_none() {
+                    moments[blade.rotor] += -(omega * omega.abs()) * simple.drag_r;
+                }
             }
         }
         Some(moments)
@@ -672,15 +689,7 @@ impl Aerodynamics {
         let p = &self.params;
         let stalled = alpha.abs() > p.stall_angle;
         if p.post_stall == PostStall::Viterna {
-            let (cl, cd) = viterna(
-                alpha,
-                p.lift_coefficient_zero,
-                p.lift_slope,
-                p.profile_drag,
-                self.induced_drag,
-                p.stall_angle,
-                self.max_drag,
-            );
+            let (cl, cd) = self.viterna.coefficients(alpha);
             return (cl, cd, stalled);
         }
         let a = if stalled {
@@ -729,19 +738,24 @@ impl Aerodynamics {
             let scratch = (&mut elements[..], &mut out.incidence);
             self.all_incidences(data, v, (&point_inflow, solved_points), scratch);
         }
+        for (r, hub) in self.rotor_hubs.iter().enumerate() {
+            let lift_factor = self.ground_factor(data, r);
+            hub.apply(r, data, v[self.layout.rotors[r].idx_v], lift_factor, out);
+        }
         for (slot, blade) in self.layout.blades.iter().enumerate() {
-            let ground = match p.ground {
-                None => 1.0,
-                Some(g) => {
-                    let hub = data.world_from_body[self.layout.rotors[blade.rotor].body].pos;
-                    ground_effect_factor(hub.z - g.height, self.tip_radius)
-                }
-            };
+            let ground = self.ground_factor(data, blade.rotor);
             let n = self.rule.len();
             for (k, el) in blade.elements.iter().enumerate() {
                 let first = self.point_offset[slot] + k * n;
                 // The element's index in the per-element buffers (elements run as points do).
                 let index = slot * blade.elements.len() + k;
+                if self
+                    .simple_elements
+                    .get(index)
+                    .is_some_and(|s| s.hub.is_some())
+                {
+                    continue; // in its rotor's hub sums, above
+                }
                 let vi = &point_inflow[first..first + n];
                 self.element(
                     data,
@@ -759,6 +773,18 @@ impl Aerodynamics {
         out.elements = elements;
         if p.inflow == InflowModel::PittPeters {
             self.pitt_peters_rates(data, aux, out);
+        }
+    }
+
+    /// The ground effect's lift factor on rotor `r` at its hub's height (1 without a ground).
+    #[inline]
+    fn ground_factor(&self, data: &Data, r: usize) -> f64 {
+        match self.params.ground {
+            None => 1.0,
+            Some(g) => {
+                let hub = data.world_from_body[self.layout.rotors[r].body].pos;
+                ground_effect_factor(hub.z - g.height, self.tip_radius)
+            }
         }
     }
 
@@ -810,7 +836,8 @@ impl Aerodynamics {
     /// `lift_factor` (ground effect): its point forces summed into one wrench on the carrier
     /// body, its drag moment on the hub, and its share of `out`. Where the loads are point sums,
     /// `elements` holds every element's air and `out` every point's incidence
-    /// ([`Aerodynamics::all_incidences`]).
+    /// ([`Aerodynamics::all_incidences`]). Not for the simple model's hub elements, which
+    /// their [`RotorHub`] carries.
     #[allow(clippy::too_many_arguments)]
     fn element(
         &self,
@@ -827,35 +854,6 @@ impl Aerodynamics {
         let n = self.rule.len();
         let point_thrust = &mut out.point_thrust[first..first + n];
         let simple = self.simple_elements.get(index);
-        if let Some((simple, hub)) = simple.and_then(|s| s.hub.as_ref().map(|h| (s, h))) {
-            // An element on its hub (a rigid blade, an elastic blade's root): the whole wrench
-            // is a constant times Ω² (lift) and Ω|Ω| (drag), in the hub's axes, and so is every
-            // output. The sums are `SimpleElement::scaled`'s, by the same operations, without
-            // the force sums that a hub element does not read.
-            let omega = v[rotor.idx_v];
-            let omega2 = omega * omega;
-            let (lift_scale, drag_scale) = (omega2 * lift_factor, omega * omega.abs());
-            for (t, c) in point_thrust.iter_mut().zip(&simple.point_lift) {
-                *t = hub.axis2 * (lift_scale * c);
-            }
-            data.f_ext[el.body] += hub.lift * lift_scale + hub.drag * drag_scale;
-            let lift = lift_scale * simple.lift;
-            let sums = ElementSums {
-                lift,
-                drag: omega2 * simple.drag,
-                lift_r: lift_scale * simple.lift_r,
-                lift_alpha: lift_scale * simple.lift_alpha,
-                thrust: hub.axis2 * lift,
-                drag_moment: match self.params.drag_model {
-                    DragModel::RotorMoment => -drag_scale * simple.drag_r,
-                    DragModel::InPlane => hub.drag_moment * drag_scale,
-                },
-                stalled_points: simple.stalled_points,
-                ..ElementSums::default()
-            };
-            self.finish_element(data, out, slot, &sums, hub.lift_moment * lift_scale);
-            return;
-        }
         let air = match simple {
             Some(_) => self.element_air(data, v, slot, el),
             None => elements[index],
@@ -1307,6 +1305,124 @@ struct HubElement {
     drag_moment: f64,
 }
 
+/// The simple model's elements that one rotor's hub carries (every element of a rigid blade,
+/// an elastic blade's root), summed: their whole wrench on the hub and every output are
+/// constants times Ω² (lift) and Ω|Ω| (drag), in the hub's axes.
+///
+/// Why per rotor: element by element, those constants cost a wrench and nine outputs per
+/// element, sixteen times on the rigid quadrotor, and were a sixth of its whole step; per rotor
+/// they are one wrench, the rotor's outputs and a few sums per blade. The sums are of the
+/// elements' constants, before Ω enters, so the loads differ from the elements' own sums only
+/// by rounding (`simple_model_constants_equal_the_point_by_point_sums`).
+#[derive(Clone, Debug, Default)]
+struct RotorHub {
+    /// The hub's body.
+    body: usize,
+    /// The lift's wrench per unit Ω² (times the ground-effect factor) and the drag's per unit
+    /// Ω|Ω| (in-plane drag's wrench, or the paper's drag moment (7) about the axis), hub axes.
+    lift: Force,
+    drag: Force,
+    /// Thrust along the axis and lift moment about it per unit Ω², drag moment per Ω|Ω|.
+    thrust: f64,
+    lift_moment: f64,
+    drag_moment: f64,
+    stalled_points: usize,
+    points: usize,
+    /// The blades with hub elements: their sums per unit Ω².
+    blades: Vec<HubBlade>,
+    /// Each hub point's index in the per-point buffers and thrust per unit Ω².
+    point_thrust: Vec<(usize, f64)>,
+}
+
+/// One blade's share of its [`RotorHub`]: Σ lift, Σ drag, Σ lift r, Σ lift α per unit Ω².
+#[derive(Clone, Debug, Default)]
+struct HubBlade {
+    slot: usize,
+    lift: f64,
+    drag: f64,
+    lift_r: f64,
+    lift_alpha: f64,
+}
+
+impl RotorHub {
+    /// The hub sums of every rotor of `aero`, from its simple elements.
+    fn sum(aero: &Aerodynamics) -> Vec<RotorHub> {
+        let layout = &aero.layout;
+        let n = aero.rule.len();
+        let mut hubs: Vec<RotorHub> = (layout.rotors.iter())
+            .map(|r| RotorHub {
+                body: r.body,
+                ..RotorHub::default()
+            })
+            .collect();
+        let mut elements = aero.simple_elements.iter();
+        for (slot, blade) in layout.blades.iter().enumerate() {
+            let rotor = &mut hubs[blade.rotor];
+            let mut share = HubBlade {
+                slot,
+                ..HubBlade::default()
+            };
+            let mut carried = false;
+            for (k, simple) in (0..blade.elements.len()).zip(elements.by_ref()) {
+                let Some(el) = &simple.hub else { continue };
+                carried = true;
+                rotor.lift += el.lift;
+                let drag_moment = match aero.params.drag_model {
+                    DragModel::RotorMoment => -simple.drag_r,
+                    DragModel::InPlane => el.drag_moment,
+                };
+                rotor.drag += match aero.params.drag_model {
+                    DragModel::RotorMoment => {
+                        Force::new(Vector3::new(0.0, 0.0, drag_moment), Vector3::zeros())
+                    }
+                    DragModel::InPlane => el.drag,
+                };
+                rotor.thrust += el.axis2 * simple.lift;
+                rotor.lift_moment += el.lift_moment;
+                rotor.drag_moment += drag_moment;
+                rotor.stalled_points += simple.stalled_points;
+                rotor.points += n;
+                share.lift += simple.lift;
+                share.drag += simple.drag;
+                share.lift_r += simple.lift_r;
+                share.lift_alpha += simple.lift_alpha;
+                let first = aero.point_offset[slot] + k * n;
+                let points = simple.point_lift.iter().enumerate();
+                rotor
+                    .point_thrust
+                    .extend(points.map(|(i, c)| (first + i, el.axis2 * c)));
+            }
+            if carried {
+                rotor.blades.push(share);
+            }
+        }
+        hubs
+    }
+
+    /// The loads of rotor `r`'s hub at spin `omega` with lift multiplied by `lift_factor`, into
+    /// the hub's external wrench and `out`.
+    #[inline]
+    fn apply(&self, r: usize, data: &mut Data, omega: f64, lift_factor: f64, out: &mut AeroOutput) {
+        let omega2 = omega * omega;
+        let (lift_scale, drag_scale) = (omega2 * lift_factor, omega * omega.abs());
+        data.f_ext[self.body] += self.lift * lift_scale + self.drag * drag_scale;
+        for b in &self.blades {
+            out.blade_lift[b.slot] += lift_scale * b.lift;
+            out.blade_drag[b.slot] += omega2 * b.drag;
+            out.blade_lift_r[b.slot] += lift_scale * b.lift_r;
+            out.blade_lift_alpha[b.slot] += lift_scale * b.lift_alpha;
+        }
+        for &(i, c) in &self.point_thrust {
+            out.point_thrust[i] = lift_scale * c;
+        }
+        out.rotor_thrust[r] += self.thrust * lift_scale;
+        out.rotor_drag_moment[r] += self.drag_moment * drag_scale;
+        out.rotor_lift_moment[r] += self.lift_moment * lift_scale;
+        out.stalled_points += self.stalled_points;
+        out.total_points += self.points;
+    }
+}
+
 impl SimpleElement {
     /// The sums of element `el`, whose first section point is `first` (its stations'), on
     /// the rotor body `rotor_body`.
@@ -1496,6 +1612,7 @@ mod tests {
                 );
                 let slow = Aerodynamics {
                     simple_elements: Vec::new(),
+                    rotor_hubs: Vec::new(),
                     ..fast.clone()
                 };
                 let mut results = Vec::new();
