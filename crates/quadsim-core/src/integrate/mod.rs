@@ -193,6 +193,8 @@ pub fn integrate_configuration(
     theta: &DVector<f64>,
     q: &mut DVector<f64>,
 ) {
+    // On slices: nalgebra's checked (row, column) indexing was a third of these loops.
+    let (q0, theta, q) = (q0.as_slice(), theta.as_slice(), q.as_mut_slice());
     for b in &model.bodies {
         let (iq, iv) = (b.idx_q, b.idx_v);
         match b.joint {
@@ -228,6 +230,7 @@ pub fn tangent_rate(
     v: &DVector<f64>,
     out: &mut DVector<f64>,
 ) {
+    let (theta, v, out) = (theta.as_slice(), v.as_slice(), out.as_mut_slice());
     for b in &model.bodies {
         let iv = b.idx_v;
         match b.joint {
@@ -590,9 +593,8 @@ impl Integrator {
         z: &mut DVector<f64>,
         t: f64,
     ) -> Result<(), IntegrationError> {
-        if !(self.q_new.iter().all(|x| x.is_finite())
-            && self.v_new.iter().all(|x| x.is_finite())
-            && self.z_new.iter().all(|x| x.is_finite()))
+        let finite = |x: &DVector<f64>| x.as_slice().iter().all(|x| x.is_finite());
+        if !(finite(&self.q_new) && finite(&self.v_new) && finite(&self.z_new))
         {
             return Err(IntegrationError::NonFinite { t });
         }

@@ -112,10 +112,8 @@ struct LoadsCache {
 impl LoadsCache {
     fn holds(&self, q: &DVector<f64>, v: &DVector<f64>, aux: &DVector<f64>) -> bool {
         fn same(a: &DVector<f64>, b: &DVector<f64>) -> bool {
-            a.len() == b.len()
-                && a.iter()
-                    .zip(b.iter())
-                    .all(|(x, y)| x.to_bits() == y.to_bits())
+            let (a, b) = (a.as_slice(), b.as_slice());
+            a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
         }
         self.valid && same(&self.q, q) && same(&self.v, v) && same(&self.aux, aux)
     }
