@@ -594,8 +594,7 @@ impl Integrator {
         t: f64,
     ) -> Result<(), IntegrationError> {
         let finite = |x: &DVector<f64>| x.as_slice().iter().all(|x| x.is_finite());
-        if !(finite(&self.q_new) && finite(&self.v_new) && finite(&self.z_new))
-        {
+        if !(finite(&self.q_new) && finite(&self.v_new) && finite(&self.z_new)) {
             return Err(IntegrationError::NonFinite { t });
         }
         q.copy_from(&self.q_new);

@@ -246,11 +246,13 @@ impl Ros2 {
         };
         // (M + A) dv = M rv − γh K rΘ  ⇔  dv = rv − (M + A)⁻¹ (A rv + γh K rΘ).
         self.rhs.fill(0.0);
+        let (rhs, armature) = (self.rhs.as_mut_slice(), self.armature.as_slice());
         for &(i, k, _) in &self.springs {
-            self.rhs[i] = self.armature[i] * r_v[i] + gh * k * r_theta[i];
+            rhs[i] = armature[i] * r_v[i] + gh * k * r_theta[i];
         }
         solve_articulated(model, &mut self.data, &mut self.rhs);
         *r_v -= &self.rhs;
+        let (r_theta, r_v) = (r_theta.as_mut_slice(), r_v.as_slice());
         for &(i, _, _) in &self.springs {
             r_theta[i] += gh * r_v[i];
         }

@@ -36,9 +36,11 @@ pub fn add_force_elements(
     inputs: &[f64],
 ) {
     data.tau.copy_from(tau);
+    let (joint_tau, q, v) = (data.tau.as_mut_slice(), q.as_slice(), v.as_slice());
     for b in &model.bodies {
         if let (JointType::Revolute { .. }, Some(s)) = (&b.joint, &b.spring) {
-            data.tau[b.idx_v] -= s.stiffness * (q[b.idx_q] - s.rest_angle) + s.damping * v[b.idx_v];
+            joint_tau[b.idx_v] -=
+                s.stiffness * (q[b.idx_q] - s.rest_angle) + s.damping * v[b.idx_v];
         }
     }
     for (_, fe) in &model.forces {

@@ -191,8 +191,11 @@ fn place_body(model: &Model, data: &mut Data, i: usize) -> RigidInertia {
         None => Pose::IDENTITY,
     };
     data.root_from_body[i] = x;
-    if let JointType::Revolute { axis } = b.joint {
-        data.s_root[i] = x.act_axis(&axis);
+    if let JointType::Revolute { axis, along } = b.joint {
+        data.s_root[i] = match along {
+            Some(k) => k.in_parent(&x),
+            None => x.act_axis(&axis),
+        };
     }
     let inertia = root_axes_inertia(model, data, i);
     data.ia[i] = inertia.to_sym6();

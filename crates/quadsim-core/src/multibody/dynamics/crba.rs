@@ -22,7 +22,9 @@ pub fn crba(model: &Model, data: &mut Data) {
         let ic = data.composite[i];
         for k in 0..b.joint.nv() {
             let s = match b.joint {
-                JointType::Revolute { axis } => Motion::new(axis.into_inner(), Vector3::zeros()),
+                JointType::Revolute { axis, .. } => {
+                    Motion::new(axis.into_inner(), Vector3::zeros())
+                }
                 JointType::Free => {
                     let mut e = [0.0; 6];
                     e[k] = 1.0;

@@ -29,9 +29,10 @@ pub use aba::{
 pub use crba::crba;
 pub use rnea::rnea;
 
-use nalgebra::{DVector, Quaternion, UnitQuaternion, Vector3, Vector6};
+use nalgebra::{DVector, Quaternion, Unit, UnitQuaternion, Vector3, Vector6};
 
-use crate::math::spatial::{rotation_about, rotation_about_sin_cos, Force, Motion, Pose};
+use crate::math::axis::{then_revolute, CoordinateAxis};
+use crate::math::spatial::{rotation_about, Force, Motion, Pose};
 use crate::math::trig::sin_cos_each;
 use crate::multibody::data::Data;
 use crate::multibody::model::{JointType, Model};
@@ -40,7 +41,7 @@ use crate::multibody::model::{JointType, Model};
 #[inline]
 pub(crate) fn joint_pose(joint: &JointType, q: &[f64]) -> Pose {
     match joint {
-        JointType::Revolute { axis } => Pose::new(rotation_about(axis, q[0]), Vector3::zeros()),
+        JointType::Revolute { axis, .. } => Pose::new(rotation_about(axis, q[0]), Vector3::zeros()),
         JointType::Free => {
             let quat = UnitQuaternion::from_quaternion(Quaternion::new(q[3], q[4], q[5], q[6]));
             Pose::new(
@@ -55,7 +56,9 @@ pub(crate) fn joint_pose(joint: &JointType, q: &[f64]) -> Pose {
 #[inline]
 pub(crate) fn joint_motion(joint: &JointType, v: &[f64]) -> Motion {
     match joint {
-        JointType::Revolute { axis } => Motion::new(axis.into_inner() * v[0], Vector3::zeros()),
+        JointType::Revolute { axis, along } => {
+            Motion::new(revolute_rate(axis, along, v[0]), Vector3::zeros())
+        }
         JointType::Free => Motion::new(
             Vector3::new(v[0], v[1], v[2]),
             Vector3::new(v[3], v[4], v[5]),
@@ -70,10 +73,25 @@ pub(crate) fn joint_motion(joint: &JointType, v: &[f64]) -> Motion {
 #[inline]
 pub(crate) fn kept_joint_motion(model: &Model, data: &Data, i: usize) -> Motion {
     match model.bodies[i].joint {
-        JointType::Revolute { axis } => {
-            Motion::new(axis.into_inner() * data.joint_rate[i], Vector3::zeros())
-        }
+        JointType::Revolute { axis, along } => Motion::new(
+            revolute_rate(&axis, &along, data.joint_rate[i]),
+            Vector3::zeros(),
+        ),
         JointType::Free => data.vel[i],
+    }
+}
+
+/// A revolute joint's angular velocity `a q̇` in its own axes, by the coordinate axis where the
+/// axis is one (the same numbers).
+#[inline]
+fn revolute_rate(
+    axis: &Unit<Vector3<f64>>,
+    along: &Option<CoordinateAxis>,
+    rate: f64,
+) -> Vector3<f64> {
+    match along {
+        Some(k) => k.times(rate),
+        None => axis.into_inner() * rate,
     }
 }
 
@@ -81,7 +99,7 @@ pub(crate) fn kept_joint_motion(model: &Model, data: &Data, i: usize) -> Motion 
 #[inline]
 pub(crate) fn project_force(joint: &JointType, f: &Force, out: &mut [f64]) {
     match joint {
-        JointType::Revolute { axis } => out[0] = axis.dot(&f.ang),
+        JointType::Revolute { axis, .. } => out[0] = axis.dot(&f.ang),
         JointType::Free => {
             out[..3].copy_from_slice(f.ang.as_slice());
             out[3..6].copy_from_slice(f.lin.as_slice());
@@ -132,8 +150,12 @@ pub fn forward_kinematics(model: &Model, data: &mut Data, q: &DVector<f64>, v: &
     sin_cos_each(&data.joint_angle, &mut data.joint_sin, &mut data.joint_cos);
     for (i, b) in model.bodies.iter().enumerate() {
         let pfb = match b.joint {
-            JointType::Revolute { axis } => b.parent_from_joint.then_rotation(
-                &rotation_about_sin_cos(&axis, data.joint_sin[i], data.joint_cos[i]),
+            JointType::Revolute { axis, along } => then_revolute(
+                &b.parent_from_joint,
+                &axis,
+                along,
+                data.joint_sin[i],
+                data.joint_cos[i],
             ),
             JointType::Free => b
                 .parent_from_joint

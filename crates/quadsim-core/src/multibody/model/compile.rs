@@ -8,6 +8,7 @@ use nalgebra::{Matrix3, Matrix6, Quaternion, Unit, UnitQuaternion, Vector3};
 use super::description::*;
 use super::{join_names, Body, ForceElement, Frame, JointType, Model, Source};
 use crate::error::{check_min, Error, Result};
+use crate::math::axis::CoordinateAxis;
 use crate::math::spatial::{Pose, RigidInertia};
 
 /// Relative tolerance for the symmetry and triangle-inequality checks of inertia tensors.
@@ -73,7 +74,8 @@ fn movable_joint(b: &BodyDescription) -> Result<Option<(JointType, Option<Spring
                 check_min(key("damping"), s.damping, 0.0, false)?;
                 check_min(key("rest_angle"), s.rest_angle, f64::NEG_INFINITY, false)?;
             }
-            (JointType::Revolute { axis }, *spring)
+            let along = CoordinateAxis::of(&axis);
+            (JointType::Revolute { axis, along }, *spring)
         }
     }))
 }

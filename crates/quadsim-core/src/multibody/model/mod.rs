@@ -21,6 +21,7 @@ pub use description::{
 };
 
 use crate::error::{Error, Result};
+use crate::math::axis::CoordinateAxis;
 use crate::math::spatial::{Pose, RigidInertia};
 
 /// The motion allowed by a compiled joint.
@@ -35,6 +36,9 @@ pub enum JointType {
     Revolute {
         /// Unit rotation axis.
         axis: Unit<Vector3<f64>>,
+        /// The coordinate axis it is, if it is one exactly (the kinematics and ABA then skip
+        /// its zeros, [`crate::math::axis`]).
+        along: Option<CoordinateAxis>,
     },
 }
 
