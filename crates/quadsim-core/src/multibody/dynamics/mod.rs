@@ -157,9 +157,16 @@ pub fn forward_kinematics(model: &Model, data: &mut Data, q: &DVector<f64>, v: &
                 data.joint_sin[i],
                 data.joint_cos[i],
             ),
-            JointType::Free => b
-                .parent_from_joint
-                .compose(&joint_pose(&b.joint, &q[b.idx_q..])),
+            JointType::Free => {
+                let joint = joint_pose(&b.joint, &q[b.idx_q..]);
+                // A free joint at the world's origin (a vehicle's root): composing with the
+                // identity would give the same numbers, but for the sign of an exact zero.
+                if b.parent_from_joint == Pose::IDENTITY {
+                    joint
+                } else {
+                    b.parent_from_joint.compose(&joint)
+                }
+            }
         };
         data.world_from_body[i] = match b.parent {
             Some(p) => data.world_from_body[p].compose(&pfb),

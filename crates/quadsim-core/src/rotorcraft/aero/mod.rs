@@ -414,6 +414,9 @@ pub struct Aerodynamics {
     /// Those of the simple elements that their hubs carry, summed rotor by rotor (one per
     /// rotor; empty where `simple_elements` is).
     rotor_hubs: Vec<RotorHub>,
+    /// Whether the hubs carry every element (rigid blades under the simple model): then no
+    /// element is left to evaluate one by one.
+    hubs_carry_all: bool,
 }
 
 /// Per-step aerodynamic results, preallocated (for logs and metrics).
@@ -537,6 +540,7 @@ impl Aerodynamics {
             rotor_blades,
             simple_elements: Vec::new(),
             rotor_hubs: Vec::new(),
+            hubs_carry_all: false,
         };
         for el in layout.blades.iter().flat_map(|b| &b.elements) {
             for (x, w) in graded(&aero.rule, aero.end_grading(el)) {
@@ -562,6 +566,7 @@ impl Aerodynamics {
                 })
                 .collect();
             aero.rotor_hubs = RotorHub::sum(&aero);
+            aero.hubs_carry_all = aero.simple_elements.iter().all(|s| s.hub.is_some());
         }
         Ok(aero)
     }
@@ -742,7 +747,11 @@ impl Aerodynamics {
             let lift_factor = self.ground_factor(data, r);
             hub.apply(r, data, v[self.layout.rotors[r].idx_v], lift_factor, out);
         }
-        for (slot, blade) in self.layout.blades.iter().enumerate() {
+        let blades = match self.hubs_carry_all {
+            true => &[][..],
+            false => &self.layout.blades[..],
+        };
+        for (slot, blade) in blades.iter().enumerate() {
             let ground = self.ground_factor(data, blade.rotor);
             let n = self.rule.len();
             for (k, el) in blade.elements.iter().enumerate() {
@@ -1613,6 +1622,7 @@ mod tests {
                 let slow = Aerodynamics {
                     simple_elements: Vec::new(),
                     rotor_hubs: Vec::new(),
+                    hubs_carry_all: false,
                     ..fast.clone()
                 };
                 let mut results = Vec::new();
