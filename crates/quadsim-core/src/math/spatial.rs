@@ -400,12 +400,31 @@ impl RigidInertia {
     }
 
     /// The same inertia expressed in the parent frame of `parent_from_child`.
+    ///
+    /// `R I Rᵀ` with `R I` formed without the products by I's zeros when the body's x axis is
+    /// a principal axis (every body the builder makes: blades pitched about their span, hubs
+    /// and the structure diagonal): the same numbers as the full product (each skipped term
+    /// adds a zero), and a quarter fewer operations in ABA's per-body inertia placement.
+    #[inline]
     pub fn transformed(&self, parent_from_child: &Pose) -> RigidInertia {
         let r = parent_from_child.rot;
+        let i = &self.inertia_com;
+        let x_principal =
+            i[(0, 1)] == 0.0 && i[(0, 2)] == 0.0 && i[(1, 0)] == 0.0 && i[(2, 0)] == 0.0;
+        let ri = if x_principal {
+            let (c0, c1, c2) = (r.column(0), r.column(1), r.column(2));
+            Matrix3::from_columns(&[
+                c0 * i[(0, 0)],
+                c1 * i[(1, 1)] + c2 * i[(2, 1)],
+                c1 * i[(1, 2)] + c2 * i[(2, 2)],
+            ])
+        } else {
+            r * i
+        };
         RigidInertia {
             mass: self.mass,
             com: parent_from_child.transform_point(&self.com),
-            inertia_com: r * self.inertia_com * r.transpose(),
+            inertia_com: ri * r.transpose(),
         }
     }
 
@@ -546,6 +565,42 @@ pub fn dexp_inv(theta: &Vector3<f64>, w: &Vector3<f64>) -> Vector3<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `transformed`'s product without an x-principal inertia's zeros against the full
+    /// product: equal to the bit, on random rotations and inertias.
+    #[test]
+    fn an_x_principal_inertia_transforms_as_the_full_product() {
+        let mut rng = crate::math::rng::SplitMix64::new(3);
+        for _ in 0..200 {
+            let axis = Unit::new_normalize(Vector3::from_fn(|_, _| rng.uniform(-1.0, 1.0)));
+            let x = Pose::new(
+                rotation_about(&axis, rng.uniform(-3.0, 3.0)),
+                Vector3::from_fn(|_, _| rng.uniform(-1.0, 1.0)),
+            );
+            let yz = rng.uniform(-0.5, 0.5);
+            let inertia_com = Matrix3::new(
+                rng.uniform(1.0, 2.0),
+                0.0,
+                0.0,
+                0.0,
+                rng.uniform(1.0, 2.0),
+                yz,
+                0.0,
+                yz,
+                rng.uniform(1.0, 2.0),
+            );
+            let body = RigidInertia {
+                mass: rng.uniform(0.1, 1.0),
+                com: Vector3::from_fn(|_, _| rng.uniform(-0.1, 0.1)),
+                inertia_com,
+            };
+            let r = x.rot;
+            assert_eq!(
+                body.transformed(&x).inertia_com,
+                r * inertia_com * r.transpose()
+            );
+        }
+    }
 
     fn sample_pose() -> Pose {
         let axis = Unit::new_normalize(Vector3::new(0.3, -0.5, 0.8));
