@@ -810,10 +810,11 @@ impl Aerodynamics {
     ) -> ElementAir {
         let blade = &self.layout.blades[slot];
         let rotor = &self.layout.rotors[blade.rotor];
-        let wind = Vector3::from(self.params.wind);
         let e = &el.body_from_element;
-        let body_w = data.world_from_body[el.body];
-        let axis_w = data.world_from_body[rotor.body].rot * Vector3::z();
+        let body_w = &data.world_from_body[el.body];
+        // The rotor's z axis in world axes: its rotation's last column (the product with e_z
+        // without its products by zero).
+        let axis_w = data.world_from_body[rotor.body].rot.column(2).into_owned();
         // Rotor axis in carrier-body axes (the simple model's lift direction).
         let axis_b = body_w.rot.transpose() * axis_w;
         // The simple model sees its rotor's speed alone: it needs no relative air.
@@ -822,8 +823,13 @@ impl Aerodynamics {
         } else {
             let vb = data.vel[el.body];
             let x_hat = e.rot.column(0).into_owned();
+            // In still air (the default) the wind's term is a zero, not a product with one.
+            let wind_b = match self.params.wind {
+                [0.0, 0.0, 0.0] => Vector3::zeros(),
+                wind => body_w.rot.transpose() * Vector3::from(wind),
+            };
             (
-                e.rot.transpose() * (body_w.rot.transpose() * wind - vb.lin - vb.ang.cross(&e.pos)),
+                e.rot.transpose() * (wind_b - vb.lin - vb.ang.cross(&e.pos)),
                 e.rot.transpose() * vb.ang.cross(&x_hat),
             )
         };
