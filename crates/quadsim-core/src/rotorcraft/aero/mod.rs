@@ -404,6 +404,8 @@ pub struct Aerodynamics {
     point_offset: Vec<usize>,
     /// Section points per blade (the same on every blade: the builder makes them alike).
     points_per_blade: usize,
+    /// Each section point's element, as an index into the per-element buffers.
+    point_element: Vec<usize>,
     /// Each section point's place and pitch, in the per-point buffers' order.
     stations: Stations,
     /// The blades of each rotor, as indices into the layout's blades.
@@ -502,6 +504,7 @@ impl Aerodynamics {
             .map(|b| b.elements.len() * rule.len())
             .collect();
         let points_per_blade = counts.first().copied().unwrap_or(0);
+        let points_per_element = rule.len();
         if counts.iter().any(|&c| c != points_per_blade) {
             return Err(Error::NotAllowed {
                 key: "vehicle.blade_structure".into(),
@@ -536,6 +539,9 @@ impl Aerodynamics {
                 .map(|k| k * points_per_blade)
                 .collect(),
             points_per_blade,
+            point_element: (0..layout.blades.len() * points_per_blade)
+                .map(|p| p / points_per_element)
+                .collect(),
             stations: Stations::default(),
             rotor_blades,
             simple_elements: Vec::new(),
@@ -1052,39 +1058,39 @@ impl Aerodynamics {
             }
             return;
         }
-        let n = self.rule.len();
         let st = &self.stations;
-        for (slot, blade) in self.layout.blades.iter().enumerate() {
-            for (k, el) in blade.elements.iter().enumerate() {
-                let index = slot * blade.elements.len() + k;
-                let air = self.element_air(data, v, slot, el);
-                elements[index] = air;
-                let first = self.point_offset[slot] + k * n;
-                let points = first..first + n;
-                let (span, radius) = (&st.span[points.clone()], &st.radius[points.clone()]);
-                let (u_t, u_p) = (&mut inc.u_t[points.clone()], &mut inc.u_p[points.clone()]);
-                let (a, b, axis_e, sigma) = (air.a, air.b, air.axis_e, air.sigma);
-                let vi = &vi[points];
-                if self.params.model == AeroModelKind::Simple {
-                    // The simple model sees the rotor's own speed and the induced velocity.
-                    let speed = air.omega.abs();
-                    for i in 0..n {
-                        u_t[i] = speed * radius[i];
-                        u_p[i] = -vi[i] * axis_e.z;
-                    }
-                } else if self.params.inflow == InflowModel::None {
-                    // The relative air in element axes, w(s) = a − b s.
-                    for i in 0..n {
-                        u_t[i] = -sigma * (a.y - b.y * span[i]);
-                        u_p[i] = a.z - b.z * span[i];
-                    }
-                } else {
-                    // The induced velocity is air moving down the rotor axis: −n v_i more.
-                    for i in 0..n {
-                        u_t[i] = -sigma * (a.y - b.y * span[i] - axis_e.y * vi[i]);
-                        u_p[i] = a.z - b.z * span[i] - axis_e.z * vi[i];
-                    }
-                }
+        let carried = self
+            .layout
+            .blades
+            .iter()
+            .enumerate()
+            .flat_map(|(slot, blade)| blade.elements.iter().map(move |el| (slot, el)));
+        for (air, (slot, el)) in elements.iter_mut().zip(carried) {
+            *air = self.element_air(data, v, slot, el);
+        }
+        // Then every point from its element's air, in one loop over the vehicle's points (its
+        // element's index precomputed): element by element, the loops of two points cost more
+        // in their set-up than in their arithmetic.
+        let points = (inc.u_t.iter_mut().zip(inc.u_p.iter_mut()))
+            .zip(self.point_element.iter().map(|&e| &elements[e]))
+            .zip(st.span.iter().zip(&st.radius).zip(vi));
+        if self.params.model == AeroModelKind::Simple {
+            // The simple model sees the rotor's own speed and the induced velocity.
+            for (((u_t, u_p), air), ((_, &radius), &vi)) in points {
+                *u_t = air.omega.abs() * radius;
+                *u_p = -vi * air.axis_e.z;
+            }
+        } else if self.params.inflow == InflowModel::None {
+            // The relative air in element axes, w(s) = a − b s.
+            for (((u_t, u_p), air), ((&span, _), _)) in points {
+                *u_t = -air.sigma * (air.a.y - air.b.y * span);
+                *u_p = air.a.z - air.b.z * span;
+            }
+        } else {
+            // The induced velocity is air moving down the rotor axis: −n v_i more.
+            for (((u_t, u_p), air), ((&span, _), &vi)) in points {
+                *u_t = -air.sigma * (air.a.y - air.b.y * span - air.axis_e.y * vi);
+                *u_p = air.a.z - air.b.z * span - air.axis_e.z * vi;
             }
         }
         atan2_each(&inc.u_p, &inc.u_t, &mut inc.alpha);
