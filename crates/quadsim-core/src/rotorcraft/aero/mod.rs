@@ -976,9 +976,8 @@ impl Aerodynamics {
             ..
         } = air;
         let mut sums = ElementSums::default();
-        let weights = &self.stations.weight[first..first + vi.len()];
-        for (i, (&w, &vi)) in weights.iter().zip(vi).enumerate() {
-            let (u_t, u_p, alpha) = incidence.point(first + i);
+        let points = self.element_points(first, vi.len(), incidence);
+        for (((place, (u_t, u_p, alpha)), &vi), thrust) in points.zip(vi).zip(point_thrust) {
             let Section {
                 s: s_pt,
                 r,
@@ -989,7 +988,7 @@ impl Aerodynamics {
                 dl,
                 dd,
                 stalled,
-            } = self.section(el, (first + i, w), (u_t, u_p, alpha), lift_factor);
+            } = self.section(el, place, (u_t, u_p, alpha), lift_factor);
             sums.stalled_points += stalled as usize;
             // The simple model without inflow needs no V (lift along the axis, drag in-plane): a
             // square root per point saved on its hot path.
@@ -1004,8 +1003,8 @@ impl Aerodynamics {
                 }
                 _ => Vector3::new(0.0, sigma * u_p * k, u_t * k),
             };
-            point_thrust[i] = axis_e.dot(&lift_e);
-            sums.thrust += point_thrust[i];
+            *thrust = axis_e.dot(&lift_e);
+            sums.thrust += *thrust;
             match p.drag_model {
                 DragModel::RotorMoment => sums.drag_moment += rotor_moment_drag(omega, dd, r),
                 DragModel::InPlane => {
@@ -1099,15 +1098,38 @@ impl Aerodynamics {
         }
     }
 
-    /// The section quantities of section point `point` (in the per-point buffers; quadrature
-    /// weight `w`, its station's) of element `el` at incidence `(U_T, U_P, α)`, with lift
-    /// multiplied by `lift_factor`: (1)-(4) at one point. Its place along the blade is its
-    /// station's.
+    /// The `n` section points of one element from `first` in the per-point buffers: each
+    /// one's station (span position, radius, quadrature weight) and incidence `(U_T, U_P, α)`
+    /// from `incidence`, the element's slices taken once (indexing the buffers point by point
+    /// was a bounds check per quantity and point).
+    #[inline]
+    fn element_points<'a>(
+        &'a self,
+        first: usize,
+        n: usize,
+        incidence: &'a Incidences,
+    ) -> impl Iterator<Item = ((f64, f64, f64), (f64, f64, f64))> + 'a {
+        let range = first..first + n;
+        let st = &self.stations;
+        let places = (st.span[range.clone()].iter())
+            .zip(&st.radius[range.clone()])
+            .zip(&st.weight[range.clone()])
+            .map(|((&s, &r), &w)| (s, r, w));
+        let angles = (incidence.u_t[range.clone()].iter())
+            .zip(&incidence.u_p[range.clone()])
+            .zip(&incidence.alpha[range])
+            .map(|((&u_t, &u_p), &alpha)| (u_t, u_p, alpha));
+        places.zip(angles)
+    }
+
+    /// The section quantities of a section point of element `el` at span position `s`,
+    /// radius `r` and quadrature weight `w` (its station's) and incidence `(U_T, U_P, α)`,
+    /// with lift multiplied by `lift_factor`: (1)-(4) at one point.
     #[inline]
     fn section(
         &self,
         el: &BladeElement,
-        (point, w): (usize, f64),
+        (s, r, w): (f64, f64, f64),
         (u_t, u_p, alpha): (f64, f64, f64),
         lift_factor: f64,
     ) -> Section {
@@ -1116,8 +1138,8 @@ impl Aerodynamics {
         // Dynamic pressure per V² over the point's share of the span: dL = q_w V² C_L.
         let q_w = 0.5 * self.params.air_density * self.chord * w * el.length;
         Section {
-            s: self.stations.span[point],
-            r: self.stations.radius[point],
+            s,
+            r,
             v2,
             cl,
             cd,
@@ -1165,9 +1187,8 @@ impl Aerodynamics {
                 let first = self.point_offset[slot] + k * n;
                 let omega = scratch.elements[slot * blade.elements.len() + k].omega;
                 let mut drag_moment = 0.0;
-                let weights = &self.stations.weight[first..first + n];
-                for (point, &w) in (first..).zip(weights) {
-                    let section = self.section(el, (point, w), scratch.incidence.point(point), 1.0);
+                for (place, angles) in self.element_points(first, n, &scratch.incidence) {
+                    let section = self.section(el, place, angles, 1.0);
                     drag_moment += rotor_moment_drag(omega, section.dd, section.r);
                 }
                 moments[blade.rotor] += drag_moment;
@@ -1214,14 +1235,6 @@ struct Incidences {
     u_t: Vec<f64>,
     u_p: Vec<f64>,
     alpha: Vec<f64>,
-}
-
-impl Incidences {
-    /// Point `i`'s (U_T, U_P, α).
-    #[inline]
-    fn point(&self, i: usize) -> (f64, f64, f64) {
-        (self.u_t[i], self.u_p[i], self.alpha[i])
-    }
 }
 
 /// A point's drag dD at radius r as the paper's moment on its rotor (7), against the spin Ω.
