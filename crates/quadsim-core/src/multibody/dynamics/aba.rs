@@ -164,8 +164,9 @@ fn articulate(model: &Model, data: &mut Data, reuse: Reuse) {
             }
         }
     }
-    for i in 0..model.bodies.len() {
-        data.pa[i] = data.pa_velocity[i] - data.root_from_body[i].act_force(&data.f_ext[i]);
+    let external = data.root_from_body.iter().zip(&data.f_ext);
+    for ((pa, pa_velocity), (x, f)) in data.pa.iter_mut().zip(&data.pa_velocity).zip(external) {
+        *pa = *pa_velocity - x.act_force(f);
     }
     // Pass 2, the forces; pass 3, the accelerations (moved out of `data` and back: no copy).
     let tau = std::mem::take(&mut data.tau);
@@ -261,24 +262,30 @@ fn articulate_body(
 /// parent's; a free root's acceleration from its factor. Starts from the bias forces in
 /// [`Data::pa`].
 fn sweep_forces(model: &Model, data: &mut Data, tau: &[f64], bias: Bias) {
+    // The per-body buffers cut to the bodies' count once: indexed by the loop's own body, their
+    // bounds checks leave the loop (a parent's remain).
+    let n = model.bodies.len();
+    let pa = &mut data.pa[..n];
+    let (s_root, u_col, d_inv) = (&data.s_root[..n], &data.u_col[..n], &data.d_inv[..n]);
+    let (ia_bias, u_bias) = (&data.ia_bias[..n], &data.u_bias[..n]);
+    let (u_scalars, free_factor) = (&mut data.u_scalar[..n], &data.free_factor[..n]);
+    let free_acc = &mut data.free_acc[..n];
     for (i, b) in model.bodies.iter().enumerate().rev() {
-        let pa = data.pa[i];
+        let pa_i = pa[i];
         match b.joint {
             JointType::Revolute { .. } => {
-                let s = data.s_root[i].to_vector();
-                let (u, d_inv) = (data.u_col[i], data.d_inv[i]);
-                let u_scalar = tau[b.idx_v] - s.dot(&pa.to_vector());
-                data.u_scalar[i] = u_scalar;
+                let s = s_root[i].to_vector();
+                let (u, d_inv) = (u_col[i], d_inv[i]);
+                let u_scalar = tau[b.idx_v] - s.dot(&pa_i.to_vector());
+                u_scalars[i] = u_scalar;
                 if let Some(p) = b.parent {
                     let pa_a = match bias {
                         Bias::Included => {
-                            pa.to_vector()
-                                + data.ia_bias[i]
-                                + u * ((u_scalar - data.u_bias[i]) * d_inv)
+                            pa_i.to_vector() + ia_bias[i] + u * ((u_scalar - u_bias[i]) * d_inv)
                         }
-                        Bias::None => pa.to_vector() + u * (u_scalar * d_inv),
+                        Bias::None => pa_i.to_vector() + u * (u_scalar * d_inv),
                     };
-                    data.pa[p] += Force::from_vector(&pa_a);
+                    pa[p] += Force::from_vector(&pa_a);
                 }
             }
             JointType::Free => {
@@ -286,8 +293,8 @@ fn sweep_forces(model: &Model, data: &mut Data, tau: &[f64], bias: Bias) {
                 // Positive definite for positive masses and a finite state; a non-finite state
                 // (a run already diverging) is the only way to lose that, and it gets NaN
                 // accelerations, which the caller reports as a non-finite state, not a panic.
-                data.free_acc[i] = match &data.free_factor[i] {
-                    Some(chol) => chol.solve(&(tau6 - pa.to_vector())),
+                free_acc[i] = match &free_factor[i] {
+                    Some(chol) => chol.solve(&(tau6 - pa_i.to_vector())),
                     None => Vector6::repeat(f64::NAN),
                 };
             }
@@ -299,23 +306,28 @@ fn sweep_forces(model: &Model, data: &mut Data, tau: &[f64], bias: Bias) {
 /// (root axes) into [`Data::acc_root`].
 fn sweep_accelerations(model: &Model, data: &mut Data, qdd: &mut [f64], bias: Bias) {
     let a0 = world_acceleration(model);
+    // Cut to the bodies' count once, as in `sweep_forces`.
+    let n = model.bodies.len();
+    let acc_root = &mut data.acc_root[..n];
+    let (bias_root, world_from_body) = (&data.bias_root[..n], &data.world_from_body[..n]);
+    let (u_scalar, u_col, d_inv) = (&data.u_scalar[..n], &data.u_col[..n], &data.d_inv[..n]);
+    let (s_root, free_acc) = (&data.s_root[..n], &data.free_acc[..n]);
     for (i, b) in model.bodies.iter().enumerate() {
         let a_prime = match (b.parent, bias) {
-            (Some(p), Bias::Included) => data.acc_root[p] + data.bias_root[i],
-            (Some(p), Bias::None) => data.acc_root[p],
+            (Some(p), Bias::Included) => acc_root[p] + bias_root[i],
+            (Some(p), Bias::None) => acc_root[p],
             // A root's axes are its own; the world's fictitious acceleration in them.
-            (None, Bias::Included) => data.world_from_body[i].inv_act_motion(&a0),
+            (None, Bias::Included) => world_from_body[i].inv_act_motion(&a0),
             (None, Bias::None) => Motion::ZERO,
         };
-        data.acc_root[i] = match b.joint {
+        acc_root[i] = match b.joint {
             JointType::Revolute { .. } => {
-                let a =
-                    (data.u_scalar[i] - data.u_col[i].dot(&a_prime.to_vector())) * data.d_inv[i];
+                let a = (u_scalar[i] - u_col[i].dot(&a_prime.to_vector())) * d_inv[i];
                 qdd[b.idx_v] = a;
-                a_prime + data.s_root[i] * a
+                a_prime + s_root[i] * a
             }
             JointType::Free => {
-                let a = data.free_acc[i];
+                let a = free_acc[i];
                 write6(&mut qdd[b.idx_v..], &(a - a_prime.to_vector()));
                 Motion::from_vector(&a)
             }
