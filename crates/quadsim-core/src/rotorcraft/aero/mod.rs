@@ -517,9 +517,10 @@ impl Aerodynamics {
             rotor_blades[b.rotor].push(slot);
         }
         let (e, tip) = blade_span(vehicle);
+        let induced_drag = params.induced_drag_factor(vehicle);
         let mut aero = Self {
             params: params.clone(),
-            induced_drag: params.induced_drag_factor(vehicle),
+            induced_drag,
             chord: vehicle.blade_chord,
             pitch: vehicle.blade_pitch,
             twist: vehicle.blade_twist,
@@ -531,7 +532,7 @@ impl Aerodynamics {
                 params.lift_coefficient_zero,
                 params.lift_slope,
                 params.profile_drag,
-                params.induced_drag_factor(vehicle),
+                induced_drag,
                 params.stall_angle,
                 1.11 + 0.018 * (vehicle.blade_length / vehicle.blade_chord).min(50.0),
             ),
