@@ -1402,16 +1402,15 @@ impl RotorHub {
                 let Some(el) = &simple.hub else { continue };
                 carried = true;
                 rotor.lift += el.lift;
-                let drag_moment = match aero.params.drag_model {
-                    DragModel::RotorMoment => -simple.drag_r,
-                    DragModel::InPlane => el.drag_moment,
-                };
-                rotor.drag += match aero.params.drag_model {
+                // The paper's drag moment (7) about the axis, or the in-plane drag's wrench.
+                let (drag_moment, drag) = match aero.params.drag_model {
                     DragModel::RotorMoment => {
-                        Force::new(Vector3::new(0.0, 0.0, drag_moment), Vector3::zeros())
+                        let m = -simple.drag_r;
+                        (m, Force::new(Vector3::new(0.0, 0.0, m), Vector3::zeros()))
                     }
-                    DragModel::InPlane => el.drag,
+                    DragModel::InPlane => (el.drag_moment, el.drag),
                 };
+                rotor.drag += drag;
                 rotor.thrust += el.axis2 * simple.lift;
                 rotor.lift_moment += el.lift_moment;
                 rotor.drag_moment += drag_moment;
