@@ -1,6 +1,8 @@
 //! One forward-dynamics evaluation (kinematics + force elements + ABA) of the paper's rigid
-//! (10 DOF) and elastic (26 DOF) quadrotor, and one RK4 step of the elastic one, plus CRBA for
-//! scale. Compare the figures only within one run: the machine is shared.
+//! (10 DOF) and elastic (26 DOF) quadrotor, the elastic one again with every body on ABA's scalar
+//! path (`elastic_26dof_scalar`: the lane groups' gain, measured in the same run), and one RK4
+//! step of the elastic one, plus CRBA for scale. Compare the figures only within one run: the
+//! machine is shared.
 
 // criterion_group! generates an undocumented function.
 #![allow(missing_docs)]
@@ -9,6 +11,7 @@ use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use nalgebra::DVector;
 use quadsim_core::integrate::{Integrator, IntegratorConfig};
 use quadsim_core::multibody::dynamics::{crba, forward_dynamics, forward_kinematics};
+use quadsim_core::multibody::model::Lanes;
 use quadsim_core::multibody::system::System;
 use quadsim_core::rotorcraft::vehicle::VehicleParams;
 use quadsim_core::Data;
@@ -16,11 +19,15 @@ use quadsim_suite::random_state;
 
 fn bench_forward_dynamics(c: &mut Criterion) {
     let mut group = c.benchmark_group("forward_dynamics");
-    for (name, params) in [
-        ("rigid_10dof", VehicleParams::paper_rigid()),
-        ("elastic_26dof", VehicleParams::paper()),
+    for (name, params, lanes) in [
+        ("rigid_10dof", VehicleParams::paper_rigid(), true),
+        ("elastic_26dof", VehicleParams::paper(), true),
+        ("elastic_26dof_scalar", VehicleParams::paper(), false),
     ] {
-        let built = params.build().unwrap();
+        let mut built = params.build().unwrap();
+        if !lanes {
+            built.model.lanes = Lanes::none(built.model.bodies.len());
+        }
         let model = &built.model;
         let mut data = Data::new(model);
         let (q, v, tau, inputs) = random_state(model, 1, 5.0);

@@ -226,3 +226,133 @@ fn articulated_factor_refuses_a_matrix_that_is_not_positive_definite() {
     armature[hinge] = f64::NAN;
     assert!(!factor_articulated(&model, &mut data, &armature));
 }
+
+/// The models of the lane tests: the paper's elastic quadrotor (five groups of four), the rigid
+/// one (one group: the rotors), and an elastic hexacopter with 3-segment hinged blades (four
+/// rotors in lanes, two on the scalar path, both children of the structure).
+fn lane_models() -> Vec<(&'static str, Model)> {
+    let hexacopter = VehicleParams {
+        rotor_count: 6,
+        ..VehicleParams::paper()
+    };
+    vec![
+        ("elastic", VehicleParams::paper().build().unwrap().model),
+        ("rigid", VehicleParams::paper_rigid().build().unwrap().model),
+        ("hexacopter", hexacopter.build().unwrap().model),
+    ]
+}
+
+/// The same model with every body on the scalar path.
+fn scalar_twin(model: &Model) -> Model {
+    let mut scalar = model.clone();
+    scalar.lanes = quadsim_core::multibody::model::Lanes::none(model.bodies.len());
+    scalar
+}
+
+/// Bit equality of two vectors, the sign of a zero included.
+fn assert_same_bits(a: &DVector<f64>, b: &DVector<f64>, what: &str) {
+    for (i, (x, y)) in a.iter().zip(b.iter()).enumerate() {
+        assert_eq!(
+            x.to_bits(),
+            y.to_bits(),
+            "{what}: entry {i}: {x:e} against {y:e}"
+        );
+    }
+}
+
+#[test]
+fn the_lane_layout_takes_identical_sibling_subtrees_four_at_a_time() {
+    for (name, model) in lane_models() {
+        let lanes = &model.lanes;
+        let rotors: Vec<usize> = (0..model.bodies.len())
+            .filter(|&i| model.bodies[i].parent == Some(0))
+            .collect();
+        let per_rotor = (model.bodies.len() - 1) / rotors.len();
+        // The first four rotors' subtrees, in lanes, j-th body by j-th body; the rest scalar.
+        assert_eq!(lanes.groups.len(), per_rotor, "{name}");
+        for (j, g) in lanes.groups.iter().enumerate() {
+            assert_eq!(
+                g.bodies,
+                std::array::from_fn(|l| rotors[l] + j),
+                "{name}: group {j}"
+            );
+        }
+        for (i, lane) in lanes.lane_of.iter().enumerate() {
+            let laned = i >= rotors[0] && i < rotors[0] + 4 * per_rotor;
+            assert_eq!(lane.is_some(), laned, "{name}: body {i}");
+        }
+    }
+}
+
+#[test]
+fn the_lanes_give_the_scalar_paths_bits() {
+    use quadsim_core::multibody::dynamics::{
+        aba, aba_at_same_state, factor_articulated, factor_articulated_placed, forward_kinematics,
+        solve_articulated,
+    };
+    // Lanes and scalar path take the same operations in the same order (crate::math::lanes):
+    // every result equal to the bit, on the three trees, at random states and forces.
+    for (name, model) in lane_models() {
+        let scalar = scalar_twin(&model);
+        let (mut dl, mut ds) = (Data::new(&model), Data::new(&scalar));
+        for seed in 600..606 {
+            let what = format!("{name}, seed {seed}");
+            let (q, v, tau, inputs) = random_state(&model, seed, 5.0);
+            forward_dynamics(&model, &mut dl, &q, &v, &tau, &inputs);
+            forward_dynamics(&scalar, &mut ds, &q, &v, &tau, &inputs);
+            assert_same_bits(&dl.qdd, &ds.qdd, &format!("{what}: q̈"));
+            for i in 0..model.bodies.len() {
+                let (al, as_) = (
+                    body_acceleration(&model, &dl, i),
+                    body_acceleration(&scalar, &ds, i),
+                );
+                assert_eq!(al, as_, "{what}: body {i} acceleration");
+            }
+            // New forces at the same state.
+            let (_, _, tau2, _) = random_state(&model, seed + 1000, 5.0);
+            dl.tau.copy_from(&tau2);
+            ds.tau.copy_from(&tau2);
+            aba_at_same_state(&model, &mut dl);
+            aba_at_same_state(&scalar, &mut ds);
+            assert_same_bits(&dl.qdd, &ds.qdd, &format!("{what}: q̈ at the same state"));
+            // The factors of H + A, from the kinematics and from an evaluation's poses.
+            let (_, _, a, _) = random_state(&model, seed + 2000, 5.0);
+            let armature = a.map(|x| 1e-6 * x.abs());
+            let (_, _, b, _) = random_state(&model, seed + 3000, 5.0);
+            let (mut fl, mut fs) = (Data::new(&model), Data::new(&scalar));
+            forward_kinematics(&model, &mut fl, &q, &v);
+            forward_kinematics(&scalar, &mut fs, &q, &v);
+            assert!(factor_articulated(&model, &mut fl, &armature));
+            assert!(factor_articulated(&scalar, &mut fs, &armature));
+            let (mut xl, mut xs) = (b.clone(), b.clone());
+            solve_articulated(&model, &mut fl, &mut xl);
+            solve_articulated(&scalar, &mut fs, &mut xs);
+            assert_same_bits(&xl, &xs, &format!("{what}: solve"));
+            forward_kinematics(&model, &mut dl, &q, &v);
+            dl.tau.copy_from(&tau);
+            aba(&model, &mut dl);
+            assert!(factor_articulated_placed(&model, &mut fl, &dl, &armature));
+            let mut xp = b.clone();
+            solve_articulated(&model, &mut fl, &mut xp);
+            assert_same_bits(&xp, &xs, &format!("{what}: solve from placed poses"));
+        }
+    }
+}
+
+#[test]
+fn a_lane_pivot_that_is_not_positive_is_refused() {
+    use quadsim_core::multibody::dynamics::{factor_articulated, forward_kinematics};
+    // A negative armature on one laned flap hinge (the last rotor's) makes its pivot negative:
+    // the factorisation says so, as on the scalar path.
+    let model = VehicleParams::paper().build().unwrap().model;
+    let hinge = model.lanes.groups[4].bodies[3];
+    assert!(model.lanes.lane_of[hinge].is_some());
+    let mut data = Data::new(&model);
+    let (q, v, _, _) = random_state(&model, 700, 5.0);
+    forward_kinematics(&model, &mut data, &q, &v);
+    let mut armature = DVector::zeros(model.nv);
+    armature[model.bodies[hinge].idx_v] = -1.0;
+    assert!(!factor_articulated(&model, &mut data, &armature));
+    armature[model.bodies[hinge].idx_v] = 0.0;
+    assert!(factor_articulated(&model, &mut data, &armature));
+}

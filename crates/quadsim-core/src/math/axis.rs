@@ -16,6 +16,7 @@
 
 use nalgebra::{Matrix3, Unit, Vector3};
 
+use super::lanes::Real;
 use super::spatial::{rotation_about_sin_cos, Motion, Pose};
 
 /// The coordinate axis `sign · e_index` of a frame, `index` 0, 1 or 2 for x, y, z.
@@ -60,8 +61,8 @@ impl CoordinateAxis {
     /// The unit motion about this axis through `pose`'s origin, in its parent's coordinates:
     /// the numbers of [`Pose::act_axis`] (a signed column of the rotation).
     #[inline]
-    pub fn in_parent(&self, pose: &Pose) -> Motion {
-        let ang = pose.rot.column(self.index) * self.sign;
+    pub fn in_parent<T: Real>(&self, pose: &Pose<T>) -> Motion<T> {
+        let ang = pose.rot.column(self.index) * T::splat(self.sign);
         Motion {
             ang,
             lin: pose.pos.cross(&ang),

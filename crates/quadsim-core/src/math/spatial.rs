@@ -12,8 +12,9 @@
 //! blocks are sparse (a transform is a rotation and a skew matrix); the block forms cost about a
 //! third of the dense products and keep the step loop free of heap allocation.
 
-use nalgebra::{Matrix3, Matrix6, Unit, UnitQuaternion, Vector3, Vector6};
+use nalgebra::{Matrix3, Matrix6, Scalar, Unit, UnitQuaternion, Vector3, Vector6};
 
+use super::lanes::{gather, lane, F64x4, Real, LANES};
 use super::sym6::Sym6;
 use super::trig::sin_cos;
 
@@ -23,22 +24,23 @@ pub fn skew(a: &Vector3<f64>) -> Matrix3<f64> {
     Matrix3::new(0.0, -a.z, a.y, a.z, 0.0, -a.x, -a.y, a.x, 0.0)
 }
 
-/// A spatial motion vector (velocity or acceleration), `[ang; lin]`.
+/// A spatial motion vector (velocity or acceleration), `[ang; lin]`; `T` is `f64`, or
+/// [`crate::math::lanes::F64x4`] for four bodies' at once.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Motion {
+pub struct Motion<T: Scalar = f64> {
     /// Angular part ω (rad/s, or rad/s² for an acceleration).
-    pub ang: Vector3<f64>,
+    pub ang: Vector3<T>,
     /// Linear part: velocity of the point at the frame origin (m/s, or m/s²).
-    pub lin: Vector3<f64>,
+    pub lin: Vector3<T>,
 }
 
 /// A spatial force vector (wrench or momentum), `[ang; lin]`.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Force {
+pub struct Force<T: Scalar = f64> {
     /// Moment about the frame origin (N m).
-    pub ang: Vector3<f64>,
+    pub ang: Vector3<T>,
     /// Force (N).
-    pub lin: Vector3<f64>,
+    pub lin: Vector3<T>,
 }
 
 impl Motion {
@@ -47,16 +49,18 @@ impl Motion {
         ang: Vector3::new(0.0, 0.0, 0.0),
         lin: Vector3::new(0.0, 0.0, 0.0),
     };
+}
 
+impl<T: Real> Motion<T> {
     /// Builds a motion from its angular and linear parts.
     #[inline]
-    pub fn new(ang: Vector3<f64>, lin: Vector3<f64>) -> Self {
+    pub fn new(ang: Vector3<T>, lin: Vector3<T>) -> Self {
         Self { ang, lin }
     }
 
     /// The motion cross product `self ×ₘ m`.
     #[inline]
-    pub fn cross_motion(&self, m: &Motion) -> Motion {
+    pub fn cross_motion(&self, m: &Motion<T>) -> Motion<T> {
         Motion {
             ang: self.ang.cross(&m.ang),
             lin: self.ang.cross(&m.lin) + self.lin.cross(&m.ang),
@@ -65,7 +69,7 @@ impl Motion {
 
     /// The force cross product `self ×* f`.
     #[inline]
-    pub fn cross_force(&self, f: &Force) -> Force {
+    pub fn cross_force(&self, f: &Force<T>) -> Force<T> {
         Force {
             ang: self.ang.cross(&f.ang) + self.lin.cross(&f.lin),
             lin: self.ang.cross(&f.lin),
@@ -74,13 +78,13 @@ impl Motion {
 
     /// The pairing `self · f` (power, in W).
     #[inline]
-    pub fn dot(&self, f: &Force) -> f64 {
+    pub fn dot(&self, f: &Force<T>) -> T {
         self.ang.dot(&f.ang) + self.lin.dot(&f.lin)
     }
 
     /// As a 6-vector `[ang; lin]`.
     #[inline]
-    pub fn to_vector(&self) -> Vector6<f64> {
+    pub fn to_vector(&self) -> Vector6<T> {
         Vector6::new(
             self.ang.x, self.ang.y, self.ang.z, self.lin.x, self.lin.y, self.lin.z,
         )
@@ -88,7 +92,7 @@ impl Motion {
 
     /// From a 6-vector `[ang; lin]`.
     #[inline]
-    pub fn from_vector(v: &Vector6<f64>) -> Self {
+    pub fn from_vector(v: &Vector6<T>) -> Self {
         Self {
             ang: Vector3::new(v[0], v[1], v[2]),
             lin: Vector3::new(v[3], v[4], v[5]),
@@ -96,26 +100,26 @@ impl Motion {
     }
 }
 
-impl std::ops::Add for Motion {
-    type Output = Motion;
+impl<T: Real> std::ops::Add for Motion<T> {
+    type Output = Motion<T>;
     #[inline]
-    fn add(self, o: Motion) -> Motion {
+    fn add(self, o: Motion<T>) -> Motion<T> {
         Motion::new(self.ang + o.ang, self.lin + o.lin)
     }
 }
 
-impl std::ops::Sub for Motion {
-    type Output = Motion;
+impl<T: Real> std::ops::Sub for Motion<T> {
+    type Output = Motion<T>;
     #[inline]
-    fn sub(self, o: Motion) -> Motion {
+    fn sub(self, o: Motion<T>) -> Motion<T> {
         Motion::new(self.ang - o.ang, self.lin - o.lin)
     }
 }
 
-impl std::ops::Mul<f64> for Motion {
-    type Output = Motion;
+impl<T: Real> std::ops::Mul<T> for Motion<T> {
+    type Output = Motion<T>;
     #[inline]
-    fn mul(self, s: f64) -> Motion {
+    fn mul(self, s: T) -> Motion<T> {
         Motion::new(self.ang * s, self.lin * s)
     }
 }
@@ -126,16 +130,18 @@ impl Force {
         ang: Vector3::new(0.0, 0.0, 0.0),
         lin: Vector3::new(0.0, 0.0, 0.0),
     };
+}
 
+impl<T: Real> Force<T> {
     /// Builds a force from moment and force.
     #[inline]
-    pub fn new(ang: Vector3<f64>, lin: Vector3<f64>) -> Self {
+    pub fn new(ang: Vector3<T>, lin: Vector3<T>) -> Self {
         Self { ang, lin }
     }
 
     /// The wrench of a force `f` applied at point `r` (both in the same frame).
     #[inline]
-    pub fn at_point(f: Vector3<f64>, r: &Vector3<f64>) -> Self {
+    pub fn at_point(f: Vector3<T>, r: &Vector3<T>) -> Self {
         Self {
             ang: r.cross(&f),
             lin: f,
@@ -144,7 +150,7 @@ impl Force {
 
     /// As a 6-vector `[ang; lin]`.
     #[inline]
-    pub fn to_vector(&self) -> Vector6<f64> {
+    pub fn to_vector(&self) -> Vector6<T> {
         Vector6::new(
             self.ang.x, self.ang.y, self.ang.z, self.lin.x, self.lin.y, self.lin.z,
         )
@@ -152,7 +158,7 @@ impl Force {
 
     /// From a 6-vector `[ang; lin]`.
     #[inline]
-    pub fn from_vector(v: &Vector6<f64>) -> Self {
+    pub fn from_vector(v: &Vector6<T>) -> Self {
         Self {
             ang: Vector3::new(v[0], v[1], v[2]),
             lin: Vector3::new(v[3], v[4], v[5]),
@@ -160,53 +166,53 @@ impl Force {
     }
 }
 
-impl std::ops::Add for Force {
-    type Output = Force;
+impl<T: Real> std::ops::Add for Force<T> {
+    type Output = Force<T>;
     #[inline]
-    fn add(self, o: Force) -> Force {
+    fn add(self, o: Force<T>) -> Force<T> {
         Force::new(self.ang + o.ang, self.lin + o.lin)
     }
 }
 
-impl std::ops::Mul<f64> for Force {
-    type Output = Force;
+impl<T: Real> std::ops::Mul<T> for Force<T> {
+    type Output = Force<T>;
     #[inline]
-    fn mul(self, s: f64) -> Force {
+    fn mul(self, s: T) -> Force<T> {
         Force::new(self.ang * s, self.lin * s)
     }
 }
 
-impl std::ops::AddAssign for Force {
+impl<T: Real> std::ops::AddAssign for Force<T> {
     #[inline]
-    fn add_assign(&mut self, o: Force) {
+    fn add_assign(&mut self, o: Force<T>) {
         self.ang += o.ang;
         self.lin += o.lin;
     }
 }
 
-impl std::ops::Sub for Force {
-    type Output = Force;
+impl<T: Real> std::ops::Sub for Force<T> {
+    type Output = Force<T>;
     #[inline]
-    fn sub(self, o: Force) -> Force {
+    fn sub(self, o: Force<T>) -> Force<T> {
         Force::new(self.ang - o.ang, self.lin - o.lin)
     }
 }
 
-impl std::ops::Neg for Force {
-    type Output = Force;
+impl<T: Real> std::ops::Neg for Force<T> {
+    type Output = Force<T>;
     #[inline]
-    fn neg(self) -> Force {
+    fn neg(self) -> Force<T> {
         Force::new(-self.ang, -self.lin)
     }
 }
 
 /// A rigid transform `parent_from_child`: `x_parent = rot · x_child + pos`.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Pose {
+pub struct Pose<T: Scalar = f64> {
     /// Rotation taking child coordinates to parent coordinates.
-    pub rot: Matrix3<f64>,
+    pub rot: Matrix3<T>,
     /// Origin of the child frame in parent coordinates (m).
-    pub pos: Vector3<f64>,
+    pub pos: Vector3<T>,
 }
 
 impl Default for Pose {
@@ -246,15 +252,6 @@ impl Pose {
         }
     }
 
-    /// `self ∘ other`: if `self` is `a_from_b` and `other` is `b_from_c`, the result is `a_from_c`.
-    #[inline]
-    pub fn compose(&self, other: &Pose) -> Pose {
-        Pose {
-            rot: self.rot * other.rot,
-            pos: self.rot * other.pos + self.pos,
-        }
-    }
-
     /// `self ∘ (rot, 0)`: the pose followed by a pure rotation, as [`Pose::compose`] with a
     /// zero translation without its product by zero (a revolute joint's pose on its frame).
     #[inline]
@@ -287,12 +284,6 @@ impl Pose {
         }
     }
 
-    /// Maps a point from child to parent coordinates.
-    #[inline]
-    pub fn transform_point(&self, p: &Vector3<f64>) -> Vector3<f64> {
-        self.rot * p + self.pos
-    }
-
     /// Expresses a child-frame motion in parent coordinates.
     #[inline]
     pub fn act_motion(&self, m: &Motion) -> Motion {
@@ -313,16 +304,6 @@ impl Pose {
         }
     }
 
-    /// Expresses a child-frame force in parent coordinates.
-    #[inline]
-    pub fn act_force(&self, f: &Force) -> Force {
-        let lin = self.rot * f.lin;
-        Force {
-            ang: self.rot * f.ang + self.pos.cross(&lin),
-            lin,
-        }
-    }
-
     /// Expresses a parent-frame force in child coordinates.
     #[inline]
     pub fn inv_act_force(&self, f: &Force) -> Force {
@@ -330,6 +311,88 @@ impl Pose {
         Force {
             ang: rt * (f.ang - self.pos.cross(&f.lin)),
             lin: rt * f.lin,
+        }
+    }
+}
+
+impl<T: Real> Pose<T> {
+    /// `self ∘ other`: if `self` is `a_from_b` and `other` is `b_from_c`, the result is `a_from_c`.
+    #[inline]
+    pub fn compose(&self, other: &Pose<T>) -> Pose<T> {
+        Pose {
+            rot: self.rot * other.rot,
+            pos: self.rot * other.pos + self.pos,
+        }
+    }
+
+    /// Maps a point from child to parent coordinates.
+    #[inline]
+    pub fn transform_point(&self, p: &Vector3<T>) -> Vector3<T> {
+        self.rot * p + self.pos
+    }
+
+    /// Expresses a child-frame force in parent coordinates.
+    #[inline]
+    pub fn act_force(&self, f: &Force<T>) -> Force<T> {
+        let lin = self.rot * f.lin;
+        Force {
+            ang: self.rot * f.ang + self.pos.cross(&lin),
+            lin,
+        }
+    }
+}
+
+/// Four bodies' poses, motions, forces and inertias as lanes ([`crate::math::lanes`]), and back.
+impl Pose<F64x4> {
+    /// The poses `p` as lanes.
+    #[inline(always)]
+    pub fn gather(p: [&Pose; LANES]) -> Self {
+        Pose {
+            rot: gather(p.map(|x| &x.rot)),
+            pos: gather(p.map(|x| &x.pos)),
+        }
+    }
+
+    /// Lane `l`.
+    #[inline(always)]
+    pub fn lane(&self, l: usize) -> Pose {
+        Pose {
+            rot: lane(&self.rot, l),
+            pos: lane(&self.pos, l),
+        }
+    }
+}
+
+impl Motion<F64x4> {
+    /// The motions `m` as lanes.
+    #[inline(always)]
+    pub fn gather(m: [&Motion; LANES]) -> Self {
+        Motion::new(gather(m.map(|x| &x.ang)), gather(m.map(|x| &x.lin)))
+    }
+
+    /// Lane `l`.
+    #[inline(always)]
+    pub fn lane(&self, l: usize) -> Motion {
+        Motion::new(lane(&self.ang, l), lane(&self.lin, l))
+    }
+}
+
+impl Force<F64x4> {
+    /// The forces `f` as lanes.
+    #[inline(always)]
+    pub fn gather(f: [&Force; LANES]) -> Self {
+        Force::new(gather(f.map(|x| &x.ang)), gather(f.map(|x| &x.lin)))
+    }
+}
+
+impl RigidInertia<F64x4> {
+    /// The inertias `i` as lanes.
+    #[inline(always)]
+    pub fn gather(i: [&RigidInertia; LANES]) -> Self {
+        RigidInertia {
+            mass: F64x4::from_fn(|l| i[l].mass),
+            com: gather(i.map(|x| &x.com)),
+            inertia_com: gather(i.map(|x| &x.inertia_com)),
         }
     }
 }
@@ -370,13 +433,13 @@ pub fn rotation_about_sin_cos(axis: &Unit<Vector3<f64>>, s: f64, c: f64) -> Matr
 /// The inertia of one rigid body: mass, centre of mass and rotational inertia about the centre
 /// of mass, all in the body's frame.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct RigidInertia {
+pub struct RigidInertia<T: Scalar = f64> {
     /// Mass (kg).
-    pub mass: f64,
+    pub mass: T,
     /// Centre of mass in body coordinates (m).
-    pub com: Vector3<f64>,
+    pub com: Vector3<T>,
     /// Inertia tensor about the centre of mass, in body axes (kg m²).
-    pub inertia_com: Matrix3<f64>,
+    pub inertia_com: Matrix3<T>,
 }
 
 impl RigidInertia {
@@ -388,11 +451,13 @@ impl RigidInertia {
             inertia_com: Matrix3::zeros(),
         }
     }
+}
 
+impl<T: Real> RigidInertia<T> {
     /// The spatial momentum `I v` of this body moving with spatial velocity `v`.
     #[inline]
-    pub fn mul_motion(&self, v: &Motion) -> Force {
-        let lin = self.mass * (v.lin + v.ang.cross(&self.com));
+    pub fn mul_motion(&self, v: &Motion<T>) -> Force<T> {
+        let lin = (v.lin + v.ang.cross(&self.com)) * self.mass;
         Force {
             ang: self.inertia_com * v.ang + self.com.cross(&lin),
             lin,
@@ -406,11 +471,12 @@ impl RigidInertia {
     /// and the structure diagonal): the same numbers as the full product (each skipped term
     /// adds a zero), and a quarter fewer operations in ABA's per-body inertia placement.
     #[inline]
-    pub fn transformed(&self, parent_from_child: &Pose) -> RigidInertia {
+    pub fn transformed(&self, parent_from_child: &Pose<T>) -> RigidInertia<T> {
         let r = parent_from_child.rot;
         let i = &self.inertia_com;
+        let zero = T::zero();
         let x_principal =
-            i[(0, 1)] == 0.0 && i[(0, 2)] == 0.0 && i[(1, 0)] == 0.0 && i[(2, 0)] == 0.0;
+            i[(0, 1)] == zero && i[(0, 2)] == zero && i[(1, 0)] == zero && i[(2, 0)] == zero;
         let ri = if x_principal {
             let (c0, c1, c2) = (r.column(0), r.column(1), r.column(2));
             Matrix3::from_columns(&[
@@ -428,6 +494,37 @@ impl RigidInertia {
         }
     }
 
+    /// The spatial inertia about the frame origin as a packed symmetric matrix (ABA's start of
+    /// each articulated inertia).
+    #[inline]
+    pub fn to_sym6(&self) -> Sym6<T> {
+        // Written out entry by entry: A = I_c − m [c]×², H = m [c]×, M = m 1. This is on the
+        // ABA's per-body path, where block copies cost more than the arithmetic.
+        let m = self.mass;
+        let (x, y, z) = (self.com.x, self.com.y, self.com.z);
+        let i = &self.inertia_com;
+        let (mx, my, mz) = (m * x, m * y, m * z);
+        let a00 = i[(0, 0)] + my * y + mz * z;
+        let a11 = i[(1, 1)] + mx * x + mz * z;
+        let a22 = i[(2, 2)] + mx * x + my * y;
+        let a01 = i[(0, 1)] - mx * y;
+        let a02 = i[(0, 2)] - mx * z;
+        let a12 = i[(1, 2)] - my * z;
+        let o = T::zero();
+        #[rustfmt::skip]
+        let upper = [
+            a00, a01, a02,   o, -mz,  my,
+                 a11, a12,  mz,   o, -mx,
+                      a22, -my,  mx,   o,
+                              m,   o,   o,
+                                   m,   o,
+                                        m,
+        ];
+        Sym6::from_upper(upper)
+    }
+}
+
+impl RigidInertia {
     /// The union of two rigid bodies expressed in the same frame (parallel-axis theorem).
     pub fn combined(&self, other: &RigidInertia) -> RigidInertia {
         let mass = self.mass + other.mass;
@@ -449,34 +546,6 @@ impl RigidInertia {
     /// The 6×6 spatial inertia matrix about the frame origin, ordered `[ang; lin]`.
     pub fn to_matrix(&self) -> Matrix6<f64> {
         self.to_sym6().to_matrix()
-    }
-
-    /// The spatial inertia about the frame origin as a packed symmetric matrix (ABA's start of
-    /// each articulated inertia).
-    #[inline]
-    pub fn to_sym6(&self) -> Sym6 {
-        // Written out entry by entry: A = I_c − m [c]×², H = m [c]×, M = m 1. This is on the
-        // ABA's per-body path, where block copies cost more than the arithmetic.
-        let m = self.mass;
-        let (x, y, z) = (self.com.x, self.com.y, self.com.z);
-        let i = &self.inertia_com;
-        let (mx, my, mz) = (m * x, m * y, m * z);
-        let a00 = i[(0, 0)] + my * y + mz * z;
-        let a11 = i[(1, 1)] + mx * x + mz * z;
-        let a22 = i[(2, 2)] + mx * x + my * y;
-        let a01 = i[(0, 1)] - mx * y;
-        let a02 = i[(0, 2)] - mx * z;
-        let a12 = i[(1, 2)] - my * z;
-        #[rustfmt::skip]
-        let upper = [
-            a00, a01, a02, 0.0, -mz,  my,
-                 a11, a12,  mz, 0.0, -mx,
-                      a22, -my,  mx, 0.0,
-                              m, 0.0, 0.0,
-                                   m, 0.0,
-                                        m,
-        ];
-        Sym6::from_upper(upper)
     }
 
     /// Kinetic energy ½ vᵀ I v (J).

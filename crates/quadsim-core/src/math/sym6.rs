@@ -14,6 +14,8 @@
 
 use nalgebra::{Matrix6, Vector6};
 
+use super::lanes::Real;
+
 /// The storage index of entry (r, c), for any r and c (the matrix is symmetric).
 const INDEX: [[usize; 6]; 6] = {
     let mut table = [[0; 6]; 6];
@@ -30,30 +32,39 @@ const INDEX: [[usize; 6]; 6] = {
     table
 };
 
-/// A symmetric 6×6 matrix, its upper triangle row by row.
+/// A symmetric 6×6 matrix, its upper triangle row by row; `T` is `f64`, or
+/// [`crate::math::lanes::F64x4`] for four bodies' at once.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Sym6([f64; 21]);
+pub struct Sym6<T = f64>([T; 21]);
 
 impl Sym6 {
     /// The zero matrix.
     pub const ZERO: Sym6 = Sym6([0.0; 21]);
-
-    /// The matrix with upper triangle `rows` (row r listing columns r..6).
-    #[inline]
-    pub fn from_upper(rows: [f64; 21]) -> Self {
-        Sym6(rows)
-    }
 
     /// Entry (r, c).
     #[inline]
     pub fn get(&self, r: usize, c: usize) -> f64 {
         self.0[INDEX[r][c]]
     }
+}
+
+impl<T: Real> Sym6<T> {
+    /// The matrix with upper triangle `rows` (row r listing columns r..6).
+    #[inline]
+    pub fn from_upper(rows: [T; 21]) -> Self {
+        Sym6(rows)
+    }
+
+    /// The upper triangle, row by row.
+    #[inline]
+    pub fn upper(&self) -> &[T; 21] {
+        &self.0
+    }
 
     /// `self · v`, each entry summed over the columns in order (as a dense column-major product).
     #[inline]
-    pub fn mul_vec(&self, v: &Vector6<f64>) -> Vector6<f64> {
-        let mut out = [0.0; 6];
+    pub fn mul_vec(&self, v: &Vector6<T>) -> Vector6<T> {
+        let mut out = [T::zero(); 6];
         for (c, &vc) in v.iter().enumerate() {
             for (r, o) in out.iter_mut().enumerate() {
                 *o += self.0[INDEX[r][c]] * vc;
@@ -64,7 +75,7 @@ impl Sym6 {
 
     /// `self += m − d u uᵀ` (ABA's articulated-inertia update of a parent by its child).
     #[inline]
-    pub fn add_rank1_downdate(&mut self, m: &Sym6, d: f64, u: &Vector6<f64>) {
+    pub fn add_rank1_downdate(&mut self, m: &Sym6<T>, d: T, u: &Vector6<T>) {
         let mut k = 0;
         for r in 0..6 {
             let dur = d * u[r];
@@ -74,7 +85,9 @@ impl Sym6 {
             }
         }
     }
+}
 
+impl Sym6 {
     /// `self + diag(a)`.
     #[inline]
     pub fn plus_diagonal(&self, a: &[f64]) -> Sym6 {

@@ -1,8 +1,9 @@
 //! Per-run scratch (Pinocchio's `Data`): everything the algorithms write, preallocated once from a
 //! [`Model`] so that the step loop never touches the heap.
 
-use nalgebra::{Cholesky, DMatrix, DVector, Matrix6, Vector6, U6};
+use nalgebra::{Cholesky, DMatrix, DVector, Matrix3, Matrix6, Vector3, Vector6, U6};
 
+use crate::math::lanes::{F64x4, Real};
 use crate::math::spatial::{Force, Motion, Pose};
 use crate::math::sym6::Sym6;
 use crate::multibody::model::Model;
@@ -62,6 +63,57 @@ pub struct Data {
     pub(crate) u_scalar: Vec<f64>,
     pub(crate) free_acc: Vec<Vector6<f64>>,
     pub(crate) f_body: Vec<Force>,
+    /// ABA's scratch of each lane group ([`crate::multibody::model::lanes`]).
+    pub(crate) lanes: Vec<LaneScratch>,
+}
+
+/// ABA's quantities for the four bodies of one lane group, as the per-body fields of [`Data`]
+/// hold them for the others (root axes).
+#[derive(Clone, Debug)]
+pub(crate) struct LaneScratch {
+    pub(crate) root_from_body: Pose<F64x4>,
+    pub(crate) s_root: Motion<F64x4>,
+    pub(crate) vel_root: Motion<F64x4>,
+    pub(crate) bias_root: Motion<F64x4>,
+    pub(crate) acc_root: Motion<F64x4>,
+    pub(crate) ia: Sym6<F64x4>,
+    pub(crate) pa: Force<F64x4>,
+    pub(crate) pa_velocity: Force<F64x4>,
+    /// The articulated bias force each lane hands its parent (kept for a scalar parent, which
+    /// takes its lanes in body order).
+    pub(crate) pa_parent: Vector6<F64x4>,
+    pub(crate) ia_bias: Vector6<F64x4>,
+    pub(crate) u_bias: F64x4,
+    pub(crate) u_col: Vector6<F64x4>,
+    pub(crate) d_inv: F64x4,
+    pub(crate) u_scalar: F64x4,
+}
+
+impl LaneScratch {
+    fn new() -> Self {
+        let z = F64x4::splat(0.0);
+        let motion = Motion::new(Vector3::repeat(z), Vector3::repeat(z));
+        let force = Force::new(Vector3::repeat(z), Vector3::repeat(z));
+        LaneScratch {
+            root_from_body: Pose {
+                rot: Matrix3::repeat(z),
+                pos: Vector3::repeat(z),
+            },
+            s_root: motion,
+            vel_root: motion,
+            bias_root: motion,
+            acc_root: motion,
+            ia: Sym6::from_upper([z; 21]),
+            pa: force,
+            pa_velocity: force,
+            pa_parent: Vector6::repeat(z),
+            ia_bias: Vector6::repeat(z),
+            u_bias: z,
+            u_col: Vector6::repeat(z),
+            d_inv: z,
+            u_scalar: z,
+        }
+    }
 }
 
 impl Data {
@@ -99,6 +151,7 @@ impl Data {
             u_scalar: vec![0.0; n],
             free_acc: vec![Vector6::zeros(); n],
             f_body: vec![Force::ZERO; n],
+            lanes: vec![LaneScratch::new(); model.lanes.groups.len()],
         }
     }
 }

@@ -12,6 +12,7 @@
 
 mod compile;
 pub mod description;
+pub mod lanes;
 
 use nalgebra::{Matrix6, Unit, Vector3};
 
@@ -23,6 +24,7 @@ pub use description::{
 use crate::error::{Error, Result};
 use crate::math::axis::CoordinateAxis;
 use crate::math::spatial::{Pose, RigidInertia};
+pub use lanes::Lanes;
 
 /// The motion allowed by a compiled joint.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -179,6 +181,9 @@ pub struct Model {
     pub nv: usize,
     /// The description this model was compiled from (for export).
     pub description: ModelDescription,
+    /// The bodies ABA takes four at a time ([`lanes`]): made from `bodies`' topology and joint
+    /// axes on compile, which must not change after it.
+    pub lanes: Lanes,
 }
 
 impl Model {

@@ -12,14 +12,25 @@
 //! unchanged; the bias acceleration is `cᵢ = vᵢ ×ₘ Sᵢ q̇ᵢ` in the common axes (Featherstone
 //! eq. 7.31 with Ṡᵢ = vᵢ ×ₘ Sᵢ).
 //!
+//! **Lanes.** The bodies of identical sibling subtrees (a vehicle's four rotors) are carried four
+//! at a time in the lanes of one value ([`crate::multibody::model::lanes`], [`lanes`]): the
+//! per-body steps below are generic over the number type, and each lane takes the scalar
+//! path's operations in its order, so the results are the same to the bit. A scalar parent of
+//! lanes (the structure) takes their contributions in body order, as the scalar sweep would.
+//!
 //! RNEA and CRBA stay in body axes, so the ABA-versus-CRBA test compares two different
 //! algorithms in two different coordinate systems.
+
+mod lanes;
 
 use nalgebra::{DVector, Vector6};
 
 use super::{kept_joint_motion, world_acceleration, write6};
+use crate::math::lanes::Real;
 use crate::math::spatial::{Force, Motion, Pose, RigidInertia};
+use crate::math::sym6::Sym6;
 use crate::multibody::data::Data;
+use crate::multibody::model::lanes::LaneParent;
 use crate::multibody::model::{JointType, Model};
 
 /// Forward dynamics: fills [`Data::qdd`], and the body accelerations that
@@ -69,9 +80,10 @@ enum Reuse {
 /// (CRBA, then Cholesky) is O(n³) and forms H. It overwrites ABA's state-only scratch, so
 /// [`aba_at_same_state`] on the same `data` needs a full [`aba`] first.
 pub fn factor_articulated(model: &Model, data: &mut Data, armature: &DVector<f64>) -> bool {
-    for i in 0..model.bodies.len() {
+    for i in scalar_bodies(model) {
         place_body(model, data, i);
     }
+    lanes::place(model, data);
     articulate_with(model, data, armature)
 }
 
@@ -91,18 +103,25 @@ pub fn factor_articulated_placed(
 ) -> bool {
     data.root_from_body.copy_from_slice(&placed.root_from_body);
     data.s_root.copy_from_slice(&placed.s_root);
-    for i in 0..model.bodies.len() {
+    for i in scalar_bodies(model) {
         data.ia[i] = root_axes_inertia(model, data, i).to_sym6();
     }
+    lanes::place_from(model, data, placed);
     articulate_with(model, data, armature)
 }
 
 /// The articulated inertias and factors of `H + A`, leaves to root, from the rigid inertias
 /// placed in [`Data::ia`]; whether every pivot is positive.
 fn articulate_with(model: &Model, data: &mut Data, armature: &DVector<f64>) -> bool {
-    let mut positive = true;
+    let mut positive = lanes::articulate(model, data, Some(armature), false);
     for i in (0..model.bodies.len()).rev() {
-        positive &= articulate_body(model, data, i, Some(armature));
+        positive &= match model.lanes.lane_of[i] {
+            Some((g, l)) => {
+                lanes::hand_inertia(model, data, g, l);
+                true
+            }
+            None => articulate_body(model, data, i, Some(armature)),
+        };
     }
     positive
 }
@@ -112,6 +131,7 @@ fn articulate_with(model: &Model, data: &mut Data, armature: &DVector<f64>) -> b
 /// O(n).
 pub fn solve_articulated(model: &Model, data: &mut Data, rhs: &mut DVector<f64>) {
     data.pa.fill(Force::ZERO);
+    lanes::clear_forces(data);
     sweep_forces(model, data, rhs.as_slice(), Bias::None);
     sweep_accelerations(model, data, rhs.as_mut_slice(), Bias::None);
 }
@@ -124,34 +144,51 @@ enum Bias {
     None,
 }
 
+/// The bodies on the scalar path (not in a lane group), in index order.
+fn scalar_bodies(model: &Model) -> impl DoubleEndedIterator<Item = usize> + '_ {
+    (0..model.bodies.len()).filter(|&i| model.lanes.lane_of[i].is_none())
+}
+
 fn articulate(model: &Model, data: &mut Data, reuse: Reuse) {
     if reuse == Reuse::No {
         // Pass 1: root-axes poses, rigid inertias, velocities, bias accelerations and forces.
         // The velocities by their recursion in the common axes, `vᵢ = v_p + sᵢ q̇ᵢ` and
         // `cᵢ = vᵢ ×ₘ sᵢ q̇ᵢ`, rather than by carrying each body's own-axes velocity and bias
         // over: the same quantities (a root's axes are its own), a scaled axis, a sum and a
-        // cross product instead of two spatial transforms per body.
-        for (i, b) in model.bodies.iter().enumerate() {
+        // cross product instead of two spatial transforms per body. The scalar bodies first:
+        // none of them hangs from a lane.
+        for i in scalar_bodies(model) {
+            let b = &model.bodies[i];
             let inertia = place_body(model, data, i);
-            let (v, c) = match (b.parent, b.joint) {
-                (Some(p), JointType::Revolute { .. }) => {
-                    let vj = data.s_root[i] * data.joint_rate[i];
-                    let v = data.vel_root[p] + vj;
-                    (v, v.cross_motion(&vj))
-                }
-                // A root: its velocity is its joint's, `c = v ×ₘ v`.
-                _ => (
-                    data.vel[i],
-                    data.vel[i].cross_motion(&kept_joint_motion(model, data, i)),
+            let (v, c, pv) = match (b.parent, b.joint) {
+                (Some(p), JointType::Revolute { .. }) => revolute_velocity(
+                    &data.vel_root[p],
+                    &data.s_root[i],
+                    data.joint_rate[i],
+                    &inertia,
                 ),
+                // A root: its velocity is its joint's, `c = v ×ₘ v`.
+                _ => {
+                    let v = data.vel[i];
+                    let c = v.cross_motion(&kept_joint_motion(model, data, i));
+                    (v, c, v.cross_force(&inertia.mul_motion(&v)))
+                }
             };
             data.vel_root[i] = v;
             data.bias_root[i] = c;
-            data.pa_velocity[i] = v.cross_force(&inertia.mul_motion(&v));
+            data.pa_velocity[i] = pv;
         }
+        lanes::place_and_move(model, data);
         // Pass 2, its state-only part: articulated inertias, leaves to root, and each revolute
-        // joint's `Iᴬ c` and `Uᵀ c` (c its bias acceleration).
+        // joint's `Iᴬ c` and `Uᵀ c` (c its bias acceleration). The lanes first (their subtrees
+        // hang from scalar bodies), then the scalar bodies, each taking its laned children's
+        // inertias in their turn.
+        lanes::articulate(model, data, None, true);
         for (i, b) in model.bodies.iter().enumerate().rev() {
+            if let Some((g, l)) = model.lanes.lane_of[i] {
+                lanes::hand_inertia(model, data, g, l);
+                continue;
+            }
             let child = b.parent.is_some() && matches!(b.joint, JointType::Revolute { .. });
             if child {
                 data.ia_bias[i] = data.ia[i].mul_vec(&data.bias_root[i].to_vector());
@@ -165,9 +202,13 @@ fn articulate(model: &Model, data: &mut Data, reuse: Reuse) {
         }
     }
     let external = data.root_from_body.iter().zip(&data.f_ext);
-    for ((pa, pa_velocity), (x, f)) in data.pa.iter_mut().zip(&data.pa_velocity).zip(external) {
-        *pa = *pa_velocity - x.act_force(f);
+    let forces = data.pa.iter_mut().zip(&data.pa_velocity).zip(external);
+    for (((pa, pa_velocity), (x, f)), lane) in forces.zip(&model.lanes.lane_of) {
+        if lane.is_none() {
+            *pa = bias_force(pa_velocity, x, f);
+        }
     }
+    lanes::bias_forces(model, data);
     // Pass 2, the forces; pass 3, the accelerations (moved out of `data` and back: no copy).
     let tau = std::mem::take(&mut data.tau);
     sweep_forces(model, data, tau.as_slice(), Bias::Included);
@@ -214,6 +255,45 @@ fn root_axes_inertia(model: &Model, data: &Data, i: usize) -> RigidInertia {
     }
 }
 
+/// A revolute body's velocity `v = v_p + s q̇`, its bias acceleration `c = v ×ₘ s q̇` and its
+/// velocity bias force `v ×* I v` (root axes), from its parent's velocity, its joint axis, its
+/// rate and its rigid inertia.
+#[inline(always)]
+fn revolute_velocity<T: Real>(
+    v_parent: &Motion<T>,
+    s: &Motion<T>,
+    rate: T,
+    inertia: &RigidInertia<T>,
+) -> (Motion<T>, Motion<T>, Force<T>) {
+    let vj = *s * rate;
+    let v = *v_parent + vj;
+    (
+        v,
+        v.cross_motion(&vj),
+        v.cross_force(&inertia.mul_motion(&v)),
+    )
+}
+
+/// A body's bias force before the sweeps: `v ×* I v` less the external wrench `f` (body axes)
+/// turned to root axes by the body's pose there.
+#[inline(always)]
+fn bias_force<T: Real>(pa_velocity: &Force<T>, x: &Pose<T>, f: &Force<T>) -> Force<T> {
+    *pa_velocity - x.act_force(f)
+}
+
+/// A revolute joint's pivot against its body's articulated inertia `Iᴬ`: `U = Iᴬ s`, `D = sᵀU`
+/// plus the joint's armature, and `1/D`.
+#[inline(always)]
+fn revolute_pivot<T: Real>(ia: &Sym6<T>, s: &Motion<T>, armature: Option<T>) -> (Vector6<T>, T, T) {
+    let s = s.to_vector();
+    let u = ia.mul_vec(&s);
+    let d = match armature {
+        Some(a) => s.dot(&u) + a,
+        None => s.dot(&u),
+    };
+    (u, d, T::one() / d)
+}
+
 /// Body `i`'s joint against its articulated inertia (its children done): a revolute joint's
 /// `U = Iᴬ s` and `1/D`, `D = sᵀU` plus its armature, and `Iᴬ − U Uᵀ/D` added to its parent's
 /// (a rank-1 update in place, without forming it); a free root's Cholesky factor of `Iᴬ` plus
@@ -227,13 +307,8 @@ fn articulate_body(
     let b = &model.bodies[i];
     match b.joint {
         JointType::Revolute { .. } => {
-            let s = data.s_root[i].to_vector();
-            let u = data.ia[i].mul_vec(&s);
-            let d = match armature {
-                Some(a) => s.dot(&u) + a[b.idx_v],
-                None => s.dot(&u),
-            };
-            let d_inv = 1.0 / d;
+            let (u, d, d_inv) =
+                revolute_pivot(&data.ia[i], &data.s_root[i], armature.map(|a| a[b.idx_v]));
             data.u_col[i] = u;
             data.d_inv[i] = d_inv;
             if let Some(p) = b.parent {
@@ -257,11 +332,44 @@ fn articulate_body(
     }
 }
 
-/// Pass 2's force sweep, leaves to root: each revolute joint's `u = τ − sᵀ pᴬ` and its
-/// articulated bias force `pᵃ = pᴬ + Iᵃ c + U u/D` (with `Iᵃ c = Iᴬ c − U (Uᵀc)/D`) added to its
-/// parent's; a free root's acceleration from its factor. Starts from the bias forces in
-/// [`Data::pa`].
+/// A revolute joint's `u = τ − sᵀ pᴬ` and the articulated bias force it hands its parent,
+/// `pᵃ = pᴬ + Iᵃ c + U u/D` (with `Iᵃ c = Iᴬ c − U (Uᵀc)/D`, from `bias` = (Iᴬ c, Uᵀ c)), or
+/// `pᴬ + U u/D` with no bias.
+#[inline(always)]
+fn revolute_force<T: Real>(
+    tau: T,
+    s: &Motion<T>,
+    pa: &Force<T>,
+    (u, d_inv): (&Vector6<T>, T),
+    bias: Option<(&Vector6<T>, T)>,
+) -> (T, Vector6<T>) {
+    let u_scalar = tau - s.to_vector().dot(&pa.to_vector());
+    let pa_a = match bias {
+        Some((ia_bias, u_bias)) => pa.to_vector() + ia_bias + u * ((u_scalar - u_bias) * d_inv),
+        None => pa.to_vector() + u * (u_scalar * d_inv),
+    };
+    (u_scalar, pa_a)
+}
+
+/// A revolute joint's acceleration `q̈ = (u − Uᵀa′)/D` and its body's `a = a′ + s q̈`, from its
+/// parent's acceleration plus its bias, `a′`.
+#[inline(always)]
+fn revolute_acceleration<T: Real>(
+    a_prime: &Motion<T>,
+    u_scalar: T,
+    (u, d_inv): (&Vector6<T>, T),
+    s: &Motion<T>,
+) -> (T, Motion<T>) {
+    let a = (u_scalar - u.dot(&a_prime.to_vector())) * d_inv;
+    (a, *a_prime + *s * a)
+}
+
+/// Pass 2's force sweep, leaves to root: each revolute joint's `u` and articulated bias force
+/// ([`revolute_force`]) added to its parent's; a free root's acceleration from its factor.
+/// Starts from the bias forces in [`Data::pa`]. The lanes first, then the scalar bodies, each
+/// taking its laned children's forces in their turn.
 fn sweep_forces(model: &Model, data: &mut Data, tau: &[f64], bias: Bias) {
+    lanes::sweep_forces(model, data, tau, bias);
     // The per-body buffers cut to the bodies' count once: indexed by the loop's own body, their
     // bounds checks leave the loop (a parent's remain).
     let n = model.bodies.len();
@@ -270,21 +378,30 @@ fn sweep_forces(model: &Model, data: &mut Data, tau: &[f64], bias: Bias) {
     let (ia_bias, u_bias) = (&data.ia_bias[..n], &data.u_bias[..n]);
     let (u_scalars, free_factor) = (&mut data.u_scalar[..n], &data.free_factor[..n]);
     let free_acc = &mut data.free_acc[..n];
+    let lane_of = &model.lanes.lane_of[..n];
     for (i, b) in model.bodies.iter().enumerate().rev() {
+        if let Some((g, l)) = lane_of[i] {
+            if let LaneParent::Body(p) = model.lanes.groups[g].parent {
+                pa[p] += Force::from_vector(&data.lanes[g].pa_parent.map(|x| x.lane(l)));
+            }
+            continue;
+        }
         let pa_i = pa[i];
         match b.joint {
             JointType::Revolute { .. } => {
-                let s = s_root[i].to_vector();
-                let (u, d_inv) = (u_col[i], d_inv[i]);
-                let u_scalar = tau[b.idx_v] - s.dot(&pa_i.to_vector());
+                let joint_bias = match bias {
+                    Bias::Included => Some((&ia_bias[i], u_bias[i])),
+                    Bias::None => None,
+                };
+                let (u_scalar, pa_a) = revolute_force(
+                    tau[b.idx_v],
+                    &s_root[i],
+                    &pa_i,
+                    (&u_col[i], d_inv[i]),
+                    joint_bias,
+                );
                 u_scalars[i] = u_scalar;
                 if let Some(p) = b.parent {
-                    let pa_a = match bias {
-                        Bias::Included => {
-                            pa_i.to_vector() + ia_bias[i] + u * ((u_scalar - u_bias[i]) * d_inv)
-                        }
-                        Bias::None => pa_i.to_vector() + u * (u_scalar * d_inv),
-                    };
                     pa[p] += Force::from_vector(&pa_a);
                 }
             }
@@ -303,7 +420,8 @@ fn sweep_forces(model: &Model, data: &mut Data, tau: &[f64], bias: Bias) {
 }
 
 /// Pass 3, root to leaves: the joint accelerations into `qdd` and the bodies' accelerations
-/// (root axes) into [`Data::acc_root`].
+/// (root axes) into [`Data::acc_root`]. The scalar bodies first (none hangs from a lane), then
+/// the lanes.
 fn sweep_accelerations(model: &Model, data: &mut Data, qdd: &mut [f64], bias: Bias) {
     let a0 = world_acceleration(model);
     // Cut to the bodies' count once, as in `sweep_forces`.
@@ -312,7 +430,11 @@ fn sweep_accelerations(model: &Model, data: &mut Data, qdd: &mut [f64], bias: Bi
     let (bias_root, world_from_body) = (&data.bias_root[..n], &data.world_from_body[..n]);
     let (u_scalar, u_col, d_inv) = (&data.u_scalar[..n], &data.u_col[..n], &data.d_inv[..n]);
     let (s_root, free_acc) = (&data.s_root[..n], &data.free_acc[..n]);
+    let lane_of = &model.lanes.lane_of[..n];
     for (i, b) in model.bodies.iter().enumerate() {
+        if lane_of[i].is_some() {
+            continue;
+        }
         let a_prime = match (b.parent, bias) {
             (Some(p), Bias::Included) => acc_root[p] + bias_root[i],
             (Some(p), Bias::None) => acc_root[p],
@@ -322,9 +444,10 @@ fn sweep_accelerations(model: &Model, data: &mut Data, qdd: &mut [f64], bias: Bi
         };
         acc_root[i] = match b.joint {
             JointType::Revolute { .. } => {
-                let a = (u_scalar[i] - u_col[i].dot(&a_prime.to_vector())) * d_inv[i];
+                let (a, acc) =
+                    revolute_acceleration(&a_prime, u_scalar[i], (&u_col[i], d_inv[i]), &s_root[i]);
                 qdd[b.idx_v] = a;
-                a_prime + s_root[i] * a
+                acc
             }
             JointType::Free => {
                 let a = free_acc[i];
@@ -333,4 +456,5 @@ fn sweep_accelerations(model: &Model, data: &mut Data, qdd: &mut [f64], bias: Bi
             }
         };
     }
+    lanes::sweep_accelerations(model, data, qdd, bias);
 }

@@ -1,0 +1,215 @@
+//! ABA's passes over the lane groups ([`crate::multibody::model::lanes`]): the per-body steps of
+//! the scalar path ([`super`]), taken with four bodies in the lanes of each value.
+//!
+//! Each function does for every group what the scalar pass of the same name does for one body,
+//! with the same generic steps in the same order. A group's parent is an earlier group (lane by
+//! lane) or one scalar body: that body's quantities enter every lane, and what the lanes hand
+//! back to it is kept in the group's scratch for the scalar sweep, which adds it in body order.
+
+use nalgebra::{DVector, Vector3};
+
+use super::{
+    bias_force, revolute_acceleration, revolute_force, revolute_pivot, revolute_velocity, Bias,
+};
+use crate::math::lanes::{lane, F64x4, LANES};
+use crate::math::spatial::{Force, Motion, Pose, RigidInertia};
+use crate::math::sym6::Sym6;
+use crate::multibody::data::{Data, LaneScratch};
+use crate::multibody::model::lanes::{LaneGroup, LaneParent};
+use crate::multibody::model::Model;
+
+/// Value `x` of body `i`, for each of the group's bodies.
+#[inline(always)]
+fn each<'a, X>(g: &LaneGroup, x: &'a [X]) -> [&'a X; LANES] {
+    g.bodies.map(|i| &x[i])
+}
+
+/// The group's scratch and, when its parent is a group, the parent's (an earlier group).
+#[inline(always)]
+fn with_parent(
+    lanes: &mut [LaneScratch],
+    k: usize,
+    parent: LaneParent,
+) -> (&mut LaneScratch, Option<&mut LaneScratch>) {
+    let (before, from) = lanes.split_at_mut(k);
+    let parent = match parent {
+        LaneParent::Group(pg) => Some(&mut before[pg]),
+        LaneParent::Body(_) => None,
+    };
+    (&mut from[0], parent)
+}
+
+/// Pass 1's placement of group `k`: its bodies' poses and joint axes in root axes (also written
+/// to the per-body fields, which [`super::super::body_acceleration`] and a factorisation from
+/// these poses read), and their rigid inertias there, which start their articulated inertias.
+#[inline(always)]
+fn place_group(model: &Model, data: &mut Data, k: usize) -> RigidInertia<F64x4> {
+    let g = &model.lanes.groups[k];
+    let pfb = Pose::gather(each(g, &data.parent_from_body));
+    let x = match g.parent {
+        // A root's child: its pose in its parent is its pose in root axes (as on the scalar path).
+        LaneParent::Body(p) if model.bodies[p].parent.is_none() => pfb,
+        LaneParent::Body(p) => Pose::gather([&data.root_from_body[p]; LANES]).compose(&pfb),
+        LaneParent::Group(pg) => data.lanes[pg].root_from_body.compose(&pfb),
+    };
+    let s = g.along.in_parent(&x);
+    for (l, &i) in g.bodies.iter().enumerate() {
+        data.root_from_body[i] = x.lane(l);
+        data.s_root[i] = s.lane(l);
+    }
+    let inertia = RigidInertia::gather(g.bodies.map(|i| &model.bodies[i].inertia)).transformed(&x);
+    let scratch = &mut data.lanes[k];
+    scratch.root_from_body = x;
+    scratch.s_root = s;
+    scratch.ia = inertia.to_sym6();
+    inertia
+}
+
+/// The placement alone, for a factorisation: every group in order.
+pub(super) fn place(model: &Model, data: &mut Data) {
+    for k in 0..model.lanes.groups.len() {
+        place_group(model, data, k);
+    }
+}
+
+/// The placement from the poses of `placed` (the same model's data after an evaluation at this
+/// configuration): its poses and joint axes taken, the rigid inertias made from them.
+pub(super) fn place_from(model: &Model, data: &mut Data, placed: &Data) {
+    for (k, g) in model.lanes.groups.iter().enumerate() {
+        let (from, scratch) = (&placed.lanes[k], &mut data.lanes[k]);
+        scratch.root_from_body = from.root_from_body;
+        scratch.s_root = from.s_root;
+        let rigid = RigidInertia::gather(g.bodies.map(|i| &model.bodies[i].inertia));
+        scratch.ia = rigid.transformed(&from.root_from_body).to_sym6();
+    }
+}
+
+/// Pass 1: placement, velocities, bias accelerations and velocity bias forces, every group in
+/// order (parents first).
+pub(super) fn place_and_move(model: &Model, data: &mut Data) {
+    for (k, g) in model.lanes.groups.iter().enumerate() {
+        let inertia = place_group(model, data, k);
+        let v_parent = match g.parent {
+            LaneParent::Body(p) => Motion::gather([&data.vel_root[p]; LANES]),
+            LaneParent::Group(pg) => data.lanes[pg].vel_root,
+        };
+        let rate = F64x4::from_fn(|l| data.joint_rate[g.bodies[l]]);
+        let scratch = &mut data.lanes[k];
+        let (v, c, pv) = revolute_velocity(&v_parent, &scratch.s_root, rate, &inertia);
+        scratch.vel_root = v;
+        scratch.bias_root = c;
+        scratch.pa_velocity = pv;
+    }
+}
+
+/// Pass 2's articulated inertias, every group leaves to root: with `with_bias`, each joint's
+/// `Iᴬ c` and `Uᵀ c` too; `armature` as in the scalar pass. A parent group takes its children's
+/// `Iᴬ − U Uᵀ/D` here; a scalar parent by [`hand_inertia`]. Returns whether every pivot is
+/// positive.
+pub(super) fn articulate(
+    model: &Model,
+    data: &mut Data,
+    armature: Option<&DVector<f64>>,
+    with_bias: bool,
+) -> bool {
+    let mut positive = true;
+    for (k, g) in model.lanes.groups.iter().enumerate().rev() {
+        let (scratch, parent) = with_parent(&mut data.lanes, k, g.parent);
+        let bias = scratch.bias_root.to_vector();
+        if with_bias {
+            scratch.ia_bias = scratch.ia.mul_vec(&bias);
+        }
+        let joint_armature =
+            armature.map(|a| F64x4::from_fn(|l| a[model.bodies[g.bodies[l]].idx_v]));
+        let (u, d, d_inv) = revolute_pivot(&scratch.ia, &scratch.s_root, joint_armature);
+        scratch.u_col = u;
+        scratch.d_inv = d_inv;
+        if let Some(parent) = parent {
+            parent.ia.add_rank1_downdate(&scratch.ia, d_inv, &u);
+        }
+        if with_bias {
+            scratch.u_bias = u.dot(&bias);
+        }
+        positive &= d.all_positive();
+    }
+    positive
+}
+
+/// Lane `l` of group `k` hands its `Iᴬ − U Uᵀ/D` to its parent, if that is a scalar body: the
+/// scalar sweep calls this at the lane's body, in body order.
+#[inline(always)]
+pub(super) fn hand_inertia(model: &Model, data: &mut Data, k: usize, l: usize) {
+    if let LaneParent::Body(p) = model.lanes.groups[k].parent {
+        let scratch = &data.lanes[k];
+        let ia = Sym6::from_upper(scratch.ia.upper().map(|x| x.lane(l)));
+        data.ia[p].add_rank1_downdate(&ia, scratch.d_inv.lane(l), &lane(&scratch.u_col, l));
+    }
+}
+
+/// Every group's bias force before the sweeps (see [`super::bias_force`]).
+pub(super) fn bias_forces(model: &Model, data: &mut Data) {
+    for (g, scratch) in model.lanes.groups.iter().zip(data.lanes.iter_mut()) {
+        let f = Force::gather(each(g, &data.f_ext));
+        scratch.pa = bias_force(&scratch.pa_velocity, &scratch.root_from_body, &f);
+    }
+}
+
+/// Zero bias forces (a linear solve's start).
+pub(super) fn clear_forces(data: &mut Data) {
+    let z = Vector3::<F64x4>::zeros();
+    for scratch in &mut data.lanes {
+        scratch.pa = Force::new(z, z);
+    }
+}
+
+/// Pass 2's force sweep, every group leaves to root: each joint's `u` and the articulated bias
+/// force it hands its parent, added to a parent group's here and kept for a scalar parent.
+pub(super) fn sweep_forces(model: &Model, data: &mut Data, tau: &[f64], bias: Bias) {
+    for (k, g) in model.lanes.groups.iter().enumerate().rev() {
+        let (scratch, parent) = with_parent(&mut data.lanes, k, g.parent);
+        let joint_tau = F64x4::from_fn(|l| tau[model.bodies[g.bodies[l]].idx_v]);
+        let joint_bias = match bias {
+            Bias::Included => Some((&scratch.ia_bias, scratch.u_bias)),
+            Bias::None => None,
+        };
+        let (u_scalar, pa_a) = revolute_force(
+            joint_tau,
+            &scratch.s_root,
+            &scratch.pa,
+            (&scratch.u_col, scratch.d_inv),
+            joint_bias,
+        );
+        scratch.u_scalar = u_scalar;
+        match parent {
+            Some(parent) => parent.pa += Force::from_vector(&pa_a),
+            None => scratch.pa_parent = pa_a,
+        }
+    }
+}
+
+/// Pass 3, every group root to leaves: the joint accelerations into `qdd`, and the bodies'
+/// accelerations (root axes) into their scratch and [`Data::acc_root`].
+pub(super) fn sweep_accelerations(model: &Model, data: &mut Data, qdd: &mut [f64], bias: Bias) {
+    for (k, g) in model.lanes.groups.iter().enumerate() {
+        let a_parent = match g.parent {
+            LaneParent::Body(p) => Motion::gather([&data.acc_root[p]; LANES]),
+            LaneParent::Group(pg) => data.lanes[pg].acc_root,
+        };
+        let scratch = &mut data.lanes[k];
+        let a_prime = match bias {
+            Bias::Included => a_parent + scratch.bias_root,
+            Bias::None => a_parent,
+        };
+        let (a, acc) = revolute_acceleration(
+            &a_prime,
+            scratch.u_scalar,
+            (&scratch.u_col, scratch.d_inv),
+            &scratch.s_root,
+        );
+        scratch.acc_root = acc;
+        for (l, &i) in g.bodies.iter().enumerate() {
+            qdd[model.bodies[i].idx_v] = a.lane(l);
+            data.acc_root[i] = acc.lane(l);
+        }
+    }
+}

@@ -1,0 +1,153 @@
+//! Lane groups: the bodies of identical sibling subtrees, four at a time, which ABA carries
+//! through the same operations in the lanes of one [`crate::math::lanes::F64x4`].
+//!
+//! **Why.** A vehicle's rotors are four copies of one subtree (a hub and its blade segments,
+//! joints about the same axes); only their poses, inertias and states differ. Taking the j-th
+//! body of each copy as the four lanes of *lane group* j, ABA does each operation once for the
+//! four (see [`crate::math::lanes`]). Subtrees qualify when they hang from the same parent and
+//! have the same shape: the same number of bodies, each with its parent at the same place in
+//! the copy, and every joint revolute about the same coordinate axis. Identical siblings beyond a
+//! multiple of four, and every other body, stay on the scalar path; both give the same bits.
+//!
+//! Made when the model is compiled, from the tree's topology and joint axes alone; the lanes'
+//! poses, inertias and states are read from the model and the state at each evaluation.
+
+use super::{Body, JointType};
+use crate::math::axis::CoordinateAxis;
+use crate::math::lanes::LANES;
+
+/// A subtree's shape: each member's parent as a place in the subtree (`None` for its root) and
+/// its joint's coordinate axis.
+type Shape = Vec<(Option<usize>, CoordinateAxis)>;
+
+/// A subtree: its bodies in index order, and its shape.
+type Subtree = (Vec<usize>, Shape);
+
+/// The j-th bodies of four identical sibling subtrees.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LaneGroup {
+    /// Body index of each lane.
+    pub bodies: [usize; LANES],
+    /// Where the lanes' parents are.
+    pub parent: LaneParent,
+    /// The joints' common axis.
+    pub along: CoordinateAxis,
+}
+
+/// The parents of a lane group's bodies.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum LaneParent {
+    /// One scalar body, the parent of all four lanes (the subtrees' common parent).
+    Body(usize),
+    /// The same lanes of an earlier group (a parent inside the subtrees).
+    Group(usize),
+}
+
+/// The lane layout of a model.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Lanes {
+    /// Groups, parents before children (a group's parent group comes earlier).
+    pub groups: Vec<LaneGroup>,
+    /// Each body's (group, lane), or `None` for a body on the scalar path.
+    pub lane_of: Vec<Option<(usize, usize)>>,
+}
+
+impl Lanes {
+    /// No lane groups: every one of `n` bodies on the scalar path (the same results, to the
+    /// bit; for comparisons and tests).
+    pub fn none(n: usize) -> Lanes {
+        Lanes {
+            groups: Vec::new(),
+            lane_of: vec![None; n],
+        }
+    }
+
+    /// The lane layout of `bodies` (parents before children).
+    pub fn of(bodies: &[Body]) -> Lanes {
+        let n = bodies.len();
+        let mut lanes = Lanes::none(n);
+        for p in 0..n {
+            if lanes.lane_of[p].is_some() {
+                continue;
+            }
+            // p's children with their subtrees' shapes, in index order.
+            let mut kids: Vec<Subtree> = bodies
+                .iter()
+                .enumerate()
+                .filter(|(_, b)| b.parent == Some(p))
+                .filter_map(|(c, _)| {
+                    let members = subtree(bodies, c);
+                    shape(bodies, &members).map(|s| (members, s))
+                })
+                .collect();
+            while let Some((_, first_shape)) = kids.first().cloned() {
+                let (same, rest): (Vec<_>, Vec<_>) =
+                    kids.into_iter().partition(|(_, s)| *s == first_shape);
+                kids = rest;
+                for chunk in same.chunks_exact(LANES) {
+                    lanes.add_chunk(p, chunk, &first_shape);
+                }
+            }
+        }
+        lanes
+    }
+
+    /// Lays four subtrees of one shape, children of `p`, into new groups.
+    fn add_chunk(
+        &mut self,
+        p: usize,
+        chunk: &[Subtree],
+        shape: &[(Option<usize>, CoordinateAxis)],
+    ) {
+        let base = self.groups.len();
+        for (j, &(local_parent, along)) in shape.iter().enumerate() {
+            let bodies = std::array::from_fn(|l| chunk[l].0[j]);
+            for (l, &b) in bodies.iter().enumerate() {
+                self.lane_of[b] = Some((base + j, l));
+            }
+            self.groups.push(LaneGroup {
+                bodies,
+                parent: match local_parent {
+                    None => LaneParent::Body(p),
+                    Some(k) => LaneParent::Group(base + k),
+                },
+                along,
+            });
+        }
+    }
+}
+
+/// The bodies of the subtree rooted at `c`, in index order (parents before children).
+fn subtree(bodies: &[Body], c: usize) -> Vec<usize> {
+    let mut inside = vec![false; bodies.len()];
+    inside[c] = true;
+    let mut members = vec![c];
+    for (i, b) in bodies.iter().enumerate().skip(c + 1) {
+        if b.parent.is_some_and(|p| inside[p]) {
+            inside[i] = true;
+            members.push(i);
+        }
+    }
+    members
+}
+
+/// The shape of the subtree `members`; `None` if a joint is not revolute about a coordinate axis.
+fn shape(bodies: &[Body], members: &[usize]) -> Option<Shape> {
+    members
+        .iter()
+        .enumerate()
+        .map(|(j, &m)| {
+            let JointType::Revolute {
+                along: Some(axis), ..
+            } = bodies[m].joint
+            else {
+                return None;
+            };
+            let local_parent = match j {
+                0 => None,
+                _ => Some(members.iter().position(|&x| Some(x) == bodies[m].parent)?),
+            };
+            Some((local_parent, axis))
+        })
+        .collect()
+}
