@@ -130,7 +130,11 @@ fn articulate_with(model: &Model, data: &mut Data, armature: &DVector<f64>) -> b
 /// `data`: ABA's force and acceleration sweeps with no velocity, gravity or external wrench,
 /// O(n).
 pub fn solve_articulated(model: &Model, data: &mut Data, rhs: &mut DVector<f64>) {
-    data.pa.fill(Force::ZERO);
+    // The laned bodies' forces are in their groups' scratch: the per-body ones are the scalar
+    // bodies' alone (clearing all 21 of the vehicle's took a tenth of the solve).
+    for i in scalar_bodies(model) {
+        data.pa[i] = Force::ZERO;
+    }
     lanes::clear_forces(data);
     sweep_forces(model, data, rhs.as_slice(), Bias::None);
     sweep_accelerations(model, data, rhs.as_mut_slice(), Bias::None);
