@@ -156,13 +156,19 @@ pub fn gather<const R: usize, const C: usize>(
     SMatrix::from_fn(|r, c| F64x4::from_fn(|l| m[l][(r, c)]))
 }
 
-/// Lane `l` of a matrix of lanes.
+/// Each lane of a matrix of lanes, entry by entry with constant lane indices (a lane taken at
+/// a run-time index goes through the stack: a store of all four lanes for each entry read).
 #[inline(always)]
-pub fn lane<const R: usize, const C: usize>(
+pub fn lanes<const R: usize, const C: usize>(
     m: &SMatrix<F64x4, R, C>,
-    l: usize,
-) -> SMatrix<f64, R, C> {
-    m.map(|x| x.lane(l))
+) -> [SMatrix<f64, R, C>; LANES] {
+    let mut out = [SMatrix::<f64, R, C>::zeros(); LANES];
+    for (k, e) in m.iter().enumerate() {
+        for (o, x) in out.iter_mut().zip(e.to_array()) {
+            o.as_mut_slice()[k] = x;
+        }
+    }
+    out
 }
 
 #[cfg(test)]

@@ -14,7 +14,7 @@
 
 use nalgebra::{Matrix3, Matrix6, Scalar, Unit, UnitQuaternion, Vector3, Vector6};
 
-use super::lanes::{gather, lane, F64x4, Real, LANES};
+use super::lanes::{gather, lanes, F64x4, Real, LANES};
 use super::sym6::Sym6;
 use super::trig::sin_cos;
 
@@ -353,13 +353,11 @@ impl Pose<F64x4> {
         }
     }
 
-    /// Lane `l`.
+    /// Each lane.
     #[inline(always)]
-    pub fn lane(&self, l: usize) -> Pose {
-        Pose {
-            rot: lane(&self.rot, l),
-            pos: lane(&self.pos, l),
-        }
+    pub fn lanes(&self) -> [Pose; LANES] {
+        let (rot, pos) = (lanes(&self.rot), lanes(&self.pos));
+        std::array::from_fn(|l| Pose::new(rot[l], pos[l]))
     }
 }
 
@@ -370,10 +368,11 @@ impl Motion<F64x4> {
         Motion::new(gather(m.map(|x| &x.ang)), gather(m.map(|x| &x.lin)))
     }
 
-    /// Lane `l`.
+    /// Each lane.
     #[inline(always)]
-    pub fn lane(&self, l: usize) -> Motion {
-        Motion::new(lane(&self.ang, l), lane(&self.lin, l))
+    pub fn lanes(&self) -> [Motion; LANES] {
+        let (ang, lin) = (lanes(&self.ang), lanes(&self.lin));
+        std::array::from_fn(|l| Motion::new(ang[l], lin[l]))
     }
 }
 

@@ -14,7 +14,7 @@
 
 use nalgebra::{Matrix6, Vector6};
 
-use super::lanes::Real;
+use super::lanes::{F64x4, Real, LANES};
 
 /// The storage index of entry (r, c), for any r and c (the matrix is symmetric).
 const INDEX: [[usize; 6]; 6] = {
@@ -76,14 +76,45 @@ impl<T: Real> Sym6<T> {
     /// `self += m − d u uᵀ` (ABA's articulated-inertia update of a parent by its child).
     #[inline]
     pub fn add_rank1_downdate(&mut self, m: &Sym6<T>, d: T, u: &Vector6<T>) {
+        self.add(&m.rank1_downdated(d, u));
+    }
+
+    /// `self − d u uᵀ`, entry by entry `m_rc − u_c (d u_r)` (the term a child hands its parent
+    /// in [`Sym6::add_rank1_downdate`]).
+    #[inline]
+    pub fn rank1_downdated(&self, d: T, u: &Vector6<T>) -> Sym6<T> {
+        let mut out = *self;
         let mut k = 0;
         for r in 0..6 {
             let dur = d * u[r];
             for c in r..6 {
-                self.0[k] += m.0[k] - u[c] * dur;
+                out.0[k] = self.0[k] - u[c] * dur;
                 k += 1;
             }
         }
+        out
+    }
+
+    /// `self += m`.
+    #[inline]
+    pub fn add(&mut self, m: &Sym6<T>) {
+        for (a, &b) in self.0.iter_mut().zip(&m.0) {
+            *a += b;
+        }
+    }
+}
+
+impl Sym6<F64x4> {
+    /// Each lane, entry by entry with constant lane indices (see [`crate::math::lanes::scatter`]).
+    #[inline(always)]
+    pub fn lanes(&self) -> [Sym6; LANES] {
+        let mut out = [Sym6::ZERO; LANES];
+        for (k, e) in self.0.iter().enumerate() {
+            for (o, x) in out.iter_mut().zip(e.to_array()) {
+                o.0[k] = x;
+            }
+        }
+        out
     }
 }
 

@@ -3,7 +3,7 @@
 
 use nalgebra::{Cholesky, DMatrix, DVector, Matrix3, Matrix6, Vector3, Vector6, U6};
 
-use crate::math::lanes::{F64x4, Real};
+use crate::math::lanes::{F64x4, Real, LANES};
 use crate::math::spatial::{Force, Motion, Pose};
 use crate::math::sym6::Sym6;
 use crate::multibody::model::Model;
@@ -79,9 +79,10 @@ pub(crate) struct LaneScratch {
     pub(crate) ia: Sym6<F64x4>,
     pub(crate) pa: Force<F64x4>,
     pub(crate) pa_velocity: Force<F64x4>,
-    /// The articulated bias force each lane hands its parent (kept for a scalar parent, which
-    /// takes its lanes in body order).
-    pub(crate) pa_parent: Vector6<F64x4>,
+    /// What each lane hands a scalar parent, which takes them in body order: its articulated
+    /// bias force, and its articulated inertia less `U Uᵀ/D`.
+    pub(crate) pa_parent: [Vector6<f64>; LANES],
+    pub(crate) ia_parent: [Sym6; LANES],
     pub(crate) ia_bias: Vector6<F64x4>,
     pub(crate) u_bias: F64x4,
     pub(crate) u_col: Vector6<F64x4>,
@@ -106,7 +107,8 @@ impl LaneScratch {
             ia: Sym6::from_upper([z; 21]),
             pa: force,
             pa_velocity: force,
-            pa_parent: Vector6::repeat(z),
+            pa_parent: [Vector6::zeros(); LANES],
+            ia_parent: [Sym6::ZERO; LANES],
             ia_bias: Vector6::repeat(z),
             u_bias: z,
             u_col: Vector6::repeat(z),

@@ -11,9 +11,8 @@ use nalgebra::{DVector, Vector3};
 use super::{
     bias_force, revolute_acceleration, revolute_force, revolute_pivot, revolute_velocity, Bias,
 };
-use crate::math::lanes::{lane, F64x4, LANES};
+use crate::math::lanes::{lanes, F64x4, LANES};
 use crate::math::spatial::{Force, Motion, Pose, RigidInertia};
-use crate::math::sym6::Sym6;
 use crate::multibody::data::{Data, LaneScratch};
 use crate::multibody::model::lanes::{LaneGroup, LaneParent};
 use crate::multibody::model::Model;
@@ -53,9 +52,9 @@ fn place_group(model: &Model, data: &mut Data, k: usize) -> RigidInertia<F64x4> 
         LaneParent::Group(pg) => data.lanes[pg].root_from_body.compose(&pfb),
     };
     let s = g.along.in_parent(&x);
-    for (l, &i) in g.bodies.iter().enumerate() {
-        data.root_from_body[i] = x.lane(l);
-        data.s_root[i] = s.lane(l);
+    for ((&i, x), s) in g.bodies.iter().zip(x.lanes()).zip(s.lanes()) {
+        data.root_from_body[i] = x;
+        data.s_root[i] = s;
     }
     let inertia = RigidInertia::gather(g.bodies.map(|i| &model.bodies[i].inertia)).transformed(&x);
     let scratch = &mut data.lanes[k];
@@ -124,8 +123,10 @@ pub(super) fn articulate(
         let (u, d, d_inv) = revolute_pivot(&scratch.ia, &scratch.s_root, joint_armature);
         scratch.u_col = u;
         scratch.d_inv = d_inv;
-        if let Some(parent) = parent {
-            parent.ia.add_rank1_downdate(&scratch.ia, d_inv, &u);
+        match parent {
+            Some(parent) => parent.ia.add_rank1_downdate(&scratch.ia, d_inv, &u),
+            // Each lane's term, for the scalar sweep to add in body order.
+            None => scratch.ia_parent = scratch.ia.rank1_downdated(d_inv, &u).lanes(),
         }
         if with_bias {
             scratch.u_bias = u.dot(&bias);
@@ -140,9 +141,7 @@ pub(super) fn articulate(
 #[inline(always)]
 pub(super) fn hand_inertia(model: &Model, data: &mut Data, k: usize, l: usize) {
     if let LaneParent::Body(p) = model.lanes.groups[k].parent {
-        let scratch = &data.lanes[k];
-        let ia = Sym6::from_upper(scratch.ia.upper().map(|x| x.lane(l)));
-        data.ia[p].add_rank1_downdate(&ia, scratch.d_inv.lane(l), &lane(&scratch.u_col, l));
+        data.ia[p].add(&data.lanes[k].ia_parent[l]);
     }
 }
 
@@ -182,7 +181,7 @@ pub(super) fn sweep_forces(model: &Model, data: &mut Data, tau: &[f64], bias: Bi
         scratch.u_scalar = u_scalar;
         match parent {
             Some(parent) => parent.pa += Force::from_vector(&pa_a),
-            None => scratch.pa_parent = pa_a,
+            None => scratch.pa_parent = lanes(&pa_a),
         }
     }
 }
@@ -207,9 +206,9 @@ pub(super) fn sweep_accelerations(model: &Model, data: &mut Data, qdd: &mut [f64
             &scratch.s_root,
         );
         scratch.acc_root = acc;
-        for (l, &i) in g.bodies.iter().enumerate() {
-            qdd[model.bodies[i].idx_v] = a.lane(l);
-            data.acc_root[i] = acc.lane(l);
+        for ((&i, a), acc) in g.bodies.iter().zip(a.to_array()).zip(acc.lanes()) {
+            qdd[model.bodies[i].idx_v] = a;
+            data.acc_root[i] = acc;
         }
     }
 }

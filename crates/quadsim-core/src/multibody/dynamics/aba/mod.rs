@@ -386,7 +386,7 @@ fn sweep_forces(model: &Model, data: &mut Data, tau: &[f64], bias: Bias) {
     for (i, b) in model.bodies.iter().enumerate().rev() {
         if let Some((g, l)) = lane_of[i] {
             if let LaneParent::Body(p) = model.lanes.groups[g].parent {
-                pa[p] += Force::from_vector(&data.lanes[g].pa_parent.map(|x| x.lane(l)));
+                pa[p] += Force::from_vector(&data.lanes[g].pa_parent[l]);
             }
             continue;
         }
