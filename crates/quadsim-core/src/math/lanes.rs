@@ -57,12 +57,6 @@ pub const LANES: usize = 4;
 pub struct F64x4(wide::f64x4);
 
 impl F64x4 {
-    /// Lane `l`.
-    #[inline(always)]
-    pub fn lane(self, l: usize) -> f64 {
-        self.0.as_array_ref()[l]
-    }
-
     /// The lanes as an array.
     #[inline(always)]
     pub fn to_array(self) -> [f64; LANES] {
@@ -179,23 +173,20 @@ mod tests {
     fn lanes_are_the_scalar_operations() {
         let a = F64x4::from_fn(|l| [1.5, -2.0, 0.0, -0.0][l]);
         let b = F64x4::from_fn(|l| [0.1, 7.0, -0.3, 1e-10][l]);
+        let (x, y) = (a.to_array(), b.to_array());
         for l in 0..LANES {
-            let (x, y) = (a.lane(l), b.lane(l));
-            assert_eq!((a + b).lane(l), x + y);
-            assert_eq!((a - b).lane(l), x - y);
-            assert_eq!((a * b).lane(l), x * y);
-            assert_eq!((a / b).lane(l), x / y);
-            assert_eq!((-a).lane(l).to_bits(), (-x).to_bits());
+            assert_eq!((a + b).to_array()[l], x[l] + y[l]);
+            assert_eq!((a - b).to_array()[l], x[l] - y[l]);
+            assert_eq!((a * b).to_array()[l], x[l] * y[l]);
+            assert_eq!((a / b).to_array()[l], x[l] / y[l]);
+            assert_eq!((-a).to_array()[l].to_bits(), (-x[l]).to_bits());
         }
         let mut c = a;
         c += b;
         c -= a;
         c *= b;
         c /= a;
-        assert_eq!(
-            c,
-            F64x4::from_fn(|l| (a.lane(l) + b.lane(l) - a.lane(l)) * b.lane(l) / a.lane(l))
-        );
+        assert_eq!(c, F64x4::from_fn(|l| (x[l] + y[l] - x[l]) * y[l] / x[l]));
         assert!(F64x4::one().all_positive());
         assert!(!F64x4::from_fn(|l| [1.0, 1.0, f64::NAN, 1.0][l]).all_positive());
         assert!(F64x4::zero().is_zero());

@@ -55,12 +55,6 @@ impl<T: Real> Sym6<T> {
         Sym6(rows)
     }
 
-    /// The upper triangle, row by row.
-    #[inline]
-    pub fn upper(&self) -> &[T; 21] {
-        &self.0
-    }
-
     /// `self · v`, each entry summed over the columns in order (as a dense column-major product).
     #[inline]
     pub fn mul_vec(&self, v: &Vector6<T>) -> Vector6<T> {
@@ -105,7 +99,7 @@ impl<T: Real> Sym6<T> {
 }
 
 impl Sym6<F64x4> {
-    /// Each lane, entry by entry with constant lane indices (see [`crate::math::lanes::scatter`]).
+    /// Each lane, entry by entry with constant lane indices (as [`crate::math::lanes::lanes`]).
     #[inline(always)]
     pub fn lanes(&self) -> [Sym6; LANES] {
         let mut out = [Sym6::ZERO; LANES];
