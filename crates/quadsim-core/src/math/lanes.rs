@@ -114,8 +114,8 @@ lanewise!(Sub, sub, SubAssign, sub_assign);
 lanewise!(Mul, mul, MulAssign, mul_assign);
 lanewise!(Div, div, DivAssign, div_assign);
 
-/// `x · (−1)` in each lane: the sign flipped exactly, zeros included, as `f64`'s `−x` (wide's own
-/// negation is `0 − x`, which turns −0 into +0... and +0 into +0, where `−(+0)` is −0).
+/// `x · (−1)` in each lane: the sign flipped exactly, zeros included, as `f64`'s `−x`. wide's own
+/// negation is `0 − x`, which gives +0 for +0 where `−(+0)` is −0.
 impl Neg for F64x4 {
     type Output = F64x4;
     #[inline(always)]

@@ -46,6 +46,21 @@ impl Sym6 {
     pub fn get(&self, r: usize, c: usize) -> f64 {
         self.0[INDEX[r][c]]
     }
+
+    /// `self + diag(a)`.
+    #[inline]
+    pub fn plus_diagonal(&self, a: &[f64]) -> Sym6 {
+        let mut out = *self;
+        for (r, &ar) in a.iter().enumerate().take(6) {
+            out.0[INDEX[r][r]] += ar;
+        }
+        out
+    }
+
+    /// The dense matrix.
+    pub fn to_matrix(&self) -> Matrix6<f64> {
+        Matrix6::from_fn(|r, c| self.get(r, c))
+    }
 }
 
 impl<T: Real> Sym6<T> {
@@ -73,8 +88,8 @@ impl<T: Real> Sym6<T> {
         self.add(&m.rank1_downdated(d, u));
     }
 
-    /// `self − d u uᵀ`, entry by entry `m_rc − u_c (d u_r)` (the term a child hands its parent
-    /// in [`Sym6::add_rank1_downdate`]).
+    /// `self − d u uᵀ`, entry by entry `self_rc − u_c (d u_r)` (the term a child hands its
+    /// parent in [`Sym6::add_rank1_downdate`]).
     #[inline]
     pub fn rank1_downdated(&self, d: T, u: &Vector6<T>) -> Sym6<T> {
         let mut out = *self;
@@ -82,7 +97,7 @@ impl<T: Real> Sym6<T> {
         for r in 0..6 {
             let dur = d * u[r];
             for c in r..6 {
-                out.0[k] = self.0[k] - u[c] * dur;
+                out.0[k] -= u[c] * dur;
                 k += 1;
             }
         }
@@ -109,23 +124,6 @@ impl Sym6<F64x4> {
             }
         }
         out
-    }
-}
-
-impl Sym6 {
-    /// `self + diag(a)`.
-    #[inline]
-    pub fn plus_diagonal(&self, a: &[f64]) -> Sym6 {
-        let mut out = *self;
-        for (r, &ar) in a.iter().enumerate().take(6) {
-            out.0[INDEX[r][r]] += ar;
-        }
-        out
-    }
-
-    /// The dense matrix.
-    pub fn to_matrix(&self) -> Matrix6<f64> {
-        Matrix6::from_fn(|r, c| self.get(r, c))
     }
 }
 
