@@ -1,7 +1,8 @@
 //! One forward-dynamics evaluation (kinematics + force elements + ABA) of the paper's rigid
 //! (10 DOF) and elastic (26 DOF) quadrotor, the elastic one again with every body on ABA's scalar
-//! path (`elastic_26dof_scalar`: the lane groups' gain, measured in the same run), and one RK4
-//! step of the elastic one, plus CRBA for scale. Compare the figures only within one run: the
+//! path (`elastic_26dof_scalar`: the lane groups' gain, measured in the same run), the bare
+//! elastic tree's evaluation as an integrator's stage makes it and in full (`bare_tree_evaluation`:
+//! the stage's gain, the same), and one RK4 step of the elastic one, plus CRBA for scale. Compare the figures only within one run: the
 //! machine is shared.
 
 // criterion_group! generates an undocumented function.
@@ -48,6 +49,32 @@ fn bench_forward_dynamics(c: &mut Criterion) {
     group.finish();
 }
 
+/// A bare tree's evaluation as an integrator's stage makes it (only the kinematics ABA and the
+/// force elements read) against a full one, alternating two states so that neither is served
+/// from the system's reuse of its last state.
+fn bench_stage_evaluation(c: &mut Criterion) {
+    let model = VehicleParams::paper().build().unwrap().model;
+    let (q, v, tau, inputs) = random_state(&model, 1, 5.0);
+    let (q2, v2, _, _) = random_state(&model, 2, 5.0);
+    let mut system = System::passive(&model, tau, inputs).unwrap();
+    let mut group = c.benchmark_group("bare_tree_evaluation");
+    for (name, stage) in [("elastic_26dof_stage", true), ("elastic_26dof_full", false)] {
+        let mut second = false;
+        group.bench_function(name, |b| {
+            b.iter(|| {
+                second = !second;
+                let (q, v) = if second { (&q2, &v2) } else { (&q, &v) };
+                match stage {
+                    true => system.evaluate_stage(black_box(q), black_box(v)),
+                    false => system.evaluate(black_box(q), black_box(v)),
+                }
+                black_box(system.data.qdd[0])
+            })
+        });
+    }
+    group.finish();
+}
+
 fn bench_crba_and_step(c: &mut Criterion) {
     let model = VehicleParams::paper().build().unwrap().model;
     let (q, v, tau, inputs) = random_state(&model, 1, 5.0);
@@ -75,5 +102,10 @@ fn bench_crba_and_step(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, bench_forward_dynamics, bench_crba_and_step);
+criterion_group!(
+    benches,
+    bench_forward_dynamics,
+    bench_stage_evaluation,
+    bench_crba_and_step
+);
 criterion_main!(benches);

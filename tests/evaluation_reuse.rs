@@ -16,10 +16,15 @@ fn same(inflow: InflowModel, a: &nalgebra::DVector<f64>, b: &nalgebra::DVector<f
     if inflow == InflowModel::Uniform {
         (a - b).norm() <= 1e-7 * b.norm()
     } else {
-        a.iter()
-            .zip(b.iter())
-            .all(|(x, y)| x.to_bits() == y.to_bits())
+        bits(a, b)
     }
+}
+
+/// Equal to the bit, the sign of a zero included.
+fn bits(a: &nalgebra::DVector<f64>, b: &nalgebra::DVector<f64>) -> bool {
+    a.iter()
+        .zip(b.iter())
+        .all(|(x, y)| x.to_bits() == y.to_bits())
 }
 
 #[test]
@@ -76,6 +81,65 @@ fn a_state_evaluated_again_under_new_torques_gives_a_fresh_evaluations_bits() {
                 same(inflow, &reusing.data.qdd, &fresh.data.qdd),
                 "{inflow:?} seed {seed}"
             );
+        }
+    }
+}
+
+/// An integrator stage of a vehicle without rotor aerodynamics (and of the bare tree) makes only
+/// the kinematics the dynamics read: its q̈ must be a full evaluation's to the bit, and a full
+/// evaluation of the same state afterwards (a control instant's measurement, served from the
+/// reuse) must complete the kinematics into a full evaluation's. With rotor aerodynamics, which
+/// read every blade body's pose and velocity, a stage makes them all.
+#[test]
+fn a_stage_evaluation_makes_the_kinematics_its_loads_read_and_a_full_one_completes_them() {
+    let hexacopter = VehicleParams {
+        rotor_count: 6,
+        ..VehicleParams::paper()
+    };
+    for vehicle in [VehicleParams::paper(), hexacopter] {
+        let built = vehicle.build().unwrap();
+        let model = &built.model;
+        // The structure and the rotors (the motors' moment pairs read their attitudes); the
+        // blade segments not.
+        for (i, b) in model.bodies.iter().enumerate() {
+            let rotor = built.layout.rotors.iter().any(|r| r.body == i);
+            assert_eq!(
+                model.stage_posed[i],
+                b.parent.is_none() || rotor,
+                "{}",
+                b.name
+            );
+        }
+        for kind in [AeroModelKind::None, AeroModelKind::ElasticComplete] {
+            let params = AeroParams {
+                model: kind,
+                ..AeroParams::default()
+            };
+            let aero = Aerodynamics::new(&built.layout, &vehicle, &params).unwrap();
+            for seed in 20..23 {
+                let (q, v, tau, inputs) = random_state(model, seed, 5.0);
+                let mut staged =
+                    System::with_loads(model, &aero, tau.clone(), inputs.clone()).unwrap();
+                let mut full = System::with_loads(model, &aero, tau, inputs).unwrap();
+                staged.evaluate_stage(&q, &v);
+                full.evaluate(&q, &v);
+                let what = format!("{kind:?} seed {seed}");
+                assert!(bits(&staged.data.qdd, &full.data.qdd), "{what}");
+                let untouched = quadsim_core::Data::new(model);
+                for i in 0..model.bodies.len() {
+                    let pose = staged.data.world_from_body[i];
+                    match kind != AeroModelKind::None || model.stage_posed[i] {
+                        true => assert_eq!(pose, full.data.world_from_body[i], "{what}: {i}"),
+                        false => assert_eq!(pose, untouched.world_from_body[i], "{what}: {i}"),
+                    }
+                }
+                staged.evaluate(&q, &v);
+                for i in 0..model.bodies.len() {
+                    assert_eq!(staged.data.world_from_body[i], full.data.world_from_body[i]);
+                    assert_eq!(staged.data.vel[i], full.data.vel[i], "{what}: body {i}");
+                }
+                assert!(bits(&staged.data.qdd, &full.data.qdd), "{what}");
+            }
         }
     }
 }

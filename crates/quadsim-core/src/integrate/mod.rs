@@ -616,7 +616,7 @@ impl<L: Loads> Dynamics for System<'_, L> {
         v: &DVector<f64>,
         qdd: &mut DVector<f64>,
     ) {
-        self.evaluate(q, v);
+        self.evaluate_stage(q, v);
         qdd.copy_from(&self.data.qdd);
     }
 

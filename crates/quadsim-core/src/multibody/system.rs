@@ -9,7 +9,9 @@ use nalgebra::DVector;
 use crate::error::{Error, Result};
 use crate::math::spatial::Force;
 use crate::multibody::data::Data;
-use crate::multibody::dynamics::{aba, aba_at_same_state, forward_kinematics};
+use crate::multibody::dynamics::{
+    aba, aba_at_same_state, complete_kinematics, make_kinematics, Extent,
+};
 use crate::multibody::forces::add_force_elements;
 use crate::multibody::model::{JointType, Model};
 
@@ -50,6 +52,14 @@ pub trait Loads {
     fn aux_rate<'o>(&self, _out: &'o Self::Output) -> &'o [f64] {
         &[]
     }
+
+    /// Whether [`Loads::apply`] reads the kinematics in [`Data`] (poses, velocities) of a body
+    /// that is not a root; a root's (a vehicle's structure) are always made. Loads that do not
+    /// let an integrator stage make only the kinematics the dynamics read
+    /// ([`System::evaluate_stage`]). True by default, the safe answer.
+    fn reads_non_root_kinematics(&self) -> bool {
+        true
+    }
 }
 
 /// No external loads: the bare tree.
@@ -62,6 +72,10 @@ impl Loads for NoLoads {
     fn output(&self) {}
 
     fn apply(&self, _: &mut Data, _: &DVector<f64>, _: &[f64], _: &mut ()) {}
+
+    fn reads_non_root_kinematics(&self) -> bool {
+        false
+    }
 }
 
 /// A tree's equations of motion for the integrators: the tree, its force elements and springs,
@@ -100,6 +114,9 @@ pub struct System<'a, L: Loads = NoLoads> {
 /// (which would move it by less than its 1e-9 tolerance).
 struct LoadsCache {
     valid: bool,
+    /// Whether the kinematics in the system's data are complete (`Extent::Full`), not a
+    /// stage's part of them.
+    complete: bool,
     /// Whether [`aba`] has run on the system's data at this state (its articulated inertias
     /// are then reused, [`aba_at_same_state`]).
     articulated: bool,
@@ -149,6 +166,7 @@ impl<'a, L: Loads> System<'a, L> {
         let data = Data::new(model);
         let cache = LoadsCache {
             valid: false,
+            complete: false,
             articulated: false,
             q: DVector::zeros(model.nq),
             v: DVector::zeros(model.nv),
@@ -184,7 +202,25 @@ impl<'a, L: Loads> System<'a, L> {
     /// when the state is the same to the bit (see `LoadsCache`): then only the force elements,
     /// under the present `tau` and `inputs`, and ABA's force sweeps are evaluated again.
     pub fn evaluate(&mut self, q: &DVector<f64>, v: &DVector<f64>) {
-        if self.evaluate_loads(q, v) && self.cache.articulated {
+        self.evaluate_to(q, v, Extent::Full);
+    }
+
+    /// [`System::evaluate`] for an integrator's stage, which reads q̈ alone: where the loads
+    /// read no kinematics but the roots' ([`Loads::reads_non_root_kinematics`]; a bare tree, a
+    /// vehicle without rotor aerodynamics), only the kinematics ABA, the force elements and
+    /// the loads read are made. [`Data::qdd`] is the same bits as
+    /// [`System::evaluate`]'s; `data`'s other bodies' world poses and velocities are left as
+    /// they were.
+    pub fn evaluate_stage(&mut self, q: &DVector<f64>, v: &DVector<f64>) {
+        let extent = match self.loads.reads_non_root_kinematics() {
+            true => Extent::Full,
+            false => Extent::Stage,
+        };
+        self.evaluate_to(q, v, extent);
+    }
+
+    fn evaluate_to(&mut self, q: &DVector<f64>, v: &DVector<f64>, extent: Extent) {
+        if self.evaluate_loads_to(q, v, extent) && self.cache.articulated {
             aba_at_same_state(self.model, &mut self.data);
         } else {
             aba(self.model, &mut self.data);
@@ -198,11 +234,19 @@ impl<'a, L: Loads> System<'a, L> {
     ///
     /// Returns whether the kinematics and loads were the last evaluation's.
     pub fn evaluate_loads(&mut self, q: &DVector<f64>, v: &DVector<f64>) -> bool {
+        self.evaluate_loads_to(q, v, Extent::Full)
+    }
+
+    fn evaluate_loads_to(&mut self, q: &DVector<f64>, v: &DVector<f64>, extent: Extent) -> bool {
         let reused = self.cache.holds(q, v, &self.aux);
         if reused {
             self.data.f_ext.copy_from_slice(&self.cache.f_ext);
+            if extent == Extent::Full && !self.cache.complete {
+                complete_kinematics(self.model, &mut self.data, v);
+                self.cache.complete = true;
+            }
         } else {
-            forward_kinematics(self.model, &mut self.data, q, v);
+            make_kinematics(self.model, &mut self.data, q, v, extent);
             self.data.f_ext.fill(Force::ZERO);
             self.loads
                 .apply(&mut self.data, v, self.aux.as_slice(), &mut self.loads_out);
@@ -212,6 +256,7 @@ impl<'a, L: Loads> System<'a, L> {
             c.aux.copy_from(&self.aux);
             c.f_ext.copy_from_slice(&self.data.f_ext);
             c.valid = true;
+            c.complete = extent == Extent::Full;
             c.articulated = false;
         }
         add_force_elements(self.model, &mut self.data, q, v, &self.tau, &self.inputs);

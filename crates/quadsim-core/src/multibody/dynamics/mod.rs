@@ -139,6 +139,33 @@ pub fn body_acceleration(model: &Model, data: &Data, i: usize) -> Motion {
 /// `q` and `v` must have the model's `nq` and `nv` entries (checked by the callers that take user
 /// input, with [`crate::multibody::system::check_state`]).
 pub fn forward_kinematics(model: &Model, data: &mut Data, q: &DVector<f64>, v: &DVector<f64>) {
+    make_kinematics(model, data, q, v, Extent::Full);
+}
+
+/// How much of the kinematics [`make_kinematics`] makes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) enum Extent {
+    /// All of [`forward_kinematics`].
+    Full,
+    /// What ABA and the force elements read, for an integrator stage of a tree whose loads
+    /// read only the roots' kinematics
+    /// ([`crate::multibody::system::Loads::reads_non_root_kinematics`]): every
+    /// body's pose in its parent and joint rate, the roots' velocities, and the world poses of
+    /// the bodies in [`Model::stage_posed`]. ABA makes its own poses and velocities, in root
+    /// axes; the other bodies' world poses and body-axes velocities are for the loads and the
+    /// logs (two fifths of a bare tree's evaluation), and [`complete_kinematics`] makes them.
+    Stage,
+}
+
+/// [`forward_kinematics`], or with [`Extent::Stage`] only its part that a bare tree's dynamics
+/// read; that part is the same bits either way.
+pub(crate) fn make_kinematics(
+    model: &Model,
+    data: &mut Data,
+    q: &DVector<f64>,
+    v: &DVector<f64>,
+    extent: Extent,
+) {
     let (q, v) = (q.as_slice(), v.as_slice());
     // The revolute joints' sines and cosines first, side by side in vector lanes (a loop of
     // their own, as the aerodynamics' arctangents): the same bits as one call per joint.
@@ -148,8 +175,9 @@ pub fn forward_kinematics(model: &Model, data: &mut Data, q: &DVector<f64>, v: &
         }
     }
     sin_cos_each(&data.joint_angle, &mut data.joint_sin, &mut data.joint_cos);
+    let full = extent == Extent::Full;
     for (i, b) in model.bodies.iter().enumerate() {
-        let pfb = match b.joint {
+        data.parent_from_body[i] = match b.joint {
             JointType::Revolute { axis, along } => then_revolute(
                 &b.parent_from_joint,
                 &axis,
@@ -168,13 +196,40 @@ pub fn forward_kinematics(model: &Model, data: &mut Data, q: &DVector<f64>, v: &
                 }
             }
         };
-        data.world_from_body[i] = match b.parent {
-            Some(p) => data.world_from_body[p].compose(&pfb),
-            None => pfb,
-        };
-        data.parent_from_body[i] = pfb;
-        place_velocity(model, data, i, v);
+        if full || model.stage_posed[i] {
+            place_in_world(model, data, i);
+        }
+        if full || b.parent.is_none() {
+            place_velocity(model, data, i, v);
+        } else {
+            data.joint_rate[i] = v[b.idx_v];
+        }
     }
+}
+
+/// Completes kinematics made with [`Extent::Stage`] at velocity `v` into those of
+/// [`forward_kinematics`]: the world poses and body velocities it left out, by the same
+/// operations (the same bits).
+pub(crate) fn complete_kinematics(model: &Model, data: &mut Data, v: &DVector<f64>) {
+    let v = v.as_slice();
+    for (i, b) in model.bodies.iter().enumerate() {
+        if !model.stage_posed[i] {
+            place_in_world(model, data, i);
+        }
+        if b.parent.is_some() {
+            place_velocity(model, data, i, v);
+        }
+    }
+}
+
+/// Body `i`'s pose in the world, from its pose in its parent and its parent's in the world.
+#[inline]
+fn place_in_world(model: &Model, data: &mut Data, i: usize) {
+    let pfb = &data.parent_from_body[i];
+    data.world_from_body[i] = match model.bodies[i].parent {
+        Some(p) => data.world_from_body[p].compose(pfb),
+        None => *pfb,
+    };
 }
 
 /// [`forward_kinematics`] at velocity `v` with the poses of `posed`, which must hold the

@@ -42,6 +42,7 @@ pub(super) fn compile(desc: ModelDescription) -> Result<Model> {
     }
     Ok(Model {
         lanes: Lanes::of(&bodies),
+        stage_posed: stage_posed(&bodies, &forces),
         name: desc.name.clone(),
         gravity: Vector3::from(desc.gravity),
         bodies,
@@ -52,6 +53,39 @@ pub(super) fn compile(desc: ModelDescription) -> Result<Model> {
         nv,
         description: desc,
     })
+}
+
+/// [`Model::stage_posed`]: the roots, the bodies whose world pose a force element reads, and
+/// their ancestors.
+fn stage_posed(bodies: &[Body], forces: &[(String, ForceElement)]) -> Vec<bool> {
+    let mut posed: Vec<bool> = bodies.iter().map(|b| b.parent.is_none()).collect();
+    for (_, fe) in forces {
+        let read = match fe {
+            ForceElement::PointForce {
+                body,
+                axes: Axes::World,
+                ..
+            }
+            | ForceElement::Moment {
+                body,
+                axes: Axes::World,
+                ..
+            } => [*body, None],
+            ForceElement::MomentPair {
+                body,
+                reaction_body,
+                ..
+            } => [*body, *reaction_body],
+            ForceElement::PointForce { .. } | ForceElement::Moment { .. } => [None, None],
+        };
+        for mut b in read.into_iter().flatten().map(Some) {
+            while let Some(i) = b {
+                posed[i] = true;
+                b = bodies[i].parent;
+            }
+        }
+    }
+    posed
 }
 
 /// The compiled joint of a described body, or None for a fixed joint (merged into its parent).

@@ -184,6 +184,11 @@ pub struct Model {
     /// The bodies ABA takes four at a time ([`lanes`]): made from `bodies`' topology and joint
     /// axes on compile, which must not change after it.
     pub lanes: Lanes,
+    /// Whether each body's world pose is made at an integrator stage that needs only the
+    /// dynamics (`dynamics::Extent::Stage`): the roots', those the force elements read (a
+    /// world-axes direction's body, a moment pair's two bodies) and their ancestors'. Made from
+    /// `bodies` and `forces` on compile, like `lanes`.
+    pub stage_posed: Vec<bool>,
 }
 
 impl Model {

@@ -1577,6 +1577,12 @@ impl Loads for Aerodynamics {
     fn aux_rate<'o>(&self, out: &'o AeroOutput) -> &'o [f64] {
         &out.inflow_rate
     }
+
+    /// Without rotor aerodynamics only the structure's drag acts, from the structure's (the
+    /// root's) pose and velocity.
+    fn reads_non_root_kinematics(&self) -> bool {
+        self.params.model != AeroModelKind::None
+    }
 }
 
 #[cfg(test)]
