@@ -84,9 +84,11 @@ impl Loads for NoLoads {
 pub struct System<'a, L: Loads = NoLoads> {
     model: &'a Model,
     loads: &'a L,
-    /// Scratch, holding the kinematics and loads of the last evaluated stage. Read it; what is
+    /// Scratch, holding the kinematics and loads of the last evaluated state. Read it; what is
     /// written to its kinematics is not seen by a later [`System::evaluate`] of the same state,
-    /// which reuses them.
+    /// which reuses them. After an integrator's stage ([`System::evaluate_stage`]) it may hold
+    /// only the part of the kinematics the dynamics read: [`System::evaluate`] the state to
+    /// read the rest.
     pub data: Data,
     /// What the loads reported at the last evaluated stage.
     pub loads_out: L::Output,

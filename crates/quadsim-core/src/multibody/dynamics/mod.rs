@@ -153,7 +153,8 @@ pub(crate) enum Extent {
     /// body's pose in its parent and joint rate, the roots' velocities, and the world poses of
     /// the bodies in [`Model::stage_posed`]. ABA makes its own poses and velocities, in root
     /// axes; the other bodies' world poses and body-axes velocities are for the loads and the
-    /// logs (two fifths of a bare tree's evaluation), and [`complete_kinematics`] makes them.
+    /// logs (a fifth of a bare tree's evaluation: docs/performance.md, "Stop 29"), and
+    /// [`complete_kinematics`] makes them.
     Stage,
 }
 
