@@ -72,9 +72,15 @@ impl CoordinateAxis {
     /// The axis times `rate` (a joint's angular velocity in its own axes).
     #[inline]
     pub fn times(&self, rate: f64) -> Vector3<f64> {
-        let mut w = Vector3::zeros();
-        w[self.index] = self.sign * rate;
-        w
+        // Each vector made whole in registers: one entry stored at a run-time index into a
+        // zeroed vector on the stack, then read back as a vector, stalled store forwarding (a
+        // fifth of the body velocities' time in the profile).
+        let r = self.sign * rate;
+        match self.index {
+            0 => Vector3::new(r, 0.0, 0.0),
+            1 => Vector3::new(0.0, r, 0.0),
+            _ => Vector3::new(0.0, 0.0, r),
+        }
     }
 }
 

@@ -130,6 +130,19 @@ impl Force {
         ang: Vector3::new(0.0, 0.0, 0.0),
         lin: Vector3::new(0.0, 0.0, 0.0),
     };
+
+    /// Sets every force of `forces` to zero.
+    ///
+    /// Why not `forces.fill(Force::ZERO)`: `fill` clones, and the derived `Clone` of a generic
+    /// struct copied each zero through the stack, where a 32-byte load of two smaller stores
+    /// stalled store forwarding once per body (seven tenths of a bare tree's loads-and-cache
+    /// step in the profile). A plain assignment stores the zeros directly.
+    #[inline]
+    pub fn zero_all(forces: &mut [Force]) {
+        for f in forces {
+            *f = Force::ZERO;
+        }
+    }
 }
 
 impl<T: Real> Force<T> {

@@ -16,7 +16,7 @@ pub fn apply_force_elements(
     tau: &DVector<f64>,
     inputs: &[f64],
 ) {
-    data.f_ext.fill(Force::ZERO);
+    Force::zero_all(&mut data.f_ext);
     add_force_elements(model, data, q, v, tau, inputs);
 }
 

@@ -249,7 +249,7 @@ impl<'a, L: Loads> System<'a, L> {
             }
         } else {
             make_kinematics(self.model, &mut self.data, q, v, extent);
-            self.data.f_ext.fill(Force::ZERO);
+            Force::zero_all(&mut self.data.f_ext);
             self.loads
                 .apply(&mut self.data, v, self.aux.as_slice(), &mut self.loads_out);
             let c = &mut self.cache;

@@ -808,6 +808,11 @@ impl Aerodynamics {
     /// and its rate along the span (element axes, `w(s) = a − b s`; zero for the simple model,
     /// which does not use them), the rotor axis in the
     /// element's axes, and the rotor's signed spin.
+    ///
+    /// Inlined into its callers, which store the result in their buffers: returned from a call,
+    /// it was written to the stack piecewise and read back as whole vectors, a store-forwarding
+    /// stall on every element (an eighth of `all_incidences`' time in the profile).
+    #[inline(always)]
     fn element_air(
         &self,
         data: &Data,
@@ -1658,7 +1663,7 @@ mod tests {
                 };
                 let mut results = Vec::new();
                 for aero in [&fast, &slow] {
-                    data.f_ext.iter_mut().for_each(|f| *f = Force::ZERO);
+                    Force::zero_all(&mut data.f_ext);
                     let mut out = aero.output_buffers();
                     aero.apply_loads(&mut data, &v, &[], &mut out);
                     results.push((data.f_ext.clone(), out));
