@@ -178,7 +178,7 @@ pub(crate) fn make_kinematics(
     sin_cos_each(&data.joint_angle, &mut data.joint_sin, &mut data.joint_cos);
     let full = extent == Extent::Full;
     for (i, b) in model.bodies.iter().enumerate() {
-        data.parent_from_body[i] = match b.joint {
+        let pfb = match b.joint {
             JointType::Revolute { axis, along } => then_revolute(
                 &b.parent_from_joint,
                 &axis,
@@ -197,9 +197,12 @@ pub(crate) fn make_kinematics(
                 }
             }
         };
+        // The world pose from the pose in registers: read back from where it was just
+        // stored, it stalled store forwarding.
         if full || model.stage_posed[i] {
-            place_in_world(model, data, i);
+            data.world_from_body[i] = in_world(model, data, i, &pfb);
         }
+        data.parent_from_body[i] = pfb;
         if full || b.parent.is_none() {
             place_velocity(model, data, i, v);
         } else {
@@ -215,7 +218,8 @@ pub(crate) fn complete_kinematics(model: &Model, data: &mut Data, v: &DVector<f6
     let v = v.as_slice();
     for (i, b) in model.bodies.iter().enumerate() {
         if !model.stage_posed[i] {
-            place_in_world(model, data, i);
+            let pfb = data.parent_from_body[i];
+            data.world_from_body[i] = in_world(model, data, i, &pfb);
         }
         if b.parent.is_some() {
             place_velocity(model, data, i, v);
@@ -223,14 +227,14 @@ pub(crate) fn complete_kinematics(model: &Model, data: &mut Data, v: &DVector<f6
     }
 }
 
-/// Body `i`'s pose in the world, from its pose in its parent and its parent's in the world.
-#[inline]
-fn place_in_world(model: &Model, data: &mut Data, i: usize) {
-    let pfb = &data.parent_from_body[i];
-    data.world_from_body[i] = match model.bodies[i].parent {
+/// Body `i`'s pose in the world, from its pose in its parent `pfb` and its parent's in the
+/// world.
+#[inline(always)]
+fn in_world(model: &Model, data: &Data, i: usize, pfb: &Pose) -> Pose {
+    match model.bodies[i].parent {
         Some(p) => data.world_from_body[p].compose(pfb),
         None => *pfb,
-    };
+    }
 }
 
 /// [`forward_kinematics`] at velocity `v` with the poses of `posed`, which must hold the
