@@ -53,6 +53,9 @@ pub(crate) fn joint_pose(joint: &JointType, q: &[f64]) -> Pose {
 }
 
 /// The joint's spatial velocity `S q̇` in body axes.
+///
+/// Always inlined: returned from a call, the motion was written to the stack piecewise and read
+/// back whole, a store-forwarding stall on every body's velocity (a fifth of its time).
 #[inline(always)]
 pub(crate) fn joint_motion(joint: &JointType, v: &[f64]) -> Motion {
     match joint {
@@ -260,12 +263,8 @@ pub fn forward_velocities(model: &Model, data: &mut Data, posed: &Data, v: &DVec
 fn place_velocity(model: &Model, data: &mut Data, i: usize, v: &[f64]) {
     let b = &model.bodies[i];
     let vj = joint_motion(&b.joint, &v[b.idx_v..]);
-    // The destination borrowed before the arithmetic (the parents come earlier): indexed after
-    // it, the result was assembled on the stack and copied over with loads that straddled its
-    // smaller stores, a store-forwarding stall that took a fifth of this function's time.
-    let (done, rest) = data.vel.split_at_mut(i);
-    rest[0] = match b.parent {
-        Some(p) => data.parent_from_body[i].inv_act_motion(&done[p]) + vj,
+    data.vel[i] = match b.parent {
+        Some(p) => data.parent_from_body[i].inv_act_motion(&data.vel[p]) + vj,
         None => vj,
     };
     if let JointType::Revolute { .. } = b.joint {
