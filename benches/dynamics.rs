@@ -1,9 +1,9 @@
 //! One forward-dynamics evaluation (kinematics + force elements + ABA) of the paper's rigid
 //! (10 DOF) and elastic (26 DOF) quadrotor, the elastic one again with every body on ABA's scalar
 //! path (`elastic_26dof_scalar`: the lane groups' gain, measured in the same run), the bare
-//! elastic tree's evaluation as an integrator's stage makes it and in full (`bare_tree_evaluation`:
-//! the stage's gain, the same), and one RK4 step of the elastic one, plus CRBA for scale. Compare the figures only within one run: the
-//! machine is shared.
+//! elastic tree's evaluation as an integrator's stage makes it and in full
+//! (`bare_tree_evaluation`: the stage's gain, the same), and one RK4 step of the elastic one, plus
+//! CRBA for scale. Compare the figures only within one run: the machine is shared.
 
 // criterion_group! generates an undocumented function.
 #![allow(missing_docs)]

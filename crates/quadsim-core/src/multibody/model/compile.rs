@@ -78,7 +78,8 @@ fn stage_posed(bodies: &[Body], forces: &[(String, ForceElement)]) -> Vec<bool> 
             } => [*body, *reaction_body],
             ForceElement::PointForce { .. } | ForceElement::Moment { .. } => [None, None],
         };
-        for mut b in read.into_iter().flatten().map(Some) {
+        for start in read.into_iter().flatten() {
+            let mut b = Some(start);
             while let Some(i) = b {
                 posed[i] = true;
                 b = bodies[i].parent;
