@@ -39,13 +39,17 @@ impl CoordinateAxis {
 
     /// `pose ∘ (R(±e_k, θ), 0)` for θ's sine `s` and cosine `c`: the numbers of
     /// `pose.then_rotation(&rotation_about_sin_cos(axis, s, c))`.
+    ///
+    /// Generic over the lanes: ABA's lane groups turn four bodies' frames at once, each lane by
+    /// the operations of the `f64` product.
     #[inline]
-    pub fn then_rotation(&self, pose: &Pose, s: f64, c: f64) -> Pose {
+    pub fn then_rotation<T: Real>(&self, pose: &Pose<T>, s: T, c: T) -> Pose<T> {
         let p = &pose.rot;
         // rotation_about_sin_cos's entries on a coordinate axis: the axis's own diagonal entry
         // 1 − t·0 = 1, the other two 1 − t·1 with t = 1 − c, and ±s off the diagonal.
-        let cd = 1.0 - (1.0 - c);
-        let ss = s * self.sign;
+        let one = T::one();
+        let cd = one - (one - c);
+        let ss = s * T::splat(self.sign);
         let (a, b, e) = (p.column(0), p.column(1), p.column(2));
         let rot = match self.index {
             // R = [1 0 0; 0 cd −ss; 0 ss cd]
@@ -71,15 +75,15 @@ impl CoordinateAxis {
 
     /// The axis times `rate` (a joint's angular velocity in its own axes).
     #[inline]
-    pub fn times(&self, rate: f64) -> Vector3<f64> {
+    pub fn times<T: Real>(&self, rate: T) -> Vector3<T> {
         // Each vector made whole in registers: one entry stored at a run-time index into a
         // zeroed vector on the stack, then read back as a vector, stalled store forwarding (a
         // fifth of the body velocities' time in the profile).
-        let r = self.sign * rate;
+        let (r, o) = (T::splat(self.sign) * rate, T::zero());
         match self.index {
-            0 => Vector3::new(r, 0.0, 0.0),
-            1 => Vector3::new(0.0, r, 0.0),
-            _ => Vector3::new(0.0, 0.0, r),
+            0 => Vector3::new(r, o, o),
+            1 => Vector3::new(o, r, o),
+            _ => Vector3::new(o, o, r),
         }
     }
 }

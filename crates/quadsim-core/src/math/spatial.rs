@@ -307,16 +307,6 @@ impl Pose {
         }
     }
 
-    /// Expresses a parent-frame motion in child coordinates.
-    #[inline]
-    pub fn inv_act_motion(&self, m: &Motion) -> Motion {
-        let rt = self.rot.transpose();
-        Motion {
-            ang: rt * m.ang,
-            lin: rt * (m.lin - self.pos.cross(&m.ang)),
-        }
-    }
-
     /// Expresses a parent-frame force in child coordinates.
     #[inline]
     pub fn inv_act_force(&self, f: &Force) -> Force {
@@ -335,6 +325,16 @@ impl<T: Real> Pose<T> {
         Pose {
             rot: self.rot * other.rot,
             pos: self.rot * other.pos + self.pos,
+        }
+    }
+
+    /// Expresses a parent-frame motion in child coordinates.
+    #[inline]
+    pub fn inv_act_motion(&self, m: &Motion<T>) -> Motion<T> {
+        let rt = self.rot.transpose();
+        Motion {
+            ang: rt * m.ang,
+            lin: rt * (m.lin - self.pos.cross(&m.ang)),
         }
     }
 

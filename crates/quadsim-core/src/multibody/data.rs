@@ -41,6 +41,8 @@ pub struct Data {
     pub(crate) joint_angle: Vec<f64>,
     pub(crate) joint_sin: Vec<f64>,
     pub(crate) joint_cos: Vec<f64>,
+    /// ABA's root-axes poses, velocities, bias and true accelerations and joint axes of the
+    /// bodies on the scalar path; a laned body's are in its group's [`LaneScratch`] alone.
     pub(crate) root_from_body: Vec<Pose>,
     pub(crate) vel_root: Vec<Motion>,
     pub(crate) bias_root: Vec<Motion>,
@@ -71,6 +73,13 @@ pub struct Data {
 /// hold them for the others (root axes).
 #[derive(Clone, Debug)]
 pub(crate) struct LaneScratch {
+    /// The lanes' kinematics as [`crate::multibody::dynamics::forward_kinematics`] makes them
+    /// (also in the per-body fields): poses in their parents and in the world (the latter
+    /// only where an integrator stage made them), and velocities (body axes; a full
+    /// evaluation's alone).
+    pub(crate) parent_from_body: Pose<F64x4>,
+    pub(crate) world_from_body: Pose<F64x4>,
+    pub(crate) vel: Motion<F64x4>,
     pub(crate) root_from_body: Pose<F64x4>,
     pub(crate) s_root: Motion<F64x4>,
     pub(crate) vel_root: Motion<F64x4>,
@@ -95,11 +104,15 @@ impl LaneScratch {
         let z = F64x4::splat(0.0);
         let motion = Motion::new(Vector3::repeat(z), Vector3::repeat(z));
         let force = Force::new(Vector3::repeat(z), Vector3::repeat(z));
+        let pose = Pose {
+            rot: Matrix3::repeat(z),
+            pos: Vector3::repeat(z),
+        };
         LaneScratch {
-            root_from_body: Pose {
-                rot: Matrix3::repeat(z),
-                pos: Vector3::repeat(z),
-            },
+            parent_from_body: pose,
+            world_from_body: pose,
+            vel: motion,
+            root_from_body: pose,
             s_root: motion,
             vel_root: motion,
             bias_root: motion,

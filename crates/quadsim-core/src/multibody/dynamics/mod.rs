@@ -32,9 +32,11 @@ pub use rnea::rnea;
 use nalgebra::{DVector, Quaternion, Unit, UnitQuaternion, Vector3, Vector6};
 
 use crate::math::axis::{then_revolute, CoordinateAxis};
+use crate::math::lanes::{F64x4, LANES};
 use crate::math::spatial::{rotation_about, Force, Motion, Pose};
 use crate::math::trig::sin_cos_each;
 use crate::multibody::data::Data;
+use crate::multibody::model::lanes::LaneParent;
 use crate::multibody::model::{JointType, Model};
 
 /// The joint transform `joint_from_body` for the coordinates `q` of one joint.
@@ -129,7 +131,15 @@ pub(crate) fn remove_gravity(model: &Model, data: &mut Data) {
 /// axes, with the fictitious gravity removed as [`rnea`] removes it from [`Data::acc`].
 #[inline]
 pub fn body_acceleration(model: &Model, data: &Data, i: usize) -> Motion {
-    let mut acc = data.root_from_body[i].inv_act_motion(&data.acc_root[i]);
+    // A laned body's root-axes pose and acceleration are in its lane group's scratch alone.
+    let (x, a) = match model.lanes.lane_of[i] {
+        Some((g, l)) => {
+            let lanes = &data.lanes[g];
+            (lanes.root_from_body.lanes()[l], lanes.acc_root.lanes()[l])
+        }
+        None => (data.root_from_body[i], data.acc_root[i]),
+    };
+    let mut acc = x.inv_act_motion(&a);
     acc.lin += data.world_from_body[i].rot.transpose() * model.gravity;
     acc
 }
@@ -180,7 +190,11 @@ pub(crate) fn make_kinematics(
     }
     sin_cos_each(&data.joint_angle, &mut data.joint_sin, &mut data.joint_cos);
     let full = extent == Extent::Full;
+    // The scalar bodies first: none hangs from a lane group, which holds whole subtrees.
     for (i, b) in model.bodies.iter().enumerate() {
+        if model.lanes.lane_of[i].is_some() {
+            continue;
+        }
         let pfb = match b.joint {
             JointType::Revolute { axis, along } => then_revolute(
                 &b.parent_from_joint,
@@ -210,6 +224,58 @@ pub(crate) fn make_kinematics(
             place_velocity(model, data, i, v);
         } else {
             data.joint_rate[i] = v[b.idx_v];
+        }
+    }
+    lane_kinematics(model, data, v, full);
+}
+
+/// [`make_kinematics`] of the lane groups, parents first, four bodies at a time by the scalar
+/// path's operations (the same bits): each body's pose in its parent, its world pose where
+/// `full` or [`Model::stage_posed`] asks for it, and with `full` its velocity. Kept in the
+/// groups' scratch, where ABA and a child group read them, and written per body.
+///
+/// Why: one body at a time, a laned body's products left three quarters of the vector width
+/// idle, and the kinematics were a sixth of a bare tree's integrator stage.
+fn lane_kinematics(model: &Model, data: &mut Data, v: &[f64], full: bool) {
+    for (k, g) in model.lanes.groups.iter().enumerate() {
+        let (before, from) = data.lanes.split_at_mut(k);
+        let scratch = &mut from[0];
+        let (s, c) = (
+            F64x4::from_fn(|l| data.joint_sin[g.bodies[l]]),
+            F64x4::from_fn(|l| data.joint_cos[g.bodies[l]]),
+        );
+        let pfb = g.along.then_rotation(&g.parent_from_joint, s, c);
+        scratch.parent_from_body = pfb;
+        let posed = g.bodies.map(|i| full || model.stage_posed[i]);
+        if posed.contains(&true) {
+            let world = match g.parent {
+                LaneParent::Body(p) => Pose::gather([&data.world_from_body[p]; LANES]),
+                LaneParent::Group(pg) => before[pg].world_from_body,
+            }
+            .compose(&pfb);
+            scratch.world_from_body = world;
+            for ((&i, x), posed) in g.bodies.iter().zip(world.lanes()).zip(posed) {
+                if posed {
+                    data.world_from_body[i] = x;
+                }
+            }
+        }
+        let rate = F64x4::from_fn(|l| v[model.bodies[g.bodies[l]].idx_v]);
+        if full {
+            let v_parent = match g.parent {
+                LaneParent::Body(p) => Motion::gather([&data.vel[p]; LANES]),
+                LaneParent::Group(pg) => before[pg].vel,
+            };
+            let o = Vector3::zeros();
+            let vel = pfb.inv_act_motion(&v_parent) + Motion::new(g.along.times(rate), o);
+            scratch.vel = vel;
+            for (&i, x) in g.bodies.iter().zip(vel.lanes()) {
+                data.vel[i] = x;
+            }
+        }
+        for ((&i, x), r) in g.bodies.iter().zip(pfb.lanes()).zip(rate.to_array()) {
+            data.parent_from_body[i] = x;
+            data.joint_rate[i] = r;
         }
     }
 }
@@ -250,6 +316,9 @@ fn in_world(model: &Model, data: &Data, i: usize, pfb: &Pose) -> Pose {
 pub fn forward_velocities(model: &Model, data: &mut Data, posed: &Data, v: &DVector<f64>) {
     data.parent_from_body
         .copy_from_slice(&posed.parent_from_body);
+    for (scratch, from) in data.lanes.iter_mut().zip(&posed.lanes) {
+        scratch.parent_from_body = from.parent_from_body;
+    }
     data.world_from_body.copy_from_slice(&posed.world_from_body);
     let v = v.as_slice();
     for i in 0..model.bodies.len() {

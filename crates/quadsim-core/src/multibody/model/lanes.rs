@@ -9,12 +9,14 @@
 //! the copy, and every joint revolute about the same coordinate axis. Identical siblings beyond a
 //! multiple of four, and every other body, stay on the scalar path; both give the same bits.
 //!
-//! Made when the model is compiled, from the tree's topology and joint axes alone; the lanes'
-//! poses, inertias and states are read from the model and the state at each evaluation.
+//! Made when the model is compiled, from the tree's topology and joint axes, with the lanes'
+//! constant joint frames and inertias gathered into lanes there; their states are read at each
+//! evaluation.
 
 use super::{Body, JointType};
 use crate::math::axis::CoordinateAxis;
-use crate::math::lanes::LANES;
+use crate::math::lanes::{F64x4, LANES};
+use crate::math::spatial::{Pose, RigidInertia};
 
 /// A subtree's shape: each member's parent as a place in the subtree (`None` for its root) and
 /// its joint's coordinate axis.
@@ -32,6 +34,13 @@ pub struct LaneGroup {
     pub parent: LaneParent,
     /// The joints' common axis.
     pub along: CoordinateAxis,
+    /// The lanes' joint frames in their parents (`parent_from_joint`) and rigid inertias, as
+    /// lanes: constants of the model, gathered here once rather than at every evaluation
+    /// (gathering four bodies' values into lanes, an insert per entry, was a fifth of ABA's
+    /// first pass).
+    pub parent_from_joint: Pose<F64x4>,
+    /// See [`LaneGroup::parent_from_joint`].
+    pub inertia: RigidInertia<F64x4>,
 }
 
 /// The parents of a lane group's bodies.
@@ -85,7 +94,7 @@ impl Lanes {
                     kids.into_iter().partition(|(_, s)| *s == first_shape);
                 kids = rest;
                 for chunk in same.chunks_exact(LANES) {
-                    lanes.add_chunk(p, chunk, &first_shape);
+                    lanes.add_chunk(bodies, p, chunk, &first_shape);
                 }
             }
         }
@@ -95,6 +104,7 @@ impl Lanes {
     /// Lays four subtrees of one shape, children of `p`, into new groups.
     fn add_chunk(
         &mut self,
+        all: &[Body],
         p: usize,
         chunk: &[Subtree],
         shape: &[(Option<usize>, CoordinateAxis)],
@@ -112,6 +122,8 @@ impl Lanes {
                     Some(k) => LaneParent::Group(base + k),
                 },
                 along,
+                parent_from_joint: Pose::gather(bodies.map(|b| &all[b].parent_from_joint)),
+                inertia: RigidInertia::gather(bodies.map(|b| &all[b].inertia)),
             });
         }
     }

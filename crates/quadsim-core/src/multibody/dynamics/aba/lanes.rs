@@ -38,13 +38,15 @@ fn with_parent(
     (&mut from[0], parent)
 }
 
-/// Pass 1's placement of group `k`: its bodies' poses and joint axes in root axes (also written
-/// to the per-body fields, which [`super::super::body_acceleration`] and a factorisation from
-/// these poses read), and their rigid inertias there, which start their articulated inertias.
+/// Pass 1's placement of group `k`: its bodies' poses and joint axes in root axes, and their
+/// rigid inertias there, which start their articulated inertias. They stay in the group's
+/// scratch: nothing on the scalar path reads a laned body's (no scalar body hangs from a lane),
+/// and [`super::super::body_acceleration`] takes its lane there. Written to the per-body fields
+/// as well, an extraction and a store per entry, they were a tenth of the pass.
 #[inline(always)]
 fn place_group(model: &Model, data: &mut Data, k: usize) -> RigidInertia<F64x4> {
     let g = &model.lanes.groups[k];
-    let pfb = Pose::gather(each(g, &data.parent_from_body));
+    let pfb = data.lanes[k].parent_from_body;
     let x = match g.parent {
         // A root's child: its pose in its parent is its pose in root axes (as on the scalar path).
         LaneParent::Body(p) if model.bodies[p].parent.is_none() => pfb,
@@ -52,11 +54,7 @@ fn place_group(model: &Model, data: &mut Data, k: usize) -> RigidInertia<F64x4> 
         LaneParent::Group(pg) => data.lanes[pg].root_from_body.compose(&pfb),
     };
     let s = g.along.in_parent(&x);
-    for ((&i, x), s) in g.bodies.iter().zip(x.lanes()).zip(s.lanes()) {
-        data.root_from_body[i] = x;
-        data.s_root[i] = s;
-    }
-    let inertia = RigidInertia::gather(g.bodies.map(|i| &model.bodies[i].inertia)).transformed(&x);
+    let inertia = g.inertia.transformed(&x);
     let scratch = &mut data.lanes[k];
     scratch.root_from_body = x;
     scratch.s_root = s;
@@ -78,8 +76,7 @@ pub(super) fn place_from(model: &Model, data: &mut Data, placed: &Data) {
         let (from, scratch) = (&placed.lanes[k], &mut data.lanes[k]);
         scratch.root_from_body = from.root_from_body;
         scratch.s_root = from.s_root;
-        let rigid = RigidInertia::gather(g.bodies.map(|i| &model.bodies[i].inertia));
-        scratch.ia = rigid.transformed(&from.root_from_body).to_sym6();
+        scratch.ia = g.inertia.transformed(&from.root_from_body).to_sym6();
     }
 }
 
@@ -187,7 +184,7 @@ pub(super) fn sweep_forces(model: &Model, data: &mut Data, tau: &[f64], bias: Bi
 }
 
 /// Pass 3, every group root to leaves: the joint accelerations into `qdd`, and the bodies'
-/// accelerations (root axes) into their scratch and [`Data::acc_root`].
+/// accelerations (root axes) into their scratch.
 pub(super) fn sweep_accelerations(model: &Model, data: &mut Data, qdd: &mut [f64], bias: Bias) {
     for (k, g) in model.lanes.groups.iter().enumerate() {
         let a_parent = match g.parent {
@@ -206,9 +203,8 @@ pub(super) fn sweep_accelerations(model: &Model, data: &mut Data, qdd: &mut [f64
             &scratch.s_root,
         );
         scratch.acc_root = acc;
-        for ((&i, a), acc) in g.bodies.iter().zip(a.to_array()).zip(acc.lanes()) {
+        for (&i, a) in g.bodies.iter().zip(a.to_array()) {
             qdd[model.bodies[i].idx_v] = a;
-            data.acc_root[i] = acc;
         }
     }
 }
