@@ -2,6 +2,7 @@
 
 use nalgebra::{DMatrix, DVector};
 use quadsim_core::multibody::dynamics::{body_acceleration, crba, forward_dynamics, rnea};
+use quadsim_core::multibody::model::lanes::Backward;
 use quadsim_core::rotorcraft::vehicle::VehicleParams;
 use quadsim_core::{Data, Model};
 use quadsim_suite::random_state;
@@ -281,6 +282,25 @@ fn the_lane_layout_takes_identical_sibling_subtrees_four_at_a_time() {
             let laned = i >= rotors[0] && i < rotors[0] + 4 * per_rotor;
             assert_eq!(lane.is_some(), laned, "{name}: body {i}");
         }
+        // The scalar path's sweeps: its bodies in order, and leaves to root every scalar body
+        // and each laned rotor handing over to the structure, in reverse body order.
+        let scalar: Vec<usize> = (0..model.bodies.len())
+            .filter(|&i| lanes.lane_of[i].is_none())
+            .collect();
+        assert_eq!(lanes.scalar, scalar, "{name}");
+        let backward: Vec<Backward> = (0..model.bodies.len())
+            .rev()
+            .filter_map(|i| match lanes.lane_of[i] {
+                None => Some(Backward::Body(i)),
+                Some((group, lane)) if rotors.contains(&i) => Some(Backward::Hand {
+                    group,
+                    lane,
+                    parent: 0,
+                }),
+                Some(_) => None,
+            })
+            .collect();
+        assert_eq!(lanes.backward, backward, "{name}");
     }
 }
 
@@ -302,6 +322,16 @@ fn the_lanes_give_the_scalar_paths_bits() {
             forward_dynamics(&scalar, &mut ds, &q, &v, &tau, &inputs);
             assert_same_bits(&dl.qdd, &ds.qdd, &format!("{what}: q̈"));
             for i in 0..model.bodies.len() {
+                // The kinematics, made in lanes for the laned bodies.
+                assert_eq!(
+                    dl.parent_from_body[i], ds.parent_from_body[i],
+                    "{what}: body {i}"
+                );
+                assert_eq!(
+                    dl.world_from_body[i], ds.world_from_body[i],
+                    "{what}: body {i}"
+                );
+                assert_eq!(dl.vel[i], ds.vel[i], "{what}: body {i} velocity");
                 let (al, as_) = (
                     body_acceleration(&model, &dl, i),
                     body_acceleration(&scalar, &ds, i),

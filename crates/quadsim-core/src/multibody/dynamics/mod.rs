@@ -191,10 +191,8 @@ pub(crate) fn make_kinematics(
     sin_cos_each(&data.joint_angle, &mut data.joint_sin, &mut data.joint_cos);
     let full = extent == Extent::Full;
     // The scalar bodies first: none hangs from a lane group, which holds whole subtrees.
-    for (i, b) in model.bodies.iter().enumerate() {
-        if model.lanes.lane_of[i].is_some() {
-            continue;
-        }
+    for &i in &model.lanes.scalar {
+        let b = &model.bodies[i];
         let pfb = match b.joint {
             JointType::Revolute { axis, along } => then_revolute(
                 &b.parent_from_joint,

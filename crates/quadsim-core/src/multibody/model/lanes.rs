@@ -52,6 +52,22 @@ pub enum LaneParent {
     Group(usize),
 }
 
+/// One step of the scalar path's sweep from the leaves to the root, in reverse body order.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Backward {
+    /// A body on the scalar path.
+    Body(usize),
+    /// Lane `lane` of group `group` hands its result to its parent, the scalar body `parent`.
+    Hand {
+        /// The lane's group.
+        group: usize,
+        /// The lane.
+        lane: usize,
+        /// The scalar body the group hangs from.
+        parent: usize,
+    },
+}
+
 /// The lane layout of a model.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Lanes {
@@ -59,6 +75,17 @@ pub struct Lanes {
     pub groups: Vec<LaneGroup>,
     /// Each body's (group, lane), or `None` for a body on the scalar path.
     pub lane_of: Vec<Option<(usize, usize)>>,
+    /// The bodies on the scalar path, in index order (parents first: no scalar body hangs from
+    /// a lane, the groups holding whole subtrees).
+    pub scalar: Vec<usize>,
+    /// The scalar path's leaves-to-root sweep: every scalar body and every hand-over of a
+    /// lane to its scalar parent, in reverse body order, the order in which a sweep over all
+    /// the bodies would add them. The laned bodies whose parents are groups are not in it.
+    ///
+    /// Why: a sweep over every body that skipped the laned ones read each one's group from a
+    /// different cache line to learn that; on the paper's vehicle this is 5 steps instead
+    /// of 21.
+    pub backward: Vec<Backward>,
 }
 
 impl Lanes {
@@ -68,7 +95,30 @@ impl Lanes {
         Lanes {
             groups: Vec::new(),
             lane_of: vec![None; n],
+            scalar: (0..n).collect(),
+            backward: (0..n).rev().map(Backward::Body).collect(),
         }
+    }
+
+    /// [`Lanes::scalar`] and [`Lanes::backward`], from the groups and [`Lanes::lane_of`].
+    fn with_sweeps(mut self) -> Lanes {
+        let n = self.lane_of.len();
+        self.scalar = (0..n).filter(|&i| self.lane_of[i].is_none()).collect();
+        self.backward = (0..n)
+            .rev()
+            .filter_map(|i| match self.lane_of[i] {
+                None => Some(Backward::Body(i)),
+                Some((group, lane)) => match self.groups[group].parent {
+                    LaneParent::Body(parent) => Some(Backward::Hand {
+                        group,
+                        lane,
+                        parent,
+                    }),
+                    LaneParent::Group(_) => None,
+                },
+            })
+            .collect();
+        self
     }
 
     /// The lane layout of `bodies` (parents before children).
@@ -98,7 +148,7 @@ impl Lanes {
                 }
             }
         }
-        lanes
+        lanes.with_sweeps()
     }
 
     /// Lays four subtrees of one shape, children of `p`, into new groups.

@@ -181,8 +181,9 @@ pub struct Model {
     pub nv: usize,
     /// The description this model was compiled from (for export).
     pub description: ModelDescription,
-    /// The bodies ABA takes four at a time ([`lanes`]): made from `bodies`' topology and joint
-    /// axes on compile, which must not change after it.
+    /// The bodies ABA takes four at a time ([`lanes`]): made on compile from `bodies`' topology
+    /// and joint axes, with the laned bodies' joint frames and inertias, which must not change
+    /// after it.
     pub lanes: Lanes,
     /// Whether each body's world pose is made at an integrator stage that needs only the
     /// dynamics (`dynamics::Extent::Stage`): the roots', those the force elements read (a

@@ -133,13 +133,12 @@ pub(super) fn articulate(
     positive
 }
 
-/// Lane `l` of group `k` hands its `Iᴬ − U Uᵀ/D` to its parent, if that is a scalar body: the
-/// scalar sweep calls this at the lane's body, in body order.
+/// Lane `l` of group `k` hands its `Iᴬ − U Uᵀ/D` to its parent, the scalar body `p`: the scalar
+/// sweep calls this at the lane's body, in reverse body order
+/// ([`crate::multibody::model::lanes::Backward::Hand`]).
 #[inline(always)]
-pub(super) fn hand_inertia(model: &Model, data: &mut Data, k: usize, l: usize) {
-    if let LaneParent::Body(p) = model.lanes.groups[k].parent {
-        data.ia[p].add(&data.lanes[k].ia_parent[l]);
-    }
+pub(super) fn hand_inertia(data: &mut Data, k: usize, l: usize, p: usize) {
+    data.ia[p].add(&data.lanes[k].ia_parent[l]);
 }
 
 /// Every group's bias force before the sweeps (see [`super::bias_force`]).

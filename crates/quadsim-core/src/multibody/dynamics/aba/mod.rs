@@ -30,7 +30,7 @@ use crate::math::lanes::Real;
 use crate::math::spatial::{Force, Motion, Pose, RigidInertia};
 use crate::math::sym6::Sym6;
 use crate::multibody::data::Data;
-use crate::multibody::model::lanes::LaneParent;
+use crate::multibody::model::lanes::Backward;
 use crate::multibody::model::{JointType, Model};
 
 /// Forward dynamics: fills [`Data::qdd`], and the body accelerations that
@@ -80,7 +80,7 @@ enum Reuse {
 /// (CRBA, then Cholesky) is O(n³) and forms H. It overwrites ABA's state-only scratch, so
 /// [`aba_at_same_state`] on the same `data` needs a full [`aba`] first.
 pub fn factor_articulated(model: &Model, data: &mut Data, armature: &DVector<f64>) -> bool {
-    for i in scalar_bodies(model) {
+    for &i in &model.lanes.scalar {
         place_body(model, data, i);
     }
     lanes::place(model, data);
@@ -103,7 +103,7 @@ pub fn factor_articulated_placed(
 ) -> bool {
     data.root_from_body.copy_from_slice(&placed.root_from_body);
     data.s_root.copy_from_slice(&placed.s_root);
-    for i in scalar_bodies(model) {
+    for &i in &model.lanes.scalar {
         data.ia[i] = root_axes_inertia(model, data, i).to_sym6();
     }
     lanes::place_from(model, data, placed);
@@ -114,13 +114,17 @@ pub fn factor_articulated_placed(
 /// placed in [`Data::ia`]; whether every pivot is positive.
 fn articulate_with(model: &Model, data: &mut Data, armature: &DVector<f64>) -> bool {
     let mut positive = lanes::articulate(model, data, Some(armature), false);
-    for i in (0..model.bodies.len()).rev() {
-        positive &= match model.lanes.lane_of[i] {
-            Some((g, l)) => {
-                lanes::hand_inertia(model, data, g, l);
+    for &step in &model.lanes.backward {
+        positive &= match step {
+            Backward::Hand {
+                group,
+                lane,
+                parent,
+            } => {
+                lanes::hand_inertia(data, group, lane, parent);
                 true
             }
-            None => articulate_body(model, data, i, Some(armature)),
+            Backward::Body(i) => articulate_body(model, data, i, Some(armature)),
         };
     }
     positive
@@ -132,7 +136,7 @@ fn articulate_with(model: &Model, data: &mut Data, armature: &DVector<f64>) -> b
 pub fn solve_articulated(model: &Model, data: &mut Data, rhs: &mut DVector<f64>) {
     // The laned bodies' forces are in their groups' scratch: the per-body ones are the scalar
     // bodies' alone (clearing all 21 of the vehicle's took a tenth of the solve).
-    for i in scalar_bodies(model) {
+    for &i in &model.lanes.scalar {
         data.pa[i] = Force::ZERO;
     }
     lanes::clear_forces(data);
@@ -148,11 +152,6 @@ enum Bias {
     None,
 }
 
-/// The bodies on the scalar path (not in a lane group), in index order.
-fn scalar_bodies(model: &Model) -> impl DoubleEndedIterator<Item = usize> + '_ {
-    (0..model.bodies.len()).filter(|&i| model.lanes.lane_of[i].is_none())
-}
-
 fn articulate(model: &Model, data: &mut Data, reuse: Reuse) {
     if reuse == Reuse::No {
         // Pass 1: root-axes poses, rigid inertias, velocities, bias accelerations and forces.
@@ -161,7 +160,7 @@ fn articulate(model: &Model, data: &mut Data, reuse: Reuse) {
         // over: the same quantities (a root's axes are its own), a scaled axis, a sum and a
         // cross product instead of two spatial transforms per body. The scalar bodies first:
         // none of them hangs from a lane.
-        for i in scalar_bodies(model) {
+        for &i in &model.lanes.scalar {
             let b = &model.bodies[i];
             let inertia = place_body(model, data, i);
             let (v, c, pv) = match (b.parent, b.joint) {
@@ -188,11 +187,19 @@ fn articulate(model: &Model, data: &mut Data, reuse: Reuse) {
         // hang from scalar bodies), then the scalar bodies, each taking its laned children's
         // inertias in their turn.
         lanes::articulate(model, data, None, true);
-        for (i, b) in model.bodies.iter().enumerate().rev() {
-            if let Some((g, l)) = model.lanes.lane_of[i] {
-                lanes::hand_inertia(model, data, g, l);
-                continue;
-            }
+        for &step in &model.lanes.backward {
+            let i = match step {
+                Backward::Hand {
+                    group,
+                    lane,
+                    parent,
+                } => {
+                    lanes::hand_inertia(data, group, lane, parent);
+                    continue;
+                }
+                Backward::Body(i) => i,
+            };
+            let b = &model.bodies[i];
             let child = b.parent.is_some() && matches!(b.joint, JointType::Revolute { .. });
             if child {
                 data.ia_bias[i] = data.ia[i].mul_vec(&data.bias_root[i].to_vector());
@@ -205,12 +212,12 @@ fn articulate(model: &Model, data: &mut Data, reuse: Reuse) {
             }
         }
     }
-    let external = data.root_from_body.iter().zip(&data.f_ext);
-    let forces = data.pa.iter_mut().zip(&data.pa_velocity).zip(external);
-    for (((pa, pa_velocity), (x, f)), lane) in forces.zip(&model.lanes.lane_of) {
-        if lane.is_none() {
-            *pa = bias_force(pa_velocity, x, f);
-        }
+    for &i in &model.lanes.scalar {
+        data.pa[i] = bias_force(
+            &data.pa_velocity[i],
+            &data.root_from_body[i],
+            &data.f_ext[i],
+        );
     }
     lanes::bias_forces(model, data);
     // Pass 2, the forces; pass 3, the accelerations (moved out of `data` and back: no copy).
@@ -374,22 +381,25 @@ fn revolute_acceleration<T: Real>(
 /// taking its laned children's forces in their turn.
 fn sweep_forces(model: &Model, data: &mut Data, tau: &[f64], bias: Bias) {
     lanes::sweep_forces(model, data, tau, bias);
-    // The per-body buffers cut to the bodies' count once: indexed by the loop's own body, their
-    // bounds checks leave the loop (a parent's remain).
-    let n = model.bodies.len();
-    let pa = &mut data.pa[..n];
-    let (s_root, u_col, d_inv) = (&data.s_root[..n], &data.u_col[..n], &data.d_inv[..n]);
-    let (ia_bias, u_bias) = (&data.ia_bias[..n], &data.u_bias[..n]);
-    let (u_scalars, free_factor) = (&mut data.u_scalar[..n], &data.free_factor[..n]);
-    let free_acc = &mut data.free_acc[..n];
-    let lane_of = &model.lanes.lane_of[..n];
-    for (i, b) in model.bodies.iter().enumerate().rev() {
-        if let Some((g, l)) = lane_of[i] {
-            if let LaneParent::Body(p) = model.lanes.groups[g].parent {
-                pa[p] += Force::from_vector(&data.lanes[g].pa_parent[l]);
+    // The per-body buffers borrowed apart, for the loop to write some while reading others.
+    let pa = &mut data.pa;
+    let (s_root, u_col, d_inv) = (&data.s_root, &data.u_col, &data.d_inv);
+    let (ia_bias, u_bias) = (&data.ia_bias, &data.u_bias);
+    let (u_scalars, free_factor) = (&mut data.u_scalar, &data.free_factor);
+    let free_acc = &mut data.free_acc;
+    for &step in &model.lanes.backward {
+        let i = match step {
+            Backward::Hand {
+                group,
+                lane,
+                parent,
+            } => {
+                pa[parent] += Force::from_vector(&data.lanes[group].pa_parent[lane]);
+                continue;
             }
-            continue;
-        }
+            Backward::Body(i) => i,
+        };
+        let b = &model.bodies[i];
         let pa_i = pa[i];
         match b.joint {
             JointType::Revolute { .. } => {
@@ -428,17 +438,13 @@ fn sweep_forces(model: &Model, data: &mut Data, tau: &[f64], bias: Bias) {
 /// the lanes.
 fn sweep_accelerations(model: &Model, data: &mut Data, qdd: &mut [f64], bias: Bias) {
     let a0 = world_acceleration(model);
-    // Cut to the bodies' count once, as in `sweep_forces`.
-    let n = model.bodies.len();
-    let acc_root = &mut data.acc_root[..n];
-    let (bias_root, world_from_body) = (&data.bias_root[..n], &data.world_from_body[..n]);
-    let (u_scalar, u_col, d_inv) = (&data.u_scalar[..n], &data.u_col[..n], &data.d_inv[..n]);
-    let (s_root, free_acc) = (&data.s_root[..n], &data.free_acc[..n]);
-    let lane_of = &model.lanes.lane_of[..n];
-    for (i, b) in model.bodies.iter().enumerate() {
-        if lane_of[i].is_some() {
-            continue;
-        }
+    // Borrowed apart, as in `sweep_forces`.
+    let acc_root = &mut data.acc_root;
+    let (bias_root, world_from_body) = (&data.bias_root, &data.world_from_body);
+    let (u_scalar, u_col, d_inv) = (&data.u_scalar, &data.u_col, &data.d_inv);
+    let (s_root, free_acc) = (&data.s_root, &data.free_acc);
+    for &i in &model.lanes.scalar {
+        let b = &model.bodies[i];
         let a_prime = match (b.parent, bias) {
             (Some(p), Bias::Included) => acc_root[p] + bias_root[i],
             (Some(p), Bias::None) => acc_root[p],
