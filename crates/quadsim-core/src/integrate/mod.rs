@@ -25,7 +25,7 @@ pub mod stability;
 use crate::math::spatial::{dexp_inv, quat_exp};
 use crate::multibody::data::Data;
 use crate::multibody::dynamics::joint_pose;
-use crate::multibody::model::{JointType, Model};
+use crate::multibody::model::Model;
 use crate::multibody::system::{Loads, System};
 
 /// Which integrator a run uses, and its settings.
@@ -195,28 +195,29 @@ pub fn integrate_configuration(
 ) {
     // On slices: nalgebra's checked (row, column) indexing was a third of these loops.
     let (q0, theta, q) = (q0.as_slice(), theta.as_slice(), q.as_mut_slice());
-    for b in &model.bodies {
-        let (iq, iv) = (b.idx_q, b.idx_v);
-        match b.joint {
-            JointType::Revolute { .. } => q[iq] = q0[iq] + theta[iv],
-            JointType::Free => {
-                for k in 0..3 {
-                    q[iq + k] = q0[iq + k] + theta[iv + 3 + k];
-                }
-                let quat0 = UnitQuaternion::from_quaternion(Quaternion::new(
-                    q0[iq + 3],
-                    q0[iq + 4],
-                    q0[iq + 5],
-                    q0[iq + 6],
-                ));
-                let rot = Vector3::new(theta[iv], theta[iv + 1], theta[iv + 2]);
-                let quat = quat0 * quat_exp(&rot);
-                q[iq + 3] = quat.w;
-                q[iq + 4] = quat.i;
-                q[iq + 5] = quat.j;
-                q[iq + 6] = quat.k;
-            }
+    for r in &model.coordinates.revolute {
+        let (q0, theta) = (&q0[r.idx_q..][..r.len], &theta[r.idx_v..][..r.len]);
+        for ((q, q0), theta) in q[r.idx_q..][..r.len].iter_mut().zip(q0).zip(theta) {
+            *q = q0 + theta;
         }
+    }
+    for &i in &model.coordinates.free {
+        let (iq, iv) = (model.bodies[i].idx_q, model.bodies[i].idx_v);
+        for k in 0..3 {
+            q[iq + k] = q0[iq + k] + theta[iv + 3 + k];
+        }
+        let quat0 = UnitQuaternion::from_quaternion(Quaternion::new(
+            q0[iq + 3],
+            q0[iq + 4],
+            q0[iq + 5],
+            q0[iq + 6],
+        ));
+        let rot = Vector3::new(theta[iv], theta[iv + 1], theta[iv + 2]);
+        let quat = quat0 * quat_exp(&rot);
+        q[iq + 3] = quat.w;
+        q[iq + 4] = quat.i;
+        q[iq + 5] = quat.j;
+        q[iq + 6] = quat.k;
     }
 }
 
@@ -231,21 +232,20 @@ pub fn tangent_rate(
     out: &mut DVector<f64>,
 ) {
     let (theta, v, out) = (theta.as_slice(), v.as_slice(), out.as_mut_slice());
-    for b in &model.bodies {
+    for r in &model.coordinates.revolute {
+        out[r.idx_v..][..r.len].copy_from_slice(&v[r.idx_v..][..r.len]);
+    }
+    for &i in &model.coordinates.free {
+        let b = &model.bodies[i];
         let iv = b.idx_v;
-        match b.joint {
-            JointType::Revolute { .. } => out[iv] = v[iv],
-            JointType::Free => {
-                let rot = joint_pose(&b.joint, &q.as_slice()[b.idx_q..]).rot;
-                let w = Vector3::new(v[iv], v[iv + 1], v[iv + 2]);
-                let th = Vector3::new(theta[iv], theta[iv + 1], theta[iv + 2]);
-                let dth = dexp_inv(&th, &w);
-                let dp = rot * Vector3::new(v[iv + 3], v[iv + 4], v[iv + 5]);
-                for k in 0..3 {
-                    out[iv + k] = dth[k];
-                    out[iv + 3 + k] = dp[k];
-                }
-            }
+        let rot = joint_pose(&b.joint, &q.as_slice()[b.idx_q..]).rot;
+        let w = Vector3::new(v[iv], v[iv + 1], v[iv + 2]);
+        let th = Vector3::new(theta[iv], theta[iv + 1], theta[iv + 2]);
+        let dth = dexp_inv(&th, &w);
+        let dp = rot * Vector3::new(v[iv + 3], v[iv + 4], v[iv + 5]);
+        for k in 0..3 {
+            out[iv + k] = dth[k];
+            out[iv + 3 + k] = dp[k];
         }
     }
 }
@@ -260,6 +260,46 @@ fn fixed_step(t: f64, t_end: f64, dt: f64, eps: f64) -> Option<f64> {
         Some(t_end - t)
     } else {
         Some(dt)
+    }
+}
+
+/// `out = base + Σⱼ (h cⱼ) kⱼ` over the nonzero coefficients `cⱼ` in order, `base` zero where
+/// `None`: a stage's or a step's combination of the stage rates, one pass per nonzero term.
+/// The same bits as a fill or copy followed by nalgebra's `axpy` per term
+/// (`y = (h cⱼ) x · 1 + 1 · y`, whose products by one are exact); the first term is added to
+/// the base in its own pass, which is the fill or copy saved (an explicit `+ 0.0` keeps the
+/// zero base's sign rule).
+fn combine(
+    out: &mut DVector<f64>,
+    base: Option<&DVector<f64>>,
+    h: f64,
+    coefficients: &[f64],
+    k: &[DVector<f64>],
+) {
+    let out = out.as_mut_slice();
+    let mut terms = coefficients
+        .iter()
+        .zip(k)
+        .filter(|(c, _)| **c != 0.0)
+        .map(|(c, k)| (h * c, k.as_slice()));
+    match (terms.next(), base) {
+        (Some((a, x)), Some(b)) => {
+            for ((y, x), b) in out.iter_mut().zip(x).zip(b.as_slice()) {
+                *y = a * x + b;
+            }
+        }
+        (Some((a, x)), None) => {
+            for (y, x) in out.iter_mut().zip(x) {
+                *y = a * x + 0.0;
+            }
+        }
+        (None, Some(b)) => out.copy_from_slice(b.as_slice()),
+        (None, None) => out.fill(0.0),
+    }
+    for (a, x) in terms {
+        for (y, x) in out.iter_mut().zip(x) {
+            *y += a * x;
+        }
     }
 }
 
@@ -491,21 +531,10 @@ impl Integrator {
                 tangent_rate(model, q, &self.theta, v, &mut self.k_q[0]);
                 continue;
             }
-            self.theta.fill(0.0);
-            self.v_stage.copy_from(v);
-            for (j, &a) in tab.a[s].iter().enumerate() {
-                if a != 0.0 {
-                    self.theta.axpy(h * a, &self.k_q[j], 1.0);
-                    self.v_stage.axpy(h * a, &self.k_v[j], 1.0);
-                }
-            }
+            combine(&mut self.theta, None, h, tab.a[s], &self.k_q);
+            combine(&mut self.v_stage, Some(v), h, tab.a[s], &self.k_v);
             if aux {
-                self.z_stage.copy_from(z);
-                for (j, &a) in tab.a[s].iter().enumerate() {
-                    if a != 0.0 {
-                        self.z_stage.axpy(h * a, &self.k_z[j], 1.0);
-                    }
-                }
+                combine(&mut self.z_stage, Some(z), h, tab.a[s], &self.k_z);
                 dynamics.set_aux(&self.z_stage);
             }
             integrate_configuration(model, q, &self.theta, &mut self.q_stage);
@@ -527,38 +556,20 @@ impl Integrator {
                 &mut self.k_q[s],
             );
         }
-        self.theta.fill(0.0);
-        self.v_new.copy_from(v);
-        for (j, &b) in tab.b.iter().enumerate() {
-            if b != 0.0 {
-                self.theta.axpy(h * b, &self.k_q[j], 1.0);
-                self.v_new.axpy(h * b, &self.k_v[j], 1.0);
-            }
-        }
+        combine(&mut self.theta, None, h, tab.b, &self.k_q);
+        combine(&mut self.v_new, Some(v), h, tab.b, &self.k_v);
         integrate_configuration(model, q, &self.theta, &mut self.q_new);
         if aux {
-            self.z_new.copy_from(z);
-            for (j, &b) in tab.b.iter().enumerate() {
-                if b != 0.0 {
-                    self.z_new.axpy(h * b, &self.k_z[j], 1.0);
-                }
-            }
+            combine(&mut self.z_new, Some(z), h, tab.b, &self.k_z);
         }
         if tab.e.is_empty() {
             return;
         }
         // Reuse theta / v_stage / z_stage as the error estimate.
-        self.theta.fill(0.0);
-        self.v_stage.fill(0.0);
-        self.z_stage.fill(0.0);
-        for (j, &e) in tab.e.iter().enumerate() {
-            if e != 0.0 {
-                self.theta.axpy(h * e, &self.k_q[j], 1.0);
-                self.v_stage.axpy(h * e, &self.k_v[j], 1.0);
-                if aux {
-                    self.z_stage.axpy(h * e, &self.k_z[j], 1.0);
-                }
-            }
+        combine(&mut self.theta, None, h, tab.e, &self.k_q);
+        combine(&mut self.v_stage, None, h, tab.e, &self.k_v);
+        if aux {
+            combine(&mut self.z_stage, None, h, tab.e, &self.k_z);
         }
     }
 

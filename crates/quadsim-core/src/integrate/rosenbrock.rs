@@ -116,9 +116,10 @@ impl Ros2 {
     pub(super) fn new(model: &Model) -> Self {
         let nv = model.nv;
         let springs = model
-            .bodies
+            .coordinates
+            .springs
             .iter()
-            .filter_map(|b| b.spring.map(|s| (b.idx_v, s.stiffness, s.damping)))
+            .map(|j| (j.idx_v, j.spring.stiffness, j.spring.damping))
             .collect();
         let z = || DVector::zeros(nv);
         Self {

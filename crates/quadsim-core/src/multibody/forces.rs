@@ -5,7 +5,7 @@ use nalgebra::DVector;
 
 use crate::math::spatial::Force;
 use crate::multibody::data::Data;
-use crate::multibody::model::{Axes, ForceElement, JointType, Model};
+use crate::multibody::model::{Axes, ForceElement, Model};
 
 /// Resets [`Data::f_ext`], then [`add_force_elements`].
 pub fn apply_force_elements(
@@ -37,11 +37,9 @@ pub fn add_force_elements(
 ) {
     data.tau.copy_from(tau);
     let (joint_tau, q, v) = (data.tau.as_mut_slice(), q.as_slice(), v.as_slice());
-    for b in &model.bodies {
-        if let (JointType::Revolute { .. }, Some(s)) = (&b.joint, &b.spring) {
-            joint_tau[b.idx_v] -=
-                s.stiffness * (q[b.idx_q] - s.rest_angle) + s.damping * v[b.idx_v];
-        }
+    for j in &model.coordinates.springs {
+        let s = &j.spring;
+        joint_tau[j.idx_v] -= s.stiffness * (q[j.idx_q] - s.rest_angle) + s.damping * v[j.idx_v];
     }
     for (_, fe) in &model.forces {
         match fe {

@@ -183,10 +183,8 @@ pub(crate) fn make_kinematics(
     let (q, v) = (q.as_slice(), v.as_slice());
     // The revolute joints' sines and cosines first, side by side in vector lanes (a loop of
     // their own, as the aerodynamics' arctangents): the same bits as one call per joint.
-    for (angle, b) in data.joint_angle.iter_mut().zip(&model.bodies) {
-        if let JointType::Revolute { .. } = b.joint {
-            *angle = q[b.idx_q];
-        }
+    for r in &model.coordinates.revolute {
+        data.joint_angle[r.body..][..r.len].copy_from_slice(&q[r.idx_q..][..r.len]);
     }
     sin_cos_each(&data.joint_angle, &mut data.joint_sin, &mut data.joint_cos);
     let full = extent == Extent::Full;

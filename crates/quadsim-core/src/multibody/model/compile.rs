@@ -6,7 +6,7 @@ use std::collections::HashMap;
 use nalgebra::{Matrix3, Matrix6, Quaternion, Unit, UnitQuaternion, Vector3};
 
 use super::description::*;
-use super::{join_names, Body, ForceElement, Frame, JointType, Lanes, Model, Source};
+use super::{join_names, Body, Coordinates, ForceElement, Frame, JointType, Lanes, Model, Source};
 use crate::error::{check_min, Error, Result};
 use crate::math::axis::CoordinateAxis;
 use crate::math::spatial::{Pose, RigidInertia};
@@ -43,6 +43,7 @@ pub(super) fn compile(desc: ModelDescription) -> Result<Model> {
     Ok(Model {
         lanes: Lanes::of(&bodies),
         stage_posed: stage_posed(&bodies, &forces),
+        coordinates: Coordinates::of(&bodies),
         name: desc.name.clone(),
         gravity: Vector3::from(desc.gravity),
         bodies,

@@ -190,6 +190,95 @@ pub struct Model {
     /// world-axes direction's body, a moment pair's two bodies) and their ancestors'. Made from
     /// `bodies` and `forces` on compile, like `lanes`.
     pub stage_posed: Vec<bool>,
+    /// The joints by kind, for the loops over coordinates. Made from `bodies` on compile,
+    /// like `lanes`.
+    pub coordinates: Coordinates,
+}
+
+/// A model's joints by kind: the revolute joints in runs whose bodies, `q` and `v` entries are
+/// consecutive (one run, bodies 1 to 20, on the paper's vehicle), the free joints' bodies, and
+/// the sprung joints.
+///
+/// Why: the integrators' configuration update and tangent rates, the kinematics' gathering of
+/// the joint angles and the joint springs walked every body (656 bytes apart) to read its
+/// joint type, indices and spring; over runs the revolute coordinates are slice operations.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Coordinates {
+    /// The revolute joints' runs, in body order.
+    pub revolute: Vec<RevoluteRun>,
+    /// The bodies with free joints, in body order.
+    pub free: Vec<usize>,
+    /// The revolute joints with a spring-damper, in body order.
+    pub springs: Vec<JointSpring>,
+}
+
+/// A revolute joint's spring-damper with its coordinates' offsets.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct JointSpring {
+    /// The joint angle's offset in `q`.
+    pub idx_q: usize,
+    /// The joint rate's offset in `v`.
+    pub idx_v: usize,
+    /// The spring-damper.
+    pub spring: SpringDamper,
+}
+
+impl Coordinates {
+    /// The joints of `bodies` by kind.
+    fn of(bodies: &[Body]) -> Coordinates {
+        let mut revolute: Vec<RevoluteRun> = Vec::new();
+        let mut free = Vec::new();
+        let springs = bodies
+            .iter()
+            .filter_map(|b| {
+                b.spring.map(|spring| JointSpring {
+                    idx_q: b.idx_q,
+                    idx_v: b.idx_v,
+                    spring,
+                })
+            })
+            .collect();
+        for (i, b) in bodies.iter().enumerate() {
+            if let JointType::Free = b.joint {
+                free.push(i);
+                continue;
+            }
+            match revolute.last_mut() {
+                Some(r)
+                    if r.body + r.len == i
+                        && r.idx_q + r.len == b.idx_q
+                        && r.idx_v + r.len == b.idx_v =>
+                {
+                    r.len += 1
+                }
+                _ => revolute.push(RevoluteRun {
+                    body: i,
+                    idx_q: b.idx_q,
+                    idx_v: b.idx_v,
+                    len: 1,
+                }),
+            }
+        }
+        Coordinates {
+            revolute,
+            free,
+            springs,
+        }
+    }
+}
+
+/// Consecutive revolute joints: bodies `body..body + len`, with coordinates
+/// `idx_q..idx_q + len` in `q` and `idx_v..idx_v + len` in `v`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RevoluteRun {
+    /// The first body.
+    pub body: usize,
+    /// Its coordinate's offset in `q`.
+    pub idx_q: usize,
+    /// Its coordinate's offset in `v`.
+    pub idx_v: usize,
+    /// The number of joints.
+    pub len: usize,
 }
 
 impl Model {
