@@ -10,8 +10,9 @@ extension, which MuJoCo does not read) and dampers set; no aerodynamics and no m
 either side, rotors spinning at the hover speed, every flap hinge released from 0.05 rad, gravity on. quadsim's per-step time is its
 Rust-measured wall time over its step count for 1 s of flight with control every 0.1 s (so the
 per-period work is amortised over 1000 or 100 steps); MuJoCo's is `mujoco.rollout` over the
-same number of steps (C++ loop, no Python per step). The two trajectories are compared after
-0.01 s as a check that the trees are the same.
+same number of steps (C++ loop, no Python per step). The two sides alternate, one run each per
+round, and the ratio reported is the median of the rounds' ratios. The two trajectories are
+compared after 0.01 s as a check that the trees are the same.
 """
 
 import platform
@@ -58,18 +59,23 @@ def spin_state(model: mujoco.MjModel) -> mujoco.MjData:
     return data
 
 
-def mujoco_step_time(dt: float, integrator: str, steps: int) -> float:
+ROUNDS = 7  # alternating rounds of the two sides; the shared host's speed drifts between minutes
+
+
+def mujoco_stepper(dt: float, integrator: str, steps: int):
+    """A function that times one MuJoCo rollout of `steps` steps: seconds per step."""
     model = mujoco_model(dt, integrator)
     data = spin_state(model)
     state = np.empty(mujoco.mj_stateSize(model, mujoco.mjtState.mjSTATE_FULLPHYSICS))
     mujoco.mj_getState(model, data, state, mujoco.mjtState.mjSTATE_FULLPHYSICS)
     rollout.rollout(model, data, state, nstep=10)  # warm up
-    best = np.inf
-    for _ in range(5):
+
+    def once() -> float:
         t0 = time.perf_counter()
         rollout.rollout(model, data, state, nstep=steps)
-        best = min(best, (time.perf_counter() - t0) / steps)
-    return best
+        return (time.perf_counter() - t0) / steps
+
+    return once
 
 
 def quadsim_scenario(dt: float, integrator: str, duration: float = 1.0, rate: float = 10.0) -> quadsim.Scenario:
@@ -82,11 +88,22 @@ def quadsim_scenario(dt: float, integrator: str, duration: float = 1.0, rate: fl
 
 
 def quadsim_step_time(dt: float, integrator: str) -> float:
-    best = np.inf
-    for _ in range(5):
-        r = quadsim.simulate(quadsim_scenario(dt, integrator))
-        best = min(best, r.wall_time_s / r.metrics.steps)
-    return best
+    """One quadsim run of 1 s: seconds per step."""
+    r = quadsim.simulate(quadsim_scenario(dt, integrator))
+    return r.wall_time_s / r.metrics.steps
+
+
+def interleaved(dt: float, q_int: str, m_int: str) -> tuple[float, float, float, float, float]:
+    """quadsim's and MuJoCo's step times alternating over ROUNDS rounds: the fastest of each,
+    and the smallest, median and largest of the rounds' ratios (each round's two sides a few
+    seconds apart, so a drift of the host's speed moves both)."""
+    mujoco_once = mujoco_stepper(dt, m_int, int(round(1.0 / dt)))
+    tq, tm = [], []
+    for _ in range(ROUNDS):
+        tq.append(quadsim_step_time(dt, q_int))
+        tm.append(mujoco_once())
+    ratios = sorted(a / b for a, b in zip(tq, tm))
+    return min(tq), min(tm), ratios[0], ratios[len(ratios) // 2], ratios[-1]
 
 
 def check_same_tree() -> tuple[float, float]:
@@ -106,18 +123,19 @@ def main() -> None:
     print(f"{time.strftime('%Y-%m-%d')}, {platform.machine()}, quadsim {quadsim.__version__}, MuJoCo {mujoco.__version__}")
     dp, df = check_same_tree()
     print(f"same tree: after 0.01 s the structure's position differs by {dp:.2e} m, blade 11's root flap angle by {df:.2e} rad")
+    print(f"fastest of {ROUNDS} alternating rounds each; ratio: the median of the rounds' ratios [smallest, largest]")
     print("| step | quadsim | MuJoCo | ratio |")
     print("|---|---|---|---|")
     times = {}
     for dt, (q_int, m_int) in [(1e-4, ("rk4", "RK4")), (1e-3, ("ros2", "implicitfast")), (5e-4, ("ros2", "implicitfast"))]:
-        tq = quadsim_step_time(dt, q_int)
-        tm = mujoco_step_time(dt, m_int, int(round(1.0 / dt)))
+        tq, tm, lo, med, hi = interleaved(dt, q_int, m_int)
         times[(q_int, dt)], times[(m_int, dt)] = tq, tm
-        print(f"| quadsim {q_int} vs MuJoCo {m_int}, dt = {dt:g} s | {tq * 1e6:.2f} µs | {tm * 1e6:.2f} µs | {tq / tm:.2f} |")
+        print(f"| quadsim {q_int} vs MuJoCo {m_int}, dt = {dt:g} s | {tq * 1e6:.2f} µs | {tm * 1e6:.2f} µs | {med:.2f} [{lo:.2f}, {hi:.2f}] |")
     # A step's cost does not depend on its length: quadsim's step as a user takes it (ROS2 at its
-    # default 1e-3 s) against MuJoCo's RK4 step (at 1e-4 s, where it is stable on this tree).
+    # default 1e-3 s) against MuJoCo's RK4 step (at 1e-4 s, where it is stable on this tree);
+    # the two were timed in different rounds, so this is the ratio of the fastest.
     tq, tm = times[("ros2", 1e-3)], times[("RK4", 1e-4)]
-    print(f"| quadsim ros2 (dt = 0.001 s) vs MuJoCo RK4 (dt = 0.0001 s), per step | {tq * 1e6:.2f} µs | {tm * 1e6:.2f} µs | {tq / tm:.2f} |")
+    print(f"| quadsim ros2 (dt = 0.001 s) vs MuJoCo RK4 (dt = 0.0001 s), per step, fastest of each | {tq * 1e6:.2f} µs | {tm * 1e6:.2f} µs | {tq / tm:.2f} |")
 
 
 if __name__ == "__main__":
