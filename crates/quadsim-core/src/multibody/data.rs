@@ -1,8 +1,9 @@
 //! Per-run scratch (Pinocchio's `Data`): everything the algorithms write, preallocated once from a
 //! [`Model`] so that the step loop never touches the heap.
 
-use nalgebra::{Cholesky, DMatrix, DVector, Matrix3, Matrix6, Vector3, Vector6, U6};
+use nalgebra::{DMatrix, DVector, Matrix3, Matrix6, Vector3, Vector6};
 
+use crate::math::cholesky6::Cholesky6;
 use crate::math::lanes::{F64x4, Real, LANES};
 use crate::math::spatial::{Force, Motion, Pose};
 use crate::math::sym6::Sym6;
@@ -59,7 +60,7 @@ pub struct Data {
     pub(crate) ia_bias: Vec<Vector6<f64>>,
     pub(crate) u_bias: Vec<f64>,
     /// ABA's Cholesky factor of a free joint's articulated inertia.
-    pub(crate) free_factor: Vec<Option<Cholesky<f64, U6>>>,
+    pub(crate) free_factor: Vec<Option<Cholesky6>>,
     pub(crate) u_col: Vec<Vector6<f64>>,
     pub(crate) d_inv: Vec<f64>,
     pub(crate) u_scalar: Vec<f64>,

@@ -26,6 +26,7 @@ mod lanes;
 use nalgebra::{DVector, Vector6};
 
 use super::{kept_joint_motion, world_acceleration, write6};
+use crate::math::cholesky6::Cholesky6;
 use crate::math::lanes::Real;
 use crate::math::spatial::{Force, Motion, Pose, RigidInertia};
 use crate::math::sym6::Sym6;
@@ -337,7 +338,7 @@ fn articulate_body(
                 b.parent.is_none(),
                 "free joints are roots (checked on compile)"
             );
-            data.free_factor[i] = ia.to_matrix().cholesky();
+            data.free_factor[i] = Cholesky6::new(ia.to_matrix());
             data.free_factor[i].is_some()
         }
     }
