@@ -75,9 +75,10 @@ pub struct Data {
 #[derive(Clone, Debug)]
 pub(crate) struct LaneScratch {
     /// The lanes' kinematics as [`crate::multibody::dynamics::forward_kinematics`] makes them
-    /// (also in the per-body fields): poses in their parents and in the world (the latter
-    /// only where an integrator stage made them), and velocities (body axes; a full
-    /// evaluation's alone).
+    /// (also in the per-body fields): poses in their parents; poses in the world, which an
+    /// integrator stage of loads that read no non-root kinematics makes only for the groups
+    /// with a body in [`crate::multibody::model::Model::stage_posed`]; and velocities (body
+    /// axes), which only a full evaluation makes.
     pub(crate) parent_from_body: Pose<F64x4>,
     pub(crate) world_from_body: Pose<F64x4>,
     pub(crate) vel: Motion<F64x4>,
