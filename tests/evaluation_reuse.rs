@@ -135,6 +135,11 @@ fn a_stage_evaluation_makes_the_kinematics_its_loads_read_and_a_full_one_complet
                 }
                 staged.evaluate(&q, &v);
                 for i in 0..model.bodies.len() {
+                    // A stage leaves a laned body's pose in its parent in its lane alone.
+                    assert_eq!(
+                        staged.data.parent_from_body[i], full.data.parent_from_body[i],
+                        "{what}: body {i}"
+                    );
                     assert_eq!(staged.data.world_from_body[i], full.data.world_from_body[i]);
                     assert_eq!(staged.data.vel[i], full.data.vel[i], "{what}: body {i}");
                 }

@@ -35,7 +35,8 @@ pub struct Data {
     pub mass_matrix: DMatrix<f64>,
     /// *Result of RNEA*: generalised forces.
     pub rnea_tau: DVector<f64>,
-    /// Each revolute joint's rate q̇ as the kinematics last saw it (0 for other joints).
+    /// Each revolute joint's rate q̇ as the kinematics last saw it (0 for other joints); an
+    /// integrator stage's kinematics leave a laned body's in its group's [`LaneScratch`] alone.
     pub(crate) joint_rate: Vec<f64>,
     /// Each revolute joint's angle, and its sine and cosine, as the kinematics last took them
     /// side by side (0, 0 and 1 for other joints).
@@ -82,6 +83,9 @@ pub(crate) struct LaneScratch {
     pub(crate) parent_from_body: Pose<F64x4>,
     pub(crate) world_from_body: Pose<F64x4>,
     pub(crate) vel: Motion<F64x4>,
+    /// The lanes' joint rates, which ABA reads here (a stage's kinematics write them nowhere
+    /// else).
+    pub(crate) rate: F64x4,
     pub(crate) root_from_body: Pose<F64x4>,
     pub(crate) s_root: Motion<F64x4>,
     pub(crate) vel_root: Motion<F64x4>,
@@ -114,6 +118,7 @@ impl LaneScratch {
             parent_from_body: pose,
             world_from_body: pose,
             vel: motion,
+            rate: z,
             root_from_body: pose,
             s_root: motion,
             vel_root: motion,

@@ -163,8 +163,10 @@ pub(crate) enum Extent {
     /// What ABA and the force elements read, for an integrator stage of a tree whose loads
     /// read only the roots' kinematics
     /// ([`crate::multibody::system::Loads::reads_non_root_kinematics`]): every
-    /// body's pose in its parent and joint rate, the roots' velocities, and the world poses of
-    /// the bodies in [`Model::stage_posed`]. ABA makes its own poses and velocities, in root
+    /// body's pose in its parent (a laned body's in its group's scratch alone: written per
+    /// body, the four lanes' extraction and stores were 2 % of a bare tree's RK4 step) and joint
+    /// rate, the roots' velocities, and the world poses of the bodies in
+    /// [`Model::stage_posed`]. ABA makes its own poses and velocities, in root
     /// axes; the other bodies' world poses and body-axes velocities are for the loads and the
     /// logs (a fifth of a bare tree's evaluation: docs/performance.md, "Stop 29"), and
     /// [`complete_kinematics`] makes them.
@@ -256,7 +258,8 @@ fn lane_kinematics(model: &Model, data: &mut Data, v: &[f64], full: bool) {
                 }
             }
         }
-        let rate = F64x4::from_fn(|l| v[model.bodies[g.bodies[l]].idx_v]);
+        let rate = F64x4::from_fn(|l| v[g.idx_v[l]]);
+        scratch.rate = rate;
         if full {
             let v_parent = match g.parent {
                 LaneParent::Body(p) => Motion::gather([&data.vel[p]; LANES]),
@@ -269,10 +272,20 @@ fn lane_kinematics(model: &Model, data: &mut Data, v: &[f64], full: bool) {
                 data.vel[i] = x;
             }
         }
-        for ((&i, x), r) in g.bodies.iter().zip(pfb.lanes()).zip(rate.to_array()) {
-            data.parent_from_body[i] = x;
-            data.joint_rate[i] = r;
+        if full {
+            for (&i, r) in g.bodies.iter().zip(rate.to_array()) {
+                data.joint_rate[i] = r;
+            }
+            scatter_poses(g.bodies, &pfb, &mut data.parent_from_body);
         }
+    }
+}
+
+/// Each lane of `x` into `to` at its body `bodies[l]`.
+#[inline(always)]
+fn scatter_poses(bodies: [usize; LANES], x: &Pose<F64x4>, to: &mut [Pose]) {
+    for (&i, x) in bodies.iter().zip(x.lanes()) {
+        to[i] = x;
     }
 }
 
@@ -281,6 +294,13 @@ fn lane_kinematics(model: &Model, data: &mut Data, v: &[f64], full: bool) {
 /// operations (the same bits).
 pub(crate) fn complete_kinematics(model: &Model, data: &mut Data, v: &DVector<f64>) {
     let v = v.as_slice();
+    for (g, scratch) in model.lanes.groups.iter().zip(&data.lanes) {
+        scatter_poses(
+            g.bodies,
+            &scratch.parent_from_body,
+            &mut data.parent_from_body,
+        );
+    }
     for (i, b) in model.bodies.iter().enumerate() {
         if !model.stage_posed[i] {
             let pfb = data.parent_from_body[i];
@@ -319,6 +339,9 @@ pub fn forward_velocities(model: &Model, data: &mut Data, posed: &Data, v: &DVec
     let v = v.as_slice();
     for i in 0..model.bodies.len() {
         place_velocity(model, data, i, v);
+    }
+    for (g, scratch) in model.lanes.groups.iter().zip(data.lanes.iter_mut()) {
+        scratch.rate = F64x4::from_fn(|l| v[g.idx_v[l]]);
     }
 }
 

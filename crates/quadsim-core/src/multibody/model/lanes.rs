@@ -30,6 +30,10 @@ type Subtree = (Vec<usize>, Shape);
 pub struct LaneGroup {
     /// Body index of each lane.
     pub bodies: [usize; LANES],
+    /// Each lane's velocity coordinate (its body's `idx_v`), where the lanes' rates, torques
+    /// and accelerations are gathered and scattered: read through the bodies, each was a load
+    /// of a far field before the load of the value.
+    pub idx_v: [usize; LANES],
     /// Where the lanes' parents are.
     pub parent: LaneParent,
     /// The joints' common axis.
@@ -167,6 +171,7 @@ impl Lanes {
             }
             self.groups.push(LaneGroup {
                 bodies,
+                idx_v: bodies.map(|b| all[b].idx_v),
                 parent: match local_parent {
                     None => LaneParent::Body(p),
                     Some(k) => LaneParent::Group(base + k),

@@ -46,18 +46,19 @@ fn with_parent(
 #[inline(always)]
 fn place_group(model: &Model, data: &mut Data, k: usize) -> RigidInertia<F64x4> {
     let g = &model.lanes.groups[k];
-    let pfb = data.lanes[k].parent_from_body;
-    let x = match g.parent {
+    let (before, from) = data.lanes.split_at_mut(k);
+    let scratch = &mut from[0];
+    // Made in place: made apart and then stored, the pose was a call to `memcpy`.
+    let pfb = &scratch.parent_from_body;
+    scratch.root_from_body = match g.parent {
         // A root's child: its pose in its parent is its pose in root axes (as on the scalar path).
-        LaneParent::Body(p) if model.bodies[p].parent.is_none() => pfb,
-        LaneParent::Body(p) => Pose::gather([&data.root_from_body[p]; LANES]).compose(&pfb),
-        LaneParent::Group(pg) => data.lanes[pg].root_from_body.compose(&pfb),
+        LaneParent::Body(p) if model.bodies[p].parent.is_none() => *pfb,
+        LaneParent::Body(p) => Pose::gather([&data.root_from_body[p]; LANES]).compose(pfb),
+        LaneParent::Group(pg) => before[pg].root_from_body.compose(pfb),
     };
-    let s = g.along.in_parent(&x);
-    let inertia = g.inertia.transformed(&x);
-    let scratch = &mut data.lanes[k];
-    scratch.root_from_body = x;
-    scratch.s_root = s;
+    let x = &scratch.root_from_body;
+    scratch.s_root = g.along.in_parent(x);
+    let inertia = g.inertia.transformed(x);
     scratch.ia = inertia.to_sym6();
     inertia
 }
@@ -89,8 +90,8 @@ pub(super) fn place_and_move(model: &Model, data: &mut Data) {
             LaneParent::Body(p) => Motion::gather([&data.vel_root[p]; LANES]),
             LaneParent::Group(pg) => data.lanes[pg].vel_root,
         };
-        let rate = F64x4::from_fn(|l| data.joint_rate[g.bodies[l]]);
         let scratch = &mut data.lanes[k];
+        let rate = scratch.rate;
         let (v, c, pv) = revolute_velocity(&v_parent, &scratch.s_root, rate, &inertia);
         scratch.vel_root = v;
         scratch.bias_root = c;
@@ -115,8 +116,7 @@ pub(super) fn articulate(
         if with_bias {
             scratch.ia_bias = scratch.ia.mul_vec(&bias);
         }
-        let joint_armature =
-            armature.map(|a| F64x4::from_fn(|l| a[model.bodies[g.bodies[l]].idx_v]));
+        let joint_armature = armature.map(|a| F64x4::from_fn(|l| a[g.idx_v[l]]));
         let (u, d, d_inv) = revolute_pivot(&scratch.ia, &scratch.s_root, joint_armature);
         scratch.u_col = u;
         scratch.d_inv = d_inv;
@@ -162,7 +162,7 @@ pub(super) fn clear_forces(data: &mut Data) {
 pub(super) fn sweep_forces(model: &Model, data: &mut Data, tau: &[f64], bias: Bias) {
     for (k, g) in model.lanes.groups.iter().enumerate().rev() {
         let (scratch, parent) = with_parent(&mut data.lanes, k, g.parent);
-        let joint_tau = F64x4::from_fn(|l| tau[model.bodies[g.bodies[l]].idx_v]);
+        let joint_tau = F64x4::from_fn(|l| tau[g.idx_v[l]]);
         let joint_bias = match bias {
             Bias::Included => Some((&scratch.ia_bias, scratch.u_bias)),
             Bias::None => None,
@@ -202,8 +202,8 @@ pub(super) fn sweep_accelerations(model: &Model, data: &mut Data, qdd: &mut [f64
             &scratch.s_root,
         );
         scratch.acc_root = acc;
-        for (&i, a) in g.bodies.iter().zip(a.to_array()) {
-            qdd[model.bodies[i].idx_v] = a;
+        for (&iv, a) in g.idx_v.iter().zip(a.to_array()) {
+            qdd[iv] = a;
         }
     }
 }
