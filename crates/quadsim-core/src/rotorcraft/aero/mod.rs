@@ -717,15 +717,6 @@ impl Aerodynamics {
     /// `data` (after [`crate::multibody::forces::apply_force_elements`]), and fills `out`.
     fn apply_loads(&self, data: &mut Data, v: &DVector<f64>, aux: &[f64], out: &mut AeroOutput) {
         let p = &self.params;
-        out.blade_lift.fill(0.0);
-        out.blade_drag.fill(0.0);
-        out.blade_lift_r.fill(0.0);
-        out.blade_lift_alpha.fill(0.0);
-        out.rotor_thrust.fill(0.0);
-        out.rotor_drag_moment.fill(0.0);
-        out.rotor_lift_moment.fill(0.0);
-        out.stalled_points = 0;
-        out.total_points = 0;
         let wind = Vector3::from(p.wind);
         // Structure drag at the structure's origin.
         let s = self.layout.structure.body;
@@ -735,8 +726,20 @@ impl Aerodynamics {
             -p.structure_drag * (data.vel[s].lin - wind_s),
         );
         if p.model == AeroModelKind::None {
+            // Without rotor aerodynamics nothing writes `out`: it keeps the zeros it was made
+            // with ([`Loads::output`]), and clearing its seven buffers at every stage was a
+            // call to `memset` each.
             return;
         }
+        out.blade_lift.fill(0.0);
+        out.blade_drag.fill(0.0);
+        out.blade_lift_r.fill(0.0);
+        out.blade_lift_alpha.fill(0.0);
+        out.rotor_thrust.fill(0.0);
+        out.rotor_drag_moment.fill(0.0);
+        out.rotor_lift_moment.fill(0.0);
+        out.stalled_points = 0;
+        out.total_points = 0;
         self.solve_inflow(data, v, aux, out);
         // The point inflow (and the quasi-steady solves' point air) is read while `out` takes
         // the loads: moved out and back, no copy.
@@ -1634,6 +1637,39 @@ mod tests {
         let mut data = Data::new(&built.model);
         forward_kinematics(&built.model, &mut data, &q, &v);
         (built, v, data)
+    }
+
+    /// Without rotor aerodynamics the loads are the structure's drag alone, and the output that
+    /// `apply` no longer clears stays at the zeros it was made with, stage after stage.
+    #[test]
+    fn no_rotor_aerodynamics_leaves_the_output_at_zero() {
+        let vehicle = VehicleParams::paper();
+        let (built, v, mut data) = at_moving_state(&vehicle);
+        let params = AeroParams {
+            model: AeroModelKind::None,
+            ..AeroParams::default()
+        };
+        let aero = Aerodynamics::new(&built.layout, &vehicle, &params).unwrap();
+        let mut out = aero.output();
+        for _ in 0..3 {
+            Force::zero_all(&mut data.f_ext);
+            aero.apply(&mut data, &v, &[], &mut out);
+            let buffers = [
+                &out.blade_lift,
+                &out.blade_drag,
+                &out.blade_lift_r,
+                &out.blade_lift_alpha,
+                &out.rotor_thrust,
+                &out.rotor_drag_moment,
+                &out.rotor_lift_moment,
+            ];
+            assert!(buffers.iter().all(|b| b.iter().all(|&x| x == 0.0)));
+            assert_eq!((out.stalled_points, out.total_points), (0, 0));
+            let s = built.layout.structure.body;
+            for (i, f) in data.f_ext.iter().enumerate() {
+                assert_eq!(i == s, *f != Force::ZERO, "body {i}");
+            }
+        }
     }
 
     /// The simple model's constants against its point-by-point sums: every wrench and output
