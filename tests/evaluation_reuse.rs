@@ -148,3 +148,38 @@ fn a_stage_evaluation_makes_the_kinematics_its_loads_read_and_a_full_one_complet
         }
     }
 }
+
+/// An integrator's ordinary stage is not kept for reuse, and drops a kept evaluation once it
+/// evaluates another state; a kept stage (an FSAL method's last, at the state a run then
+/// measures) and the measurement are kept. A stage still reuses a kept evaluation of its own
+/// state, and every served evaluation gives a fresh one's q̈ to the bit.
+#[test]
+fn only_kept_evaluations_serve_a_later_evaluation_of_the_same_state() {
+    let vehicle = VehicleParams::paper();
+    let built = vehicle.build().unwrap();
+    let model = &built.model;
+    let aero = Aerodynamics::new(&built.layout, &vehicle, &AeroParams::default()).unwrap();
+    let (q, v, tau, inputs) = random_state(model, 7, 5.0);
+    let (q2, v2, _, _) = random_state(model, 8, 5.0);
+    let mut fresh = System::with_loads(model, &aero, tau.clone(), inputs.clone()).unwrap();
+    fresh.evaluate(&q, &v);
+    let mut system = System::with_loads(model, &aero, tau, inputs).unwrap();
+    // A stage is not kept: the measurement of its state evaluates it afresh.
+    system.evaluate_stage(&q, &v);
+    assert!(!system.evaluate_loads(&q, &v));
+    // The measurement is kept; a stage at its state reuses it, and stays kept.
+    assert!(system.evaluate_loads(&q, &v));
+    system.evaluate_stage(&q, &v);
+    assert!(bits(&system.data.qdd, &fresh.data.qdd));
+    assert!(system.evaluate_loads(&q, &v));
+    // A stage at another state drops it.
+    system.evaluate_stage(&q2, &v2);
+    assert!(!system.evaluate_loads(&q, &v));
+    // A kept stage serves the measurement of its state.
+    system.evaluate_stage(&q2, &v2);
+    system.evaluate_stage_kept(&q, &v);
+    assert!(bits(&system.data.qdd, &fresh.data.qdd));
+    assert!(system.evaluate_loads(&q, &v));
+    system.evaluate(&q, &v);
+    assert!(bits(&system.data.qdd, &fresh.data.qdd));
+}

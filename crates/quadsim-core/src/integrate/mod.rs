@@ -61,6 +61,20 @@ pub trait Dynamics {
     /// given to [`Dynamics::set_aux`] into `qdd`.
     fn acceleration(&mut self, t: f64, q: &DVector<f64>, v: &DVector<f64>, qdd: &mut DVector<f64>);
 
+    /// [`Dynamics::acceleration`] at a state the caller's caller may evaluate again next: an
+    /// FSAL method's last stage, at the new state that a run then measures. A system that
+    /// reuses an evaluation of the same state keeps this one for it; by default the same as
+    /// [`Dynamics::acceleration`].
+    fn acceleration_kept(
+        &mut self,
+        t: f64,
+        q: &DVector<f64>,
+        v: &DVector<f64>,
+        qdd: &mut DVector<f64>,
+    ) {
+        self.acceleration(t, q, v, qdd);
+    }
+
     /// Sets the first-order states for the next [`Dynamics::acceleration`].
     fn set_aux(&mut self, _z: &DVector<f64>) {}
 
@@ -538,12 +552,12 @@ impl Integrator {
                 dynamics.set_aux(&self.z_stage);
             }
             integrate_configuration(model, q, &self.theta, &mut self.q_stage);
-            dynamics.acceleration(
-                t + tab.c[s] * h,
-                &self.q_stage,
-                &self.v_stage,
-                &mut self.k_v[s],
-            );
+            let (ts, k) = (t + tab.c[s] * h, &mut self.k_v[s]);
+            if tab.fsal && s + 1 == stages {
+                dynamics.acceleration_kept(ts, &self.q_stage, &self.v_stage, k);
+            } else {
+                dynamics.acceleration(ts, &self.q_stage, &self.v_stage, k);
+            }
             self.stats.evaluations += 1;
             if aux {
                 dynamics.aux_rate(&mut self.k_z[s]);
@@ -628,6 +642,17 @@ impl<L: Loads> Dynamics for System<'_, L> {
         qdd: &mut DVector<f64>,
     ) {
         self.evaluate_stage(q, v);
+        qdd.copy_from(&self.data.qdd);
+    }
+
+    fn acceleration_kept(
+        &mut self,
+        _t: f64,
+        q: &DVector<f64>,
+        v: &DVector<f64>,
+        qdd: &mut DVector<f64>,
+    ) {
+        self.evaluate_stage_kept(q, v);
         qdd.copy_from(&self.data.qdd);
     }
 

@@ -103,7 +103,8 @@ pub struct System<'a, L: Loads = NoLoads> {
 }
 
 /// The state the kinematics and loads in [`System::data`] were last evaluated at, and the
-/// wrenches the loads gave there.
+/// wrenches the loads gave there, when that evaluation was kept for reuse ([`Keep`]: every
+/// evaluation but an integrator's ordinary stage); invalid after one that was not.
 ///
 /// Why: a run evaluates the state at every control instant to measure it, and the integrator's
 /// first stage then evaluates the same state again under the new torques. The loads (the
@@ -126,6 +127,13 @@ struct LoadsCache {
     v: DVector<f64>,
     aux: DVector<f64>,
     f_ext: Vec<Force>,
+}
+
+/// Whether an evaluation that does not reuse the kept one keeps its own state for reuse.
+#[derive(Clone, Copy, PartialEq)]
+enum Keep {
+    Yes,
+    No,
 }
 
 impl LoadsCache {
@@ -204,7 +212,7 @@ impl<'a, L: Loads> System<'a, L> {
     /// when the state is the same to the bit (see `LoadsCache`): then only the force elements,
     /// under the present `tau` and `inputs`, and ABA's force sweeps are evaluated again.
     pub fn evaluate(&mut self, q: &DVector<f64>, v: &DVector<f64>) {
-        self.evaluate_to(q, v, Extent::Full);
+        self.evaluate_to(q, v, Extent::Full, Keep::Yes);
     }
 
     /// [`System::evaluate`] for an integrator's stage, which reads q̈ alone: where the loads
@@ -213,16 +221,29 @@ impl<'a, L: Loads> System<'a, L> {
     /// the loads read are made. [`Data::qdd`] is the same bits as
     /// [`System::evaluate`]'s; `data`'s other bodies' world poses and velocities are left as
     /// they were.
+    ///
+    /// A stage's state is not kept for reuse (see `LoadsCache`): no later evaluation is at it,
+    /// and copying the state and the loads' wrenches at every stage was a fiftieth of a bare
+    /// tree's step. It still reuses a kept evaluation of its own state.
     pub fn evaluate_stage(&mut self, q: &DVector<f64>, v: &DVector<f64>) {
-        let extent = match self.loads.reads_non_root_kinematics() {
-            true => Extent::Full,
-            false => Extent::Stage,
-        };
-        self.evaluate_to(q, v, extent);
+        self.evaluate_to(q, v, self.stage_extent(), Keep::No);
     }
 
-    fn evaluate_to(&mut self, q: &DVector<f64>, v: &DVector<f64>, extent: Extent) {
-        if self.evaluate_loads_to(q, v, extent) && self.cache.articulated {
+    /// [`System::evaluate_stage`] at a state that is evaluated again next (an FSAL method's
+    /// last stage, the new state a run then measures): kept for reuse.
+    pub fn evaluate_stage_kept(&mut self, q: &DVector<f64>, v: &DVector<f64>) {
+        self.evaluate_to(q, v, self.stage_extent(), Keep::Yes);
+    }
+
+    fn stage_extent(&self) -> Extent {
+        match self.loads.reads_non_root_kinematics() {
+            true => Extent::Full,
+            false => Extent::Stage,
+        }
+    }
+
+    fn evaluate_to(&mut self, q: &DVector<f64>, v: &DVector<f64>, extent: Extent, keep: Keep) {
+        if self.evaluate_loads_to(q, v, extent, keep) && self.cache.articulated {
             aba_at_same_state(self.model, &mut self.data);
         } else {
             aba(self.model, &mut self.data);
@@ -236,10 +257,16 @@ impl<'a, L: Loads> System<'a, L> {
     ///
     /// Returns whether the kinematics and loads were the last evaluation's.
     pub fn evaluate_loads(&mut self, q: &DVector<f64>, v: &DVector<f64>) -> bool {
-        self.evaluate_loads_to(q, v, Extent::Full)
+        self.evaluate_loads_to(q, v, Extent::Full, Keep::Yes)
     }
 
-    fn evaluate_loads_to(&mut self, q: &DVector<f64>, v: &DVector<f64>, extent: Extent) -> bool {
+    fn evaluate_loads_to(
+        &mut self,
+        q: &DVector<f64>,
+        v: &DVector<f64>,
+        extent: Extent,
+        keep: Keep,
+    ) -> bool {
         let reused = self.cache.holds(q, v, &self.aux);
         if reused {
             self.data.f_ext.copy_from_slice(&self.cache.f_ext);
@@ -253,13 +280,15 @@ impl<'a, L: Loads> System<'a, L> {
             self.loads
                 .apply(&mut self.data, v, self.aux.as_slice(), &mut self.loads_out);
             let c = &mut self.cache;
-            c.q.copy_from(q);
-            c.v.copy_from(v);
-            c.aux.copy_from(&self.aux);
-            c.f_ext.copy_from_slice(&self.data.f_ext);
-            c.valid = true;
-            c.complete = extent == Extent::Full;
-            c.articulated = false;
+            c.valid = keep == Keep::Yes;
+            if c.valid {
+                c.q.copy_from(q);
+                c.v.copy_from(v);
+                c.aux.copy_from(&self.aux);
+                c.f_ext.copy_from_slice(&self.data.f_ext);
+                c.complete = extent == Extent::Full;
+                c.articulated = false;
+            }
         }
         add_force_elements(self.model, &mut self.data, q, v, &self.tau, &self.inputs);
         reused
