@@ -622,10 +622,11 @@ impl Integrator {
         if !(finite(&self.q_new) && finite(&self.v_new) && finite(&self.z_new)) {
             return Err(IntegrationError::NonFinite { t });
         }
-        q.copy_from(&self.q_new);
-        v.copy_from(&self.v_new);
+        // Exchanged, not copied: the next step writes every entry of the new values.
+        std::mem::swap(q, &mut self.q_new);
+        std::mem::swap(v, &mut self.v_new);
         if !z.is_empty() {
-            z.copy_from(&self.z_new);
+            std::mem::swap(z, &mut self.z_new);
         }
         self.stats.steps += 1;
         Ok(())
