@@ -78,12 +78,17 @@ fn integrating_the_elastic_quadrotor_allocates_nothing() {
     }
 }
 
-/// Allocations made by one closed-loop run of `duration` seconds.
-fn run_allocations(duration: f64) -> usize {
+/// Allocations made on this thread by one closed-loop run of `duration` seconds, logged at
+/// `log_rate_hz` into a CSV file and an MCAP log when `logged` (the MCAP log's serialisation and
+/// compression run on its writer thread, whose allocations do not count here).
+fn run_allocations(duration: f64, logged: bool) -> usize {
     use quadsim_core::control::{AccelerationFeedback, AdaptiveSource};
-    use quadsim_core::scenario::{NoRecorder, Prepared};
+    use quadsim_core::scenario::{NoRecorder, Prepared, Recorder};
+    use quadsim_io::recorders::{CsvRecorder, McapRecorder, Tee};
     let mut s = quadsim_core::scenario::Scenario::paper();
     s.simulation.duration = duration;
+    // A sample at every control instant: a per-sample allocation would add a thousand a second.
+    s.simulation.log_rate_hz = 1000.0;
     // Every per-step path: elastic complete aero, model-matched counter-drag, adaptive
     // correction with the rigid-simple model, sensor noise.
     s.controller.acceleration_feedback = AccelerationFeedback::Adaptive {
@@ -94,9 +99,25 @@ fn run_allocations(duration: f64) -> usize {
     s.controller.noise.attitude = 1e-5;
     let p = Prepared::new(&s).unwrap();
     let before = allocations();
-    let m = p.run(&mut NoRecorder, &mut |_| {});
+    let m = if logged {
+        let dir = std::env::temp_dir().join(format!("quadsim-no-alloc-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let mut csv = CsvRecorder::create(&dir.join(format!("{duration}.csv"))).unwrap();
+        let mut mcap = McapRecorder::create(&dir.join(format!("{duration}.mcap")), "").unwrap();
+        let m = p.run(
+            &mut Tee(vec![&mut csv as &mut dyn Recorder, &mut mcap]),
+            &mut |_| {},
+        );
+        csv.finish().unwrap();
+        mcap.finish(Default::default(), &m).unwrap();
+        std::fs::remove_dir_all(&dir).unwrap();
+        m
+    } else {
+        p.run(&mut NoRecorder, &mut |_| {})
+    };
+    let count = allocations() - before;
     assert!(m.max_torque[0] > 0.0);
-    allocations() - before
+    count
 }
 
 #[test]
@@ -104,7 +125,17 @@ fn the_closed_loop_allocates_per_run_not_per_step() {
     // One more simulated second is 1000 control steps and 10 000 RK4 steps: any allocation on
     // the per-step path would add thousands. What is left is per run (setup, the FFT of the
     // torque history, whose plan depends on its length).
-    let (short, long) = (run_allocations(0.5), run_allocations(1.5));
+    let (short, long) = (run_allocations(0.5, false), run_allocations(1.5, false));
     eprintln!("allocations per run: {short} (0.5 s), {long} (1.5 s)");
+    assert!(long.abs_diff(short) < 200, "{short} vs {long}");
+}
+
+#[test]
+fn a_logged_run_allocates_per_run_not_per_sample() {
+    // One more simulated second is a thousand CSV rows and MCAP ticks; the MCAP recorder's
+    // batches come back from its writer thread for reuse, so what is left is per run and per
+    // batch still in flight.
+    let (short, long) = (run_allocations(0.5, true), run_allocations(1.5, true));
+    eprintln!("allocations per logged run: {short} (0.5 s), {long} (1.5 s)");
     assert!(long.abs_diff(short) < 200, "{short} vs {long}");
 }

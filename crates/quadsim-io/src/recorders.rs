@@ -627,6 +627,8 @@ pub struct CsvRecorder {
     path: std::path::PathBuf,
     out: BufWriter<File>,
     header_written: bool,
+    /// The row being formatted, kept from row to row so that a row does not allocate.
+    line: String,
     error: Option<IoError>,
 }
 
@@ -642,6 +644,7 @@ impl CsvRecorder {
             // 256 KiB: a few hundred rows per write call instead of a few.
             out: BufWriter::with_capacity(1 << 18, file),
             header_written: false,
+            line: String::new(),
             error: None,
         })
     }
@@ -714,7 +717,8 @@ impl Recorder for CsvRecorder {
         if self.error.is_some() {
             return;
         }
-        let mut line = String::with_capacity(1024);
+        let line = &mut self.line;
+        line.clear();
         if !self.header_written {
             line.push_str(&Self::header(s.model, s.layout));
             line.push('\n');
