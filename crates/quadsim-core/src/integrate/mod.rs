@@ -61,7 +61,7 @@ pub trait Dynamics {
     /// given to [`Dynamics::set_aux`] into `qdd`.
     fn acceleration(&mut self, t: f64, q: &DVector<f64>, v: &DVector<f64>, qdd: &mut DVector<f64>);
 
-    /// [`Dynamics::acceleration`] at a state the caller's caller may evaluate again next: an
+    /// [`Dynamics::acceleration`] at a state that is likely to be evaluated again next: an
     /// FSAL method's last stage, at the new state that a run then measures. A system that
     /// reuses an evaluation of the same state keeps this one for it; by default the same as
     /// [`Dynamics::acceleration`].
