@@ -112,17 +112,24 @@ def compare_sweeps(old: dict, new: dict) -> list[str]:
     """The best run, the material order per gain set and the largest metric differences."""
     if old.keys() != new.keys():
         return ["the two sweeps ran different runs"]
-    best = lambda rows: min(rows, key=lambda k: rows[k][0])  # noqa: E731
-    gains = sorted({k[:3] for k in old})
-    order = lambda rows, g: sorted({k[3] for k in rows}, key=lambda m: rows[g + (m,)][0])  # noqa: E731
-    same = sum(order(old, g) == order(new, g) for g in gains)
-    rank = lambda rows: sorted(rows, key=lambda k: rows[k][0])  # noqa: E731
-    rel = lambda i: max(abs(old[k][i] - new[k][i]) / abs(old[k][i]) for k in old)  # noqa: E731
+
+    def ranking(rows):
+        return sorted(rows, key=lambda k: rows[k][0])
+
+    def materials(rows, gains):
+        return [k[3] for k in ranking(rows) if k[:3] == gains]
+
+    def largest_difference(i):
+        return max(abs(old[k][i] - new[k][i]) / abs(old[k][i]) for k in old)
+
+    gain_sets = sorted({k[:3] for k in old})
+    same = sum(materials(old, g) == materials(new, g) for g in gain_sets)
     return [
-        f"best run: earlier {best(old)}, now {best(new)}",
-        f"material order by rms_norm_m the same at {same} of {len(gains)} gain sets; "
-        f"the whole ranking the same: {rank(old) == rank(new)}",
-        f"largest relative difference: rms_norm_m {rel(0):.2e}, torque_osc_max_Nm {rel(1):.2e}",
+        f"best run: earlier {ranking(old)[0]}, now {ranking(new)[0]}",
+        f"material order by rms_norm_m the same at {same} of {len(gain_sets)} gain sets; "
+        f"the whole ranking the same: {ranking(old) == ranking(new)}",
+        f"largest relative difference: rms_norm_m {largest_difference(0):.2e}, "
+        f"torque_osc_max_Nm {largest_difference(1):.2e}",
     ]
 
 
@@ -150,8 +157,8 @@ def main():
                 for name, binary in binaries.items():
                     times[name].append(run_time(binary, scenario, tmp / name))
             old, new = min(times["earlier"]), min(times["now"])
-            spread = statistics.median(times["earlier"]) / statistics.median(times["now"])
-            print(f"| {label} | {old:.3f} s | {new:.3f} s | {old / new:.1f} (medians {spread:.1f}) "
+            medians = statistics.median(times["earlier"]) / statistics.median(times["now"])
+            print(f"| {label} | {old:.3f} s | {new:.3f} s | {old / new:.1f} (medians {medians:.1f}) "
                   f"| {goal:.1f} |")
         if args.sweep:
             (t_old, rows_old), (t_new, rows_new) = (
