@@ -78,9 +78,10 @@ fn integrating_the_elastic_quadrotor_allocates_nothing() {
     }
 }
 
-/// Allocations made on this thread by one closed-loop run of `duration` seconds, logged at
-/// `log_rate_hz` into a CSV file and an MCAP log when `logged` (the MCAP log's serialisation and
-/// compression run on its writer thread, whose allocations do not count here).
+/// Allocations made on this thread by one closed-loop run of `duration` seconds, sampled at
+/// every control instant and, when `logged`, written into a CSV file and an MCAP log (the MCAP
+/// log's serialisation and compression run on its writer thread, whose allocations do not count
+/// here).
 fn run_allocations(duration: f64, logged: bool) -> usize {
     use quadsim_core::control::{AccelerationFeedback, AdaptiveSource};
     use quadsim_core::scenario::{NoRecorder, Prepared, Recorder};
