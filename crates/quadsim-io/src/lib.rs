@@ -32,6 +32,7 @@ pub mod scenario_file;
 pub mod scenario_keys;
 pub mod sweep;
 pub mod urdf;
+mod writer_thread;
 
 use quadsim_core::Model;
 

@@ -20,8 +20,7 @@ use std::collections::BTreeMap;
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::Path;
-use std::sync::mpsc::{self, sync_channel, Receiver, Sender, SyncSender};
-use std::thread::JoinHandle;
+use std::sync::mpsc::{Receiver, Sender};
 
 use nalgebra::{Quaternion, UnitQuaternion};
 use quadsim_core::multibody::model::{Model, Shape};
@@ -30,6 +29,7 @@ use quadsim_core::scenario::{Metrics, Recorder, Sample};
 use serde_json::{json, Value};
 
 use crate::mcap_messages as msg;
+use crate::writer_thread::WriterThread;
 use crate::IoError;
 
 /// An MCAP writer's error, naming the log.
@@ -122,23 +122,15 @@ struct Channels {
 
 /// Writes one run's MCAP log.
 ///
-/// The simulation thread only copies each sample's numbers into a `Tick`; a writer thread
-/// that owns the MCAP writer rounds and serialises them (JSON), compresses the chunks and writes
-/// the file, beside the simulation instead of inside its step loop (a ROS bag recorder's
-/// arrangement). Ticks travel in batches of `TICKS_PER_BATCH`, so the hand-overs (and their
-/// wake-ups) are rare, and come back for reuse, so steady logging allocates nothing on the
-/// simulation thread.
+/// The simulation thread only copies each sample's numbers into a `Tick`; the log's
+/// [`WriterThread`], which owns the MCAP writer, rounds and serialises them (JSON), compresses
+/// the chunks and writes the file. Ticks travel in batches of `TICKS_PER_BATCH` and come back
+/// for reuse.
 pub struct McapRecorder {
-    path: std::path::PathBuf,
     scene_written: bool,
     /// The batch being filled.
     batch: TickBatch,
-    /// Jobs for the writer thread; None once it has stopped (on a write error, kept by the
-    /// thread and returned by `finish`).
-    jobs: Option<SyncSender<Job>>,
-    /// Batches the writer thread has finished with.
-    free: Receiver<TickBatch>,
-    writer: Option<JoinHandle<Result<(), IoError>>>,
+    writer: WriterThread<Job, TickBatch>,
 }
 
 /// What the five per-tick messages (`/tf`, `/reference`, `/state`, `/control`, `/aero`) need
@@ -241,9 +233,6 @@ enum Job {
 
 /// Ticks per batch: ten at the default 100 Hz, a tenth of a second of simulated time.
 const TICKS_PER_BATCH: usize = 10;
-
-/// Batches that may wait for the writer thread before the simulation waits for it.
-const QUEUED_BATCHES: usize = 16;
 
 /// The writer thread's MCAP writer with its message counter and serialisation buffer.
 struct LogWriter {
@@ -459,36 +448,20 @@ impl McapRecorder {
             data: std::borrow::Cow::Borrowed(scenario_toml.as_bytes()),
         })
         .map_err(|e| log_error(path, e))?;
-        let (jobs, queue) = sync_channel(QUEUED_BATCHES);
-        let (done, free) = mpsc::channel();
         let log = LogWriter {
             path: path.to_path_buf(),
             writer: w,
             sequence: 0,
             buf: Vec::with_capacity(4096),
         };
-        let writer = std::thread::Builder::new()
-            .name("mcap-writer".into())
-            .spawn(move || write_log(log, channels, queue, done))
-            .map_err(|error| file_error(path, error))?;
+        let writer = WriterThread::spawn("mcap-writer", path, move |jobs, free| {
+            write_log(log, channels, jobs, free)
+        })?;
         Ok(Self {
-            path: path.to_path_buf(),
             scene_written: false,
             batch: TickBatch::default(),
-            jobs: Some(jobs),
-            free,
-            writer: Some(writer),
+            writer,
         })
-    }
-
-    /// Hands `job` to the writer thread; once it has stopped (on an error, which `finish`
-    /// reports) nothing more is sent.
-    fn send(&mut self, job: Job) {
-        if let Some(jobs) = &self.jobs {
-            if jobs.send(job).is_err() {
-                self.jobs = None;
-            }
-        }
     }
 
     /// Hands the filled ticks to the writer thread and starts an emptied batch.
@@ -496,9 +469,9 @@ impl McapRecorder {
         if self.batch.len == 0 {
             return;
         }
-        let next = self.free.try_recv().unwrap_or_default();
+        let next = self.writer.recycled();
         let full = std::mem::replace(&mut self.batch, next);
-        self.send(Job::Ticks(full));
+        self.writer.send(Job::Ticks(full));
     }
 
     /// The `/scene` message (arms, hubs and blades as frame-locked shapes), once.
@@ -563,32 +536,13 @@ impl McapRecorder {
             }
         }
         self.send_batch();
-        if let Some(jobs) = self.jobs.take() {
-            for (name, metadata) in [("parameters", parameters), ("metrics", flat)] {
-                let m = mcap::records::Metadata {
-                    name: name.into(),
-                    metadata,
-                };
-                if jobs.send(Job::Metadata(m)).is_err() {
-                    break;
-                }
-            }
-            // Hanging up ends the thread's queue: it writes what is left and closes the file.
+        for (name, metadata) in [("parameters", parameters), ("metrics", flat)] {
+            let name = name.into();
+            self.writer
+                .send(Job::Metadata(mcap::records::Metadata { name, metadata }));
         }
-        self.join()
-    }
-
-    /// Waits for the writer thread and returns its result.
-    fn join(&mut self) -> Result<(), IoError> {
-        self.jobs = None;
-        match self.writer.take().map(JoinHandle::join) {
-            None | Some(Ok(Ok(()))) => Ok(()),
-            Some(Ok(Err(e))) => Err(e),
-            Some(Err(_)) => Err(IoError::Log {
-                path: self.path.display().to_string(),
-                message: "the log's writer thread panicked".into(),
-            }),
-        }
+        // Hanging up ends the thread's queue: it writes what is left and closes the file.
+        self.writer.finish()
     }
 }
 
@@ -597,18 +551,18 @@ impl Drop for McapRecorder {
     /// before it is gone, as the MCAP writer itself does.
     fn drop(&mut self) {
         self.send_batch();
-        let _ = self.join();
+        let _ = self.writer.finish();
     }
 }
 
 impl Recorder for McapRecorder {
     fn record(&mut self, s: &Sample) {
-        if self.jobs.is_none() {
+        if !self.writer.is_open() {
             return;
         }
         if !self.scene_written {
             let scene = Self::scene(s.model, s.layout, s.t);
-            self.send(scene);
+            self.writer.send(scene);
             self.scene_written = true;
         }
         self.batch.next().fill(s);
@@ -623,41 +577,110 @@ impl Recorder for McapRecorder {
 /// decimals, so exact). A run restarts from row k with `[initial] type = "state"`, `time`, `q`
 /// and `v` from that row, and `torques` from row k − 1 (the torques held into instant k; log at
 /// the control rate for that).
+///
+/// The simulation thread copies each row's numbers into a batch; a [`WriterThread`] formats
+/// them and writes the file (the decimals were most of the CSV's cost, on the simulation
+/// thread).
 pub struct CsvRecorder {
-    path: std::path::PathBuf,
-    out: BufWriter<File>,
-    header_written: bool,
-    /// The row being formatted, kept from row to row so that a row does not allocate.
-    line: String,
-    error: Option<IoError>,
+    header_sent: bool,
+    /// The rows being filled.
+    batch: RowBatch,
+    writer: WriterThread<CsvJob, RowBatch>,
+}
+
+/// What the CSV's writer thread is asked to write.
+enum CsvJob {
+    /// The header line, with its newline.
+    Header(String),
+    Rows(RowBatch),
+}
+
+/// Rows for the CSV's writer thread: `width` numbers a row, in column order.
+#[derive(Default)]
+struct RowBatch {
+    values: Vec<f64>,
+    width: usize,
+}
+
+impl RowBatch {
+    fn rows(&self) -> usize {
+        self.values.len().checked_div(self.width).unwrap_or(0)
+    }
+}
+
+/// Rows per batch: ten at the default 100 Hz, as the MCAP log's ticks.
+const ROWS_PER_BATCH: usize = 10;
+
+/// The CSV's writer thread: writes every job in order, then flushes the file when the
+/// recorder hangs up. Stops at the first error, which `finish` reports.
+fn write_csv(
+    mut out: BufWriter<File>,
+    path: &Path,
+    jobs: Receiver<CsvJob>,
+    free: Sender<RowBatch>,
+) -> Result<(), IoError> {
+    let mut line = String::new();
+    let mut digits = zmij::Buffer::new();
+    for job in jobs {
+        match job {
+            CsvJob::Header(header) => out.write_all(header.as_bytes()),
+            CsvJob::Rows(mut batch) => {
+                let mut written = Ok(());
+                for row in batch.values.chunks(batch.width.max(1)) {
+                    line.clear();
+                    for &x in row {
+                        line.push_str(digits.format(x));
+                        line.push(',');
+                    }
+                    line.pop();
+                    line.push('\n');
+                    written = out.write_all(line.as_bytes());
+                    if written.is_err() {
+                        break;
+                    }
+                }
+                batch.values.clear();
+                // The recorder may have finished already; the batch is then simply dropped.
+                let _ = free.send(batch);
+                written
+            }
+        }
+        .map_err(|e| file_error(path, e))?;
+    }
+    out.flush().map_err(|e| file_error(path, e))
 }
 
 impl CsvRecorder {
     /// Creates `path`.
     pub fn create(path: &Path) -> Result<Self, IoError> {
-        let file = File::create(path).map_err(|error| IoError::File {
-            path: path.display().to_string(),
-            error,
+        let file = File::create(path).map_err(|e| file_error(path, e))?;
+        // 256 KiB: a few hundred rows per write call instead of a few.
+        let out = BufWriter::with_capacity(1 << 18, file);
+        let owned = path.to_path_buf();
+        let writer = WriterThread::spawn("csv-writer", path, move |jobs, free| {
+            write_csv(out, &owned, jobs, free)
         })?;
         Ok(Self {
-            path: path.to_path_buf(),
-            // 256 KiB: a few hundred rows per write call instead of a few.
-            out: BufWriter::with_capacity(1 << 18, file),
-            header_written: false,
-            line: String::new(),
-            error: None,
+            header_sent: false,
+            batch: RowBatch::default(),
+            writer,
         })
     }
 
-    /// Flushes the file and reports the first write error, if any.
+    /// Hands the filled rows to the writer thread and starts an emptied batch.
+    fn send_batch(&mut self) {
+        if self.batch.values.is_empty() {
+            return;
+        }
+        let next = self.writer.recycled();
+        let full = std::mem::replace(&mut self.batch, next);
+        self.writer.send(CsvJob::Rows(full));
+    }
+
+    /// Writes what is left, flushes the file and reports the first write error, if any.
     pub fn finish(mut self) -> Result<(), IoError> {
-        if let Err(e) = self.out.flush() {
-            self.error.get_or_insert(file_error(&self.path, e));
-        }
-        match self.error {
-            Some(e) => Err(e),
-            None => Ok(()),
-        }
+        self.send_batch();
+        self.writer.finish()
     }
 
     fn header(model: &Model, layout: &VehicleLayout) -> String {
@@ -712,55 +735,52 @@ impl CsvRecorder {
     }
 }
 
+impl Drop for CsvRecorder {
+    /// A recorder dropped without `finish` (a run that stopped early) still writes its rows
+    /// and closes its file before it is gone.
+    fn drop(&mut self) {
+        self.send_batch();
+        let _ = self.writer.finish();
+    }
+}
+
 impl Recorder for CsvRecorder {
     fn record(&mut self, s: &Sample) {
-        if self.error.is_some() {
+        if !self.writer.is_open() {
             return;
         }
-        let line = &mut self.line;
-        line.clear();
-        if !self.header_written {
-            line.push_str(&Self::header(s.model, s.layout));
-            line.push('\n');
-            self.header_written = true;
+        if !self.header_sent {
+            let header = Self::header(s.model, s.layout) + "\n";
+            self.writer.send(CsvJob::Header(header));
+            self.header_sent = true;
         }
         let m = s.measurement;
         let r = s.reference;
-        let mut digits = zmij::Buffer::new();
-        let mut push = |x: f64| {
-            line.push_str(digits.format(x));
-            line.push(',');
-        };
-        push(s.t);
+        let row = &mut self.batch.values;
+        let start = row.len();
+        row.push(s.t);
         for v in [
             m.pos, m.vel, m.acc, m.euler[0], m.euler[1], m.euler[2], r.pos[0],
         ] {
-            for k in 0..3 {
-                push(v[k]);
-            }
+            row.extend_from_slice(v.as_slice());
         }
-        push(r.yaw[0]);
-        for x in m
-            .rotor_speed
-            .iter()
-            .chain(&s.torques.total)
-            .chain(&s.torques.height)
-            .chain(&s.torques.roll)
-            .chain(&s.torques.pitch)
-            .chain(&s.torques.yaw)
-        {
-            push(*x);
+        row.push(r.yaw[0]);
+        for x in [
+            &m.rotor_speed,
+            &s.torques.total,
+            &s.torques.height,
+            &s.torques.roll,
+            &s.torques.pitch,
+            &s.torques.yaw,
+        ] {
+            row.extend_from_slice(x);
         }
-        for h in s.layout.hinges() {
-            push(s.q[h.idx_q]);
-        }
-        for x in s.q.iter().chain(s.v.iter()) {
-            push(*x);
-        }
-        line.pop();
-        line.push('\n');
-        if let Err(e) = self.out.write_all(line.as_bytes()) {
-            self.error = Some(file_error(&self.path, e));
+        row.extend(s.layout.hinges().map(|h| s.q[h.idx_q]));
+        row.extend_from_slice(s.q.as_slice());
+        row.extend_from_slice(s.v.as_slice());
+        self.batch.width = row.len() - start;
+        if self.batch.rows() >= ROWS_PER_BATCH {
+            self.send_batch();
         }
     }
 }
@@ -781,6 +801,19 @@ mod tests {
     use super::*;
     use quadsim_core::scenario::Prepared;
 
+    /// The prepared scenario of the TOML `text`.
+    fn prepared(text: &str) -> Prepared {
+        let scenario = crate::scenario_file::parse(text, "test").expect("valid scenario");
+        Prepared::new(&scenario).expect("prepares")
+    }
+
+    /// A fresh folder for this process's files of one test, `tag`.
+    fn scratch(tag: &str) -> std::path::PathBuf {
+        let dir = std::env::temp_dir().join(format!("quadsim-{tag}-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        dir
+    }
+
     /// The messages of an MCAP file, in file order, as (topic, sequence, log time).
     fn messages(path: &Path) -> Vec<(String, u32, u64)> {
         let bytes = std::fs::read(path).expect("log written");
@@ -798,10 +831,7 @@ mod tests {
         let text =
             "[vehicle]\nblade_structure = { type = \"rigid\" }\n[aero]\nmodel = \"simple\"\n\
                     [simulation]\nduration = 0.3\n";
-        let scenario = crate::scenario_file::parse(text, "test").expect("valid scenario");
-        let prepared = Prepared::new(&scenario).expect("prepares");
-        let dir = std::env::temp_dir().join(format!("quadsim-mcap-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
+        let (prepared, dir) = (prepared(text), scratch("mcap"));
         for finish in [true, false] {
             let path = dir.join(format!("run-{finish}.mcap"));
             let mut rec = McapRecorder::create(&path, text).expect("created");
@@ -829,5 +859,51 @@ mod tests {
             );
         }
         std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn every_csv_row_reaches_the_file_through_the_writer_thread_finished_or_dropped() {
+        let text = "[simulation]\nduration = 0.3\n";
+        let (prepared, dir) = (prepared(text), scratch("csv"));
+        for finish in [true, false] {
+            let path = dir.join(format!("run-{finish}.csv"));
+            let mut rec = CsvRecorder::create(&path).expect("created");
+            prepared.run(&mut rec, &mut |_| {});
+            if finish {
+                rec.finish().expect("finished");
+            } else {
+                drop(rec);
+            }
+            let text = std::fs::read_to_string(&path).expect("written");
+            let lines: Vec<&str> = text.lines().collect();
+            // The header, then the samples at 0, 0.01, ..., 0.3 s: three batches and a part.
+            assert_eq!(lines.len(), 32, "finish = {finish}");
+            let width = lines[0].split(',').count();
+            for (k, line) in lines[1..].iter().enumerate() {
+                let row: Vec<f64> = line.split(',').map(|x| x.parse().unwrap()).collect();
+                assert_eq!(row.len(), width, "row {k}");
+                // In order and none lost: row k is the sample at k / 100 Hz.
+                assert!(
+                    (row[0] - 0.01 * k as f64).abs() < 1e-12,
+                    "row {k}: t = {}",
+                    row[0]
+                );
+            }
+        }
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn a_csv_write_error_comes_back_from_finish_naming_the_file() {
+        // /dev/full takes the open and fails every write with ENOSPC (Linux).
+        let path = Path::new("/dev/full");
+        if !path.exists() {
+            return;
+        }
+        let prepared = prepared("[simulation]\nduration = 0.05\n");
+        let mut rec = CsvRecorder::create(path).expect("created");
+        prepared.run(&mut rec, &mut |_| {});
+        let e = rec.finish().expect_err("a full device");
+        assert!(e.to_string().contains("/dev/full"), "{e}");
     }
 }
