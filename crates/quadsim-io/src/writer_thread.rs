@@ -78,9 +78,10 @@ impl<J: Send + 'static, B: Default + Send + 'static> WriterThread<J, B> {
         match self.thread.take().map(JoinHandle::join) {
             None | Some(Ok(Ok(()))) => Ok(()),
             Some(Ok(Err(e))) => Err(e),
-            Some(Err(_)) => Err(IoError::Log {
+            // Not `IoError::Log`, which names an MCAP writer's error: the CSV has a thread too.
+            Some(Err(_)) => Err(IoError::File {
                 path: self.path.display().to_string(),
-                message: "the log's writer thread panicked".into(),
+                error: std::io::Error::other("the file's writer thread panicked"),
             }),
         }
     }
